@@ -35,6 +35,14 @@ DEFAULT_RTOL = 1e-8
 """Default relative tolerance, safely inside the converged range: over the 48 runs of the study the
 largest change of x2(t) against rtol 1e-9 is 0.005 mm at 1e-8, 0.09 mm at 1e-7 and 0.9 mm at 1e-6."""
 
+RTOL_MIN = 1e-10
+"""Tightest relative tolerance accepted [-] (tighter only costs time: rounding dominates)."""
+
+RTOL_MAX = 1e-6
+"""Loosest relative tolerance accepted [-]: the end of the converged range of the convergence sweep
+in ``docs/solver.md`` (worst max |dx2| 0.87 mm over the 48 runs, no verdict changed); looser
+tolerances flip verdicts (25 of 48 at 1e-2, 9 at 1e-3)."""
+
 MAX_SAMPLES = 10_000_000
 """Most output samples of one run (1e5 s at 10 ms; about 1 GB of states)."""
 
@@ -86,8 +94,10 @@ def integrate(
         When the integrator fails, naming the time and the state.
     """
     rtol = DEFAULT_RTOL if rtol is None else float(rtol)
-    if not (math.isfinite(rtol) and 1e-13 <= rtol <= 1e-2):
-        raise ValueError(f"rtol = {rtol:g} must lie in [1e-13, 1e-2]")
+    if not (math.isfinite(rtol) and RTOL_MIN <= rtol <= RTOL_MAX):
+        raise ValueError(
+            f"rtol = {rtol:g} must lie in [{RTOL_MIN:g}, {RTOL_MAX:g}], the converged range (docs/solver.md)"
+        )
     if not (math.isfinite(dt_out) and 0 < dt_out <= 0.01 + 1e-15):
         raise ValueError(f"dt_out = {dt_out:g} s must be positive and at most 0.01 s")
     p = pack(sp)
