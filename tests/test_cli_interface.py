@@ -33,9 +33,10 @@ def test_round_trip(tmp_path: Path) -> None:
     assert r.returncode == 2 and "exists" in r.stderr
     r = _run("simulate", tmp_path / "sys.toml", "--out", tmp_path / "a", "--t-end", "52")
     assert r.returncode == 0, r.stderr
-    assert {p.name for p in (tmp_path / "a").iterdir()} == {"timeseries.csv", "summary.json", "system.toml"}
+    names = {p.name for p in (tmp_path / "a").iterdir()}
+    assert names == {"timeseries.csv", "summary.json", "system.toml", ".dathc.json"}  # the marker: a dathc run
     saved = (tmp_path / "a" / "system.toml").read_text()
-    assert 'version = "' in saved and "rtol = 1e-08" in saved and 't_end = "52.0 s"' in saved
+    assert 'version = "' in saved and "rtol = 1e-08" in saved and 't_end = "52 s"' in saved
     r = _run("simulate", tmp_path / "a" / "system.toml", "--out", tmp_path / "b")
     assert r.returncode == 0, r.stderr
     a, b = ((tmp_path / d / "timeseries.csv").read_text() for d in "ab")

@@ -49,7 +49,7 @@ def test_example_file_is_case8_F1_in_engineering_units() -> None:
 def test_units_are_converted_to_si() -> None:
     sp, s = system_from_dict(
         {
-            "cylinder": {"d1": "0.25 m", "d2": "200", "d3": "14 cm", "d4": "80 mm"},
+            "cylinder": {"d1": "0.25 m", "d2": "200 mm", "d3": "14 cm", "d4": "80 mm"},
             "supply": {"p_k3": "210 bar"},
             "pump": {"speed": "25 rev/s", "displacement": "45 mL/rev"},
             "pdcv": {"q_rated": "120 L/min"},
@@ -70,7 +70,7 @@ def test_units_are_converted_to_si() -> None:
 def test_resolved_text_reads_back_exactly() -> None:
     sp, s = system_from_dict(tomllib.loads(example_system_text()))
     text = resolved_toml(sp, s)
-    assert "version" in text and "rtol" in text and 't_end = "100.0 s"' in text
+    assert "version" in text and "rtol" in text and 't_end = "100 s"' in text
     sp2, s2 = system_from_dict(tomllib.loads(text))
     assert (_params(sp2) == _params(sp)).all()
     assert sp2.command == sp.command and s2.rtol == s.rtol and s2.dt_out == s.dt_out

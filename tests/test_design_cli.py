@@ -11,7 +11,6 @@ import pandas as pd
 import pytest
 
 from dathc.design import example_requirements_text
-from dathc.design.verify import UNAVAILABLE, available
 
 
 def _run(*args: str) -> subprocess.CompletedProcess[str]:
@@ -68,7 +67,7 @@ def test_missing_file(tmp_path: Path) -> None:
         ('x1max = "911 mm"', "", ["stroke.x1max: required key is missing"]),
         ('rank_by = "mass"', 'rank_by = "cost"', ["objective.rank_by", "cost"]),
         ("lambda_max = -1.0", "lambda_max = -0.5", ["constraint.lambda_max", "at most -1"]),
-        ('speed = "1500 rpm"', 'speed = "25 Hz"', ["pump.speed", "rpm"]),
+        ('speed = "1500 rpm"', 'speed = "25 m/s"', ["pump.speed", "rpm"]),
     ],
 )
 def test_bad_requirement_file(tmp_path: Path, old: str, new: str, fragments: list[str]) -> None:
@@ -81,7 +80,38 @@ def test_top_designs_table(example: Path) -> None:
     r = _run(str(example), "--top", "3")
     assert r.returncode == 0, r.stderr
     assert "pass every check; best 3 by mass" in r.stdout
-    assert "140 │ 125 │ 110 │  63" in r.stdout  # the lightest feasible design
+    assert "│ 1 │  140 │  125 │  110 │   63 │ 120.5 │  -1.82 │   buckl +5% │" in r.stdout  # the lightest feasible
+
+
+def test_table_fits_80_columns_with_units_and_a_legend(example: Path) -> None:
+    """Default: diameters, objective, lambda itself (not lambda_max - lambda), the least margin."""
+    r = _run(str(example), "--top", "5")
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    assert max(len(line) for line in lines) <= 80
+    assert "[mm]" in r.stdout and "[kg]" in r.stdout
+    assert "│  -1.82 │" in r.stdout and "+0.82" not in r.stdout
+    legend = r.stdout[r.stdout.index("└") :]
+    assert "lambda: structural parameter (Eq. 9), must be < -1" in legend
+    assert "least margin: the check with the smallest margin" in legend and "--wide shows every margin" in legend
+
+
+def test_wide_table_has_every_margin_and_names_them(example: Path) -> None:
+    r = _run(str(example), "--top", "2", "--wide")
+    assert r.returncode == 0, r.stderr
+    for short in ("S4-S2", "push1", "push2", "pull", "stroke", "barrel", "env", "tube", "t_wall", "buckl", "t_up"):
+        assert f" {short} " in r.stdout
+    legend = " ".join(r.stdout[r.stdout.index("└") :].split())
+    assert "buckl: buckling margin" in legend and "t_wall: stage-1 tube wall margin" in legend
+    assert "S4-S2: annulus margin" in legend
+
+
+def test_help_has_examples_and_exit_status() -> None:
+    r = _run("--help")
+    assert r.returncode == 0, r.stderr
+    assert "%%" not in r.stdout and "+25% = 25% to spare" in r.stdout
+    assert "dathc design req.toml --top 5" in r.stdout
+    assert "exit status: 0 feasible designs found, 1 no feasible design, 2 bad input" in r.stdout
 
 
 def test_json_top_k(example: Path) -> None:
@@ -134,29 +164,29 @@ def test_bad_options(example: Path) -> None:
     assert "--verify" in _one_line_error(_run(str(example), "--verify", "x"))
 
 
-def test_verify_unavailable_message(
-    example: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
-) -> None:
-    from dathc.cli.main import main
-
-    monkeypatch.setitem(sys.modules, "dathc.paper", None)  # import dathc.paper now raises ImportError
-    assert main(["design", str(example), "--verify", "2"]) == 2
-    err = capsys.readouterr().err.strip()
-    assert err == f"dathc: error: {UNAVAILABLE}"
-    assert err == (
-        "dathc: error: --verify needs the simulation model (dathc.paper.simulate_design), not available in this build"
-    )
-
-
-@pytest.mark.skipif(not available(), reason="dathc.paper.simulate_design not in this build")
 def test_verify_top_two(example: Path) -> None:
     r = _run(str(example), "--verify", "2", "--top", "2", "--json")
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
     assert len(out["verify"]) == 2
+    assert out["verify_rig"].startswith("simulated the requirements' rig: strokes 911 + 848 mm")
     for v, t in zip(out["verify"], out["top"], strict=True):
         assert (v["d1"], v["d4"]) == (t["d1"], t["d4"])
         assert v["screen_feasible"] is True
         assert v["error"] is None, v["error"]
         assert isinstance(v["erected"], bool) and isinstance(v["overspeed_descent"], bool)
         assert v["agrees"] == (v["erected"] and not v["overspeed_descent"])
+
+
+def test_verify_says_what_it_simulated(tmp_path: Path) -> None:
+    """The requirements' strokes and pump reach the simulation, and the table says so first."""
+    req = _variant(tmp_path, 'x1max = "911 mm"', 'x1max = "500 mm"')
+    r = _run(str(req), "--verify", "1", "--top", "1")
+    assert r.returncode in (0, 1), r.stderr
+    text = " ".join(r.stdout.split())
+    assert (
+        "simulated the requirements' rig: strokes 500 + 848 mm, pump 45 mL x 1500 rpm, relief 21 MPa, "
+        "beam G = 58.4 kN, extend command 60 s (times.erect_max); other values: the paper's rig (docs/parameters.md)"
+    ) in text
+    assert text.index("simulated the requirements' rig") < text.index("screen versus full simulation")
+    assert "not erected: the cylinder is fully extended (500 + 848 mm)" in text

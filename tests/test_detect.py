@@ -92,3 +92,53 @@ def test_cvode_failure_raises_simulation_error() -> None:
     sp = dataclasses.replace(sp, beam=dataclasses.replace(sp.beam, G=1e308))
     with pytest.raises(SimulationError, match=r"t = .*CV_.*state: x1="):
         integrate(sp, t_end=1.0)
+
+
+def _with_command(times: tuple[float, ...], values: tuple[float, ...], **changes):  # type: ignore[no-untyped-def]
+    import dataclasses
+
+    from dathc.paper import system
+    from dathc.system import CommandProfile
+
+    sp = system(8, "F1")
+    return dataclasses.replace(sp, command=CommandProfile(times=times, values=values), **changes)
+
+
+def test_retract_only_command_is_not_erected_and_says_why() -> None:
+    """A command that never extends (it crashed with 'argmax of an empty sequence')."""
+    from dathc.explain import headline
+    from dathc.simulation import simulate
+
+    s = simulate(_with_command((0.0, 100.0), (-0.2, -0.2)), t_end=5.0).summary
+    assert not s["erected"] and not s["overspeed_descent"]
+    assert s["not_erected_reason"] == "the command never extended the cylinder (the PDCV command peaked at -20 %)"
+    assert headline(s) == "not erected: " + s["not_erected_reason"]
+
+
+def test_not_erected_reason_comes_from_what_limited_the_run() -> None:
+    """The relief valve is blamed only when the supply is at its setting and reaches the cylinder."""
+    from dathc.components.pump import PumpParameters
+    from dathc.simulation import simulate
+
+    tiny_pump = _with_command((0.0, 100.0), (1.0, 1.0), pump=PumpParameters(displacement=1e-9))
+    s = simulate(tiny_pump, t_end=20.0).summary
+    assert "relief valve limits" not in s["not_erected_reason"]  # was blamed with a peak of 13 Pa
+    assert s["not_erected_reason"].startswith("stopped at 0.0 deg when the run ended at 20.00 s: stage 1 at 0.0 mm/s")
+    assert "supply 0.01 MPa (relief setting 21 MPa)" in s["not_erected_reason"]
+    throttled = simulate(_with_command((0.0, 100.0), (0.0005, 0.0005)), t_end=30.0).summary
+    assert "the flow is throttled before the cylinder" in throttled["not_erected_reason"]
+    assert "PDCV command +0.05 %" in throttled["not_erected_reason"]
+    rising = simulate(_with_command((0.0, 3.0, 3.0, 4.0), (1.0, 1.0, -0.2, -0.2))).summary
+    assert rising["not_erected_reason"].startswith("still rising at ")
+    assert rising["not_erected_reason"].endswith("(stage 1 moving, 4.0 deg) when the extend command ended at 3.00 s")
+
+
+def test_stall_at_the_relief_setting_names_the_pressure_needed() -> None:
+    """Case 3 / F2: stage 2 (d3 = 110 mm) needs more than the 21 MPa relief setting at 39 deg."""
+    from dathc.paper import run
+
+    s = run(3, "F2").summary
+    assert s["not_erected_reason"] == (
+        "stage 2 stalled at 39.2 deg: it needs about 22.8 MPa on 95 cm^2 "
+        "and the relief valve limits the supply to 21 MPa"
+    )

@@ -29,9 +29,11 @@ def case1() -> SimulationResult:
 
 def test_frame_has_the_documented_columns(case8: SimulationResult) -> None:
     df = case8.to_frame()
-    assert list(df.columns) == [c[0] for c in COLUMNS]
-    assert np.all(np.diff(df["t"]) <= 0.01 + 1e-12)
-    assert df["t"].iloc[-1] == pytest.approx(100.0)
+    assert df.index.name == "t"  # time is the index (dathc.result.SimulationResult.to_frame)
+    assert list(df.columns) == [c[0] for c in COLUMNS if c[0] != "t"]
+    t = df.index.to_numpy()
+    assert np.all(np.diff(t) <= 0.01 + 1e-12)
+    assert t[-1] == pytest.approx(100.0)
     assert np.isfinite(df.to_numpy()).all()
 
 

@@ -1,4 +1,5 @@
-"""The reproduction report on a short form: every figure is a valid PNG and both documents reference it."""
+"""The reproduction report on a short form: every figure is a valid PNG and both documents reference it;
+verdicts are the runs' headlines, not-erected runs have no peak speed, warnings are listed."""
 
 from __future__ import annotations
 
@@ -9,14 +10,15 @@ from pathlib import Path
 import pytest
 
 from dathc.paper import run
-from dathc.report import FIGURES, build_report
+from dathc.report import FIGURES, build_report, record
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
 
 @pytest.fixture(scope="module")
 def report(tmp_path_factory: pytest.TempPathFactory) -> dict:  # type: ignore[type-arg]
-    runs = {(c, "F1"): run(c, "F1", t_end=65.0) for c in (3, 8)}
+    runs = {k: record(run(*k, t_end=65.0)) for k in ((3, "F1"), (8, "F1"), (3, "F2"))}
+    runs[(3, "F1")].summary["warnings"] = ["p1 peaked at 69.5 MPa, 3.3x the highest valve setting"]
     out = tmp_path_factory.mktemp("report")
     return build_report(out, runs, failures={(1, "F1"): "integrator failed at t = 3 s"}, settings={"t_end": "65 s"})
 
@@ -43,10 +45,46 @@ def test_table_and_explanations_show_the_verdicts(report: dict) -> None:  # type
     md = Path(report["md"]).read_text()
     row3 = next(line for line in md.splitlines() if line.startswith("| 3 | F1"))
     row8 = next(line for line in md.splitlines() if line.startswith("| 8 | F1"))
-    assert "**violates**" in row3 and "**OVERSPEED**" in row3
-    assert "meets" in row8 and "| ok |" in row8
+    assert "**violates**" in row3 and "| **OVERSPEED DESCENT at 60.95 s** |" in row3
+    assert "meets" in row8 and "| no overspeed descent |" in row8
     assert "### Case 3, load F1" in md and "### Case 8, load F1" not in md
     assert "retract command came" in md and "margin of inequality (4) changed sign" in md
     assert "run failed" in md and "integrator failed at t = 3 s" in md
     page = Path(report["html"]).read_text()
-    assert '<td class="bad">OVERSPEED</td>' in page and '<td class="ok">meets</td>' in page
+    assert '<td class="bad">OVERSPEED DESCENT at 60.95 s</td>' in page and '<td class="ok">meets</td>' in page
+
+
+def _cells(line: str) -> list[str]:
+    return [c.strip() for c in line.strip().strip("|").split("|")]
+
+
+def test_not_erected_runs_are_headlined_and_have_no_peak_speed(report: dict) -> None:  # type: ignore[type-arg]
+    md = Path(report["md"]).read_text()
+    head = _cells(next(line for line in md.splitlines() if line.startswith("| case |")))
+    line = next(line for line in md.splitlines() if line.startswith("| 3 | F2"))
+    row = dict(zip(head, _cells(line), strict=True))
+    assert row["simulation"].startswith("**not erected: stage 2 stalled at 39")
+    assert row["erected"] == "NO" and row["peak speed [mm/s]"] == "" and row["onset [s]"] == ""
+    page = Path(report["html"]).read_text()
+    html_row = next(r for r in page.split("<tr>") if r.startswith("<td>3</td><td>F2</td>"))
+    tds = re.findall(r"<td[^>]*>(.*?)</td>", html_row)
+    assert tds[8].startswith("not erected: stage 2 stalled") and tds[10] == ""
+    assert '<td class="fail">not erected: ' in html_row
+
+
+def test_warnings_are_listed(report: dict) -> None:  # type: ignore[type-arg]
+    md = Path(report["md"]).read_text()
+    assert "## Warnings" in md and "  - p1 peaked at 69.5 MPa, 3.3x the highest valve setting" in md
+    assert "1 run carries plausibility warnings" in md
+    row3 = _cells(next(line for line in md.splitlines() if line.startswith("| 3 | F1")))
+    assert row3[-1] == "1"
+    page = Path(report["html"]).read_text()
+    assert "<h2>Warnings</h2>" in page and "<li>p1 peaked at 69.5 MPa, 3.3x the highest valve setting</li>" in page
+
+
+def test_titles_name_the_runs_drawn(report: dict) -> None:  # type: ignore[type-arg]
+    md = Path(report["md"]).read_text()
+    assert "## Case 3 (lambda > -1) under load F1: displacements and velocity" in md
+    assert "## Case 8 (lambda < -1) under load F1" in md
+    assert "## Case 3 under loads F1, F2:" in md and "## Case 8 under load F1:" in md
+    assert "Cases 1-6" not in md and "four loads" not in md

@@ -24,15 +24,25 @@ Value = float | NDArray[np.float64]
 
 _NAMES = ("d1", "d2", "d3", "d4")
 
+DIAMETER_MIN = 1e-3
+"""Smallest diameter accepted [m]: 1 mm (a pilot-sized rod; below it the model has no meaning)."""
+DIAMETER_MAX = 5.0
+"""Largest diameter accepted [m]: 5 m (beyond the largest press and dam-gate cylinders built).
+
+The range also keeps ``d**2`` and the areas' products finite and nonzero in floating point."""
+
 
 def validate_diameters(d1: float, d2: float, d3: float, d4: float) -> None:
-    """Check that four diameters [m] are finite, positive and nested d1 > d2 > d3 > d4.
+    """Check that four diameters [m] are finite, positive, in range and nested d1 > d2 > d3 > d4.
+
+    The range is [:data:`DIAMETER_MIN`, :data:`DIAMETER_MAX`] = [1 mm, 5 m].
 
     Raises
     ------
     DesignError
         Naming the first diameter that breaks a rule, e.g.
-        ``d4 = 150 mm must be smaller than d3 = 140 mm``.
+        ``d4 = 150 mm must be smaller than d3 = 140 mm`` or
+        ``d1 = 6.78e+21 mm must lie in [1, 5000] mm``.
     """
     values = (d1, d2, d3, d4)
     for name, value in zip(_NAMES, values, strict=True):
@@ -41,7 +51,9 @@ def validate_diameters(d1: float, d2: float, d3: float, d4: float) -> None:
         if not math.isfinite(value):
             raise DesignError(f"{name} = {value} must be finite")
         if value <= 0.0:
-            raise DesignError(f"{name} = {value * 1e3:g} mm must be greater than zero")
+            raise DesignError(f"{name} = {_mm(value)} must be greater than zero")
+        if not DIAMETER_MIN <= value <= DIAMETER_MAX:
+            raise DesignError(f"{name} = {_mm(value)} must lie in [{DIAMETER_MIN * 1e3:g}, {DIAMETER_MAX * 1e3:g}] mm")
     for i in range(1, 4):
         if not values[i] < values[i - 1]:
             raise DesignError(
@@ -49,6 +61,11 @@ def validate_diameters(d1: float, d2: float, d3: float, d4: float) -> None:
                 f"{_NAMES[i - 1]} = {values[i - 1] * 1e3:g} mm"
                 + (" (rod 1 is a tube: its bore d3 must be smaller than its outer diameter d2)" if i == 2 else "")
             )
+
+
+def _mm(value: float) -> str:
+    """``value`` [m] as ``"220 mm"`` for a message; in m where mm would overflow (``1e308 m``)."""
+    return f"{value * 1e3:g} mm" if abs(value) < 1e300 else f"{value:g} m"
 
 
 @dataclass(frozen=True)

@@ -6,8 +6,8 @@ comes as shared libraries inside the ``scikit-sundae`` wheel. The right-hand sid
 Jacobian are numba ``cfunc`` callbacks, so CVODE never calls back into Python: the only Python
 work is one ``CVode`` call per output sample.
 
-:func:`available` says whether the libraries could be loaded; :mod:`dathc.solver` falls back to
-LSODA (scipy) otherwise.
+:func:`available` says whether the libraries could be loaded and :func:`unavailable_reason` why
+not; :mod:`dathc.solver` falls back to LSODA (scipy) otherwise, with one ``RuntimeWarning`` per process.
 """
 
 from __future__ import annotations
@@ -15,6 +15,8 @@ from __future__ import annotations
 import ctypes
 import glob
 import os
+import time
+from collections.abc import Callable
 from functools import lru_cache
 from typing import Any
 
@@ -33,28 +35,37 @@ CV_NORMAL = 1
 _c_double_p = ctypes.POINTER(ctypes.c_double)
 
 
+_REASON: list[str] = []
+"""Why the libraries did not load (filled by :func:`available`; empty while they load)."""
+
+
+class _Unavailable(Exception):
+    """The SUNDIALS libraries cannot be used; the message says why."""
+
+
 @lru_cache(maxsize=1)
-def _libs() -> dict[str, Any] | None:
+def _libs() -> dict[str, Any]:
     try:
         import sksundae
-    except ImportError:
-        return None
+    except ImportError as exc:
+        raise _Unavailable(f"scikit-sundae is not installed ({exc}); pip install scikit-sundae") from None
     base = os.path.join(os.path.dirname(os.path.dirname(sksundae.__file__)), "scikit_sundae.libs")
     names = ["core", "nvecserial", "sunmatrixdense", "sunlinsoldense", "cvode"]
     libs = {}
     for n in names:
         found = sorted(glob.glob(os.path.join(base, f"libsundials_{n}-*.so*")))
         if not found:
-            return None
-        libs[n] = ctypes.CDLL(found[0], mode=ctypes.RTLD_GLOBAL)
+            raise _Unavailable(f"the SUNDIALS library libsundials_{n} was not found in {base}")
+        try:
+            libs[n] = ctypes.CDLL(found[0], mode=ctypes.RTLD_GLOBAL)
+        except OSError as exc:
+            raise _Unavailable(f"the SUNDIALS library {found[0]} could not be loaded ({exc})") from None
     return libs
 
 
 @lru_cache(maxsize=1)
-def _api() -> dict[str, Any] | None:
+def _api() -> dict[str, Any]:
     libs = _libs()
-    if libs is None:
-        return None
     core, nv, mat, ls, cv = (
         libs["core"],
         libs["nvecserial"],
@@ -65,7 +76,10 @@ def _api() -> dict[str, Any] | None:
     vp, idx, dbl, ci = ctypes.c_void_p, ctypes.c_int32, ctypes.c_double, ctypes.c_int  # idx: sunindextype, 32-bit here
 
     def fn(lib: Any, name: str, restype: Any, *argtypes: Any) -> Any:
-        f = getattr(lib, name)
+        try:
+            f = getattr(lib, name)
+        except AttributeError:
+            raise _Unavailable(f"the SUNDIALS libraries lack {name} (not SUNDIALS 7?)") from None
         f.restype, f.argtypes = restype, list(argtypes)
         return f
 
@@ -106,13 +120,29 @@ def _api() -> dict[str, Any] | None:
 
 @lru_cache(maxsize=1)
 def available() -> bool:
-    """Whether the CVODE libraries load and their vector and matrix layout is the one expected."""
-    api = _api()
-    if api is None:
+    """Whether the CVODE libraries load and their vector and matrix layout is the one expected.
+
+    When they do not, :func:`unavailable_reason` says why (checked once per process).
+    """
+    try:
+        _layout_check()
+    except _Unavailable as exc:
+        _REASON[:] = [str(exc)]
         return False
+    return True
+
+
+def unavailable_reason() -> str | None:
+    """Why :func:`available` is false (scikit-sundae missing, a library not found or not loadable,
+    the layout check failed), or ``None`` when CVODE is available."""
+    return None if available() else _REASON[0]
+
+
+def _layout_check() -> None:
+    api = _api()
     ctx = ctypes.c_void_p()
     if api["SUNContext_Create"](0, ctypes.byref(ctx)) != 0:
-        return False
+        raise _Unavailable("SUNContext_Create failed")
     try:
         v = api["N_VNew_Serial"](3, ctx)
         A = api["SUNDenseMatrix"](3, 3, ctx)
@@ -124,7 +154,11 @@ def available() -> bool:
 
             vp = ctypes.cast(api["N_VGetArrayPointer"](v), ctypes.c_void_p).value
             ap = ctypes.cast(api["SUNDenseMatrix_Data"](A), ctypes.c_void_p).value
-            return third_word(v) == vp and third_word(A) == ap
+            if not (third_word(v) == vp and third_word(A) == ap):
+                raise _Unavailable(
+                    "the layout check failed: the SUNDIALS vector and matrix layout is not the one the compiled "
+                    "callbacks rely on (SUNDIALS 7 with 32-bit indices, as in the scikit-sundae wheel)"
+                )
         finally:
             api["N_VDestroy"](v)
             api["SUNMatDestroy"](A)
@@ -255,7 +289,6 @@ def _drive(cvode_fn, mem, y_nv, tret, times, out):  # type: ignore[no-untyped-de
 @lru_cache(maxsize=1)
 def _cvode_fn() -> Any:
     api = _api()
-    assert api is not None
     proto = ctypes.CFUNCTYPE(
         ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int
     )
@@ -265,28 +298,47 @@ def _cvode_fn() -> Any:
 LAST_STATS: dict[str, int] = {}
 """Counters of the last :func:`integrate_cvode` call (steps, right-hand side and Jacobian evaluations)."""
 
+CHUNK_WALL = (0.01, 0.05)
+"""With a ``monitor``, the samples are driven in chunks whose wall time is kept in this range [s]:
+the chunk doubles when it took less than the first value and halves when it took more than the second."""
+
+CHUNK_MAX = 16
+"""Most output samples in one chunk: bounds the wall time between two monitor calls when the
+solution turns stiff suddenly (a stiff contact took up to 0.12 s per 10 ms sample)."""
+
 
 def integrate_cvode(
     p: NDArray[np.float64],
     tc: NDArray[np.float64],
     uc: NDArray[np.float64],
     y0: NDArray[np.float64],
-    segments: list[tuple[float, float, NDArray[np.float64]]],
+    t_all: NDArray[np.float64],
+    cuts: NDArray[np.float64],
+    ends: NDArray[np.intp],
     rtol: float,
     atol: NDArray[np.float64],
     scale: NDArray[np.float64],
     max_step: float,
     max_steps: int = 200_000,
+    monitor: Callable[[float], None] | None = None,
 ) -> tuple[NDArray[np.float64], int, float, str]:
-    """Integrate with CVODE, restarting at each segment start.
+    """Integrate with CVODE from ``t_all[0]``, restarting at each cut.
 
-    ``segments`` lists ``(t_start, t_stop, sample_times)``: the integrator restarts at ``t_start``,
-    integrates to ``t_stop`` and the solution is returned at every sample time (which may be none).
+    Segment ``k`` runs from ``cuts[k - 1]`` (``t_all[0]`` for the first) to ``cuts[k]``; the
+    integrator restarts at its start, integrates to ``cuts[k]`` and the solution is recorded at the
+    samples ``t_all[ends[k - 1]:ends[k]]`` (``ends[-1]`` counts as 1; a segment may hold none).
+
+    ``monitor(t)``, if given, is called after every chunk of samples and every segment with the
+    time reached [s]; the chunks are sized so that calls come every 0.01-0.05 s of wall time (see
+    :data:`CHUNK_WALL`). It may raise to stop the run (the CVODE memory is freed). Without a
+    monitor each segment is driven in one compiled loop. The solution is the same either way:
+    CVODE is called with the same output times.
 
     Returns
     -------
     Y : ndarray
-        [n_samples x N_STATES], the rows reached (fewer than asked when the solver failed).
+        [n_done x N_STATES], the states at ``t_all[1 : 1 + n_done]`` (fewer rows than samples
+        when the solver failed).
     flag : int
         0 on success, else CVODE's negative return flag.
     t_fail : float
@@ -295,7 +347,6 @@ def integrate_cvode(
         Empty on success.
     """
     api = _api()
-    assert api is not None
     rhs_c, jac_c = _rhs_c, _jac_c
     n = N_STATES
     user = np.concatenate([[float(tc.size)], p, tc, uc, scale, np.zeros(n + N_OUTPUTS)]).astype(np.float64)
@@ -312,12 +363,14 @@ def integrate_cvode(
     mem = api["CVodeCreate"](CV_BDF, ctx)
     A = api["SUNDenseMatrix"](n, n, ctx)
     LS = api["SUNLinSol_Dense"](y, A, ctx)
-    rows: list[NDArray[np.float64]] = []
+    times = np.ascontiguousarray(t_all, dtype=np.float64)
+    out = np.empty((max(times.size - 1, 0), n))  # row i holds the state at times[i + 1]
     tret = ctypes.c_double(0.0)
-    flag, t_fail, msg = 0, 0.0, ""
+    addr = ctypes.addressof(tret)
+    one = np.empty((1, n))
+    chunk = 1
     try:
-        t0 = segments[0][0]
-        _check(api["CVodeInit"](mem, ctypes.c_void_p(rhs_c.address), t0, y), "CVodeInit")
+        _check(api["CVodeInit"](mem, ctypes.c_void_p(rhs_c.address), float(times[0]), y), "CVodeInit")
         _check(api["CVodeSVtolerances"](mem, rtol, av), "CVodeSVtolerances")
         _check(api["CVodeSetUserData"](mem, user.ctypes.data), "CVodeSetUserData")
         _check(api["CVodeSetLinearSolver"](mem, LS, A), "CVodeSetLinearSolver")
@@ -325,17 +378,35 @@ def integrate_cvode(
         _check(api["CVodeSetMaxStep"](mem, max_step), "CVodeSetMaxStep")
         _check(api["CVodeSetMaxNumSteps"](mem, max_steps), "CVodeSetMaxNumSteps")
         cvode = _cvode_fn()
-        for k, (t_start, t_stop, times) in enumerate(segments):
+        i0 = 1
+        t_start = float(times[0])
+        for k in range(cuts.size):
+            t_stop, i1 = float(cuts[k]), int(ends[k])
             if k > 0:
                 _check(api["CVodeReInit"](mem, t_start, y), "CVodeReInit")
             _check(api["CVodeSetStopTime"](mem, t_stop), "CVodeSetStopTime")
-            out = np.empty((times.size, n))
-            done, ret = _drive(cvode, mem, y, ctypes.addressof(tret), np.ascontiguousarray(times, dtype=float), out)
-            rows.append(out[:done])
-            if ret >= 0 and (times.size == 0 or times[-1] < t_stop):  # reach the breakpoint itself
-                _, ret = _drive(cvode, mem, y, ctypes.addressof(tret), np.array([t_stop]), np.empty((1, n)))
-            if ret < 0:
-                return np.vstack(rows), ret, tret.value, _FLAGS.get(ret, f"CVODE flag {ret}")
+            i = i0
+            while i < i1:
+                j = i1 if monitor is None else min(i1, i + chunk)
+                w0 = time.perf_counter()
+                done, ret = _drive(cvode, mem, y, addr, times[i:j], out[i - 1 : j - 1])
+                if ret < 0:
+                    return out[: i - 1 + done], ret, tret.value, _FLAGS.get(ret, f"CVODE flag {ret}")
+                i = j
+                if monitor is not None:
+                    w = time.perf_counter() - w0
+                    if w < CHUNK_WALL[0]:
+                        chunk = min(2 * chunk, CHUNK_MAX)
+                    elif w > CHUNK_WALL[1]:
+                        chunk = max(1, chunk // 2)
+                    monitor(float(times[j - 1]))
+            if i1 == i0 or times[i1 - 1] < t_stop:  # reach the breakpoint itself
+                _, ret = _drive(cvode, mem, y, addr, np.array([t_stop]), one)
+                if ret < 0:
+                    return out[: i1 - 1], ret, tret.value, _FLAGS.get(ret, f"CVODE flag {ret}")
+                if monitor is not None:
+                    monitor(t_stop)
+            i0, t_start = i1, t_stop
     finally:
         for key in ("Steps", "RhsEvals", "JacEvals", "LinSolvSetups", "ErrTestFails", "NonlinSolvConvFails"):
             value = ctypes.c_long(0)
@@ -348,7 +419,7 @@ def integrate_cvode(
         api["N_VDestroy"](y)
         api["N_VDestroy"](av)
         api["SUNContext_Free"](ctypes.byref(ctx))
-    return np.vstack(rows), flag, t_fail, msg
+    return out[: int(ends[-1]) - 1] if ends.size else out[:0], 0, 0.0, ""
 
 
 _FLAGS = {

@@ -17,3 +17,7 @@ class ConfigError(ValueError):
 
 class SimulationError(RuntimeError):
     """The integrator failed; the message names the time and the state."""
+
+
+class OutputError(ValueError):
+    """An output path dathc must not or cannot write (it names the option and what to change)."""

@@ -48,7 +48,8 @@ def explain_summary(summary: Mapping[str, Any]) -> str:
     Returns
     -------
     str
-        Numbered sentences, then the verdict.
+        Numbered sentences, then the verdict, then one ``Warning: ...`` line for each of the
+        summary's plausibility ``warnings`` (:func:`dathc.plausibility.check`).
     """
     events: list[Mapping[str, Any]] = list(summary.get("events", []))
     lines: list[str] = []
@@ -74,13 +75,11 @@ def explain_summary(summary: Mapping[str, Any]) -> str:
     up = _first(events, "upright")
     if up:
         items.append((up["t"], "the beam reached the upright stop"))
-    elif summary.get("erected") is False:
-        reason = summary.get("not_erected_reason", "")
+    elif summary.get("erected") is False:  # the reason is in the verdict line
         items.append(
             (
                 summary.get("retract_start") or 0.0,
-                f"the beam was NOT erected (max {summary.get('max_angle_deg', float('nan')):.1f} deg)"
-                + (f": {reason}" if reason else ""),
+                f"the beam was NOT erected (max {summary.get('max_angle_deg', float('nan')):.1f} deg)",
             )
         )
     for kind in ("first_mover", "margin4_sign", "stage1_reversal", "overspeed_onset", "peak_speed"):
@@ -100,12 +99,16 @@ def explain_summary(summary: Mapping[str, Any]) -> str:
             f"peak retraction speed {summary.get('peak_retraction_speed', 0.0) * 1e3:.0f} mm/s against a steady "
             f"{summary.get('steady_retraction_speed', 0.0) * 1e3:.0f} mm/s."
         )
+    elif summary.get("erected") is False:
+        lines.append(f"Verdict: {headline(summary)} (never lowered from the top, so no overspeed verdict).")
     else:
         lines.append(
             "Verdict: no overspeed descent; peak retraction speed "
             f"{summary.get('peak_retraction_speed', 0.0) * 1e3:.0f} mm/s, steady "
             f"{summary.get('steady_retraction_speed', 0.0) * 1e3:.0f} mm/s."
         )
+    for w in summary.get("warnings") or []:
+        lines.append(f"Warning: {w}")
     return "\n".join(lines)
 
 

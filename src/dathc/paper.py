@@ -39,7 +39,11 @@ def run(case_number: int, load: str, *, rtol: float | None = None, t_end: float 
 def simulate_design(
     d1: float, d2: float, d3: float, d4: float, beam: BeamParameters, *, relief_pressure: float | None = None
 ) -> SimulationResult:
-    """Simulate any design [m] on the paper's rig with the given beam (used by design verification)."""
+    """Simulate any design [m] on the paper's rig with the given beam and relief pressure [Pa].
+
+    Everything else is the paper's rig (strokes, pump, command). ``dathc design --verify`` does not
+    use this: it simulates the rig its requirements describe (:func:`dathc.design.verify.rig`).
+    """
     supply = SupplyParameters() if relief_pressure is None else SupplyParameters(p_k3=relief_pressure)
     sp = SystemParameters(cylinder=CylinderParameters(d1=d1, d2=d2, d3=d3, d4=d4), beam=beam, supply=supply)
     return simulate(sp)

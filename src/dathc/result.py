@@ -9,7 +9,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:
+    from collections.abc import Sequence
+    from pathlib import Path
+
     import pandas as pd
+    from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
 COLUMNS: tuple[tuple[str, str, str], ...] = (
@@ -55,7 +59,7 @@ class Event:
         return {"t": self.t, "kind": self.kind, "text": self.text}
 
 
-@dataclass
+@dataclass(repr=False)
 class SimulationResult:
     """Outcome of one simulation.
 
@@ -79,15 +83,147 @@ class SimulationResult:
     def __getitem__(self, name: str) -> NDArray[np.float64]:
         return self.data[name]
 
+    # ------------------------------------------------------------------ identity and display
+
+    def _who(self) -> str:
+        """``case 3, load F1`` (either part only if known), or an empty string."""
+        case = self.meta.get("case", self.summary.get("case"))
+        load = self.meta.get("load", self.summary.get("load"))
+        parts = ([f"case {case}"] if case is not None else []) + ([f"load {load}"] if load is not None else [])
+        return ", ".join(parts)
+
+    def _headline(self) -> str | None:
+        """The one-line verdict, None for a summary without one."""
+        from .explain import headline
+
+        if "erected" not in self.summary and "overspeed_descent" not in self.summary:
+            return None
+        return headline(self.summary)
+
+    def _span(self) -> tuple[float, int]:
+        t = self.data.get("t")
+        if t is None or len(t) == 0:
+            return 0.0, 0
+        return float(t[-1] - t[0]), len(t)
+
+    def __repr__(self) -> str:
+        duration, n = self._span()
+        parts = [p for p in (self._who(), f"{duration:.2f} s", f"{n} samples", self._headline()) if p]
+        return f"SimulationResult({', '.join(parts)})"
+
+    def _repr_html_(self) -> str:
+        """A small table of the key numbers (Jupyter)."""
+        import html
+
+        s = self.summary
+        duration, n = self._span()
+        erected = s.get("erected")
+
+        def num(key: str, scale: float, fmt: str) -> str:
+            v = s.get(key)
+            return "" if not isinstance(v, int | float) or isinstance(v, bool) else format(v * scale, fmt)
+
+        rows: list[tuple[str, str]] = []
+        who = self._who()
+        if who:
+            rows.append(("run", who))
+        head = self._headline()
+        if head is not None:
+            rows.append(("verdict", head))
+        if "lambda" in s:
+            rows.append(("lambda (Eq. 9)", num("lambda", 1.0, ".2f")))
+        if erected is not None:
+            rows.append(("erected", "yes" if erected else "no"))
+        if "max_angle_deg" in s:
+            rows.append(("max beam angle [deg]", num("max_angle_deg", 1.0, ".1f")))
+        if "peak_retraction_speed" in s:  # a run never erected never lowers from the top: no peak speed
+            peak = "" if erected is False else num("peak_retraction_speed", 1e3, ".0f")
+            rows.append(("peak retraction speed [mm/s]", peak))
+        if "steady_retraction_speed" in s:
+            rows.append(("steady retraction speed [mm/s]", num("steady_retraction_speed", 1e3, ".0f")))
+        if "onset_time" in s:
+            rows.append(("onset of overspeed [s]", num("onset_time", 1.0, ".2f")))
+        if "relief_pressure" in s:
+            rows.append(("relief setting [MPa]", num("relief_pressure", 1e-6, ".1f")))
+        rows.append(("duration [s]", f"{duration:.2f}"))
+        rows.append(("samples", str(n)))
+        h = html.escape
+        body = "".join(
+            f'<tr><th style="text-align:left">{h(k)}</th><td style="text-align:left">{h(v)}</td></tr>' for k, v in rows
+        )
+        warnings = [str(w) for w in s.get("warnings", []) or []]
+        if warnings:
+            items = "".join(f"<li>{h(w)}</li>" for w in warnings)
+            body += (
+                '<tr><th style="text-align:left">warnings</th>'
+                f'<td style="text-align:left"><ul style="margin:0;padding-left:1.2em">{items}</ul></td></tr>'
+            )
+        return f"<table><caption>SimulationResult</caption>{body}</table>"
+
+    # ------------------------------------------------------------------ data
+
     def to_frame(self, extra: bool = False) -> pd.DataFrame:
-        """The time series as a pandas DataFrame; ``extra=True`` adds the diagnostic columns."""
+        """The time series as a pandas DataFrame, SI, time [s] as the index ``"t"``.
+
+        Parameters
+        ----------
+        extra : bool
+            Add the diagnostic columns of :data:`EXTRA_COLUMNS`.
+
+        Returns
+        -------
+        DataFrame
+            One column per quantity of :data:`COLUMNS` (after ``t``), the index ``"t"`` [s];
+            ``df.attrs["units"]`` maps each column to its unit, and ``df.attrs`` holds ``case``
+            and ``load`` when known. The same shape as :func:`dathc.rundir.load_run` returns.
+        """
         import pandas as pd
 
-        names = [c[0] for c in COLUMNS] + ([c[0] for c in EXTRA_COLUMNS] if extra else [])
-        return pd.DataFrame({n: self.data[n] for n in names if n in self.data})
+        spec = COLUMNS + (EXTRA_COLUMNS if extra else ())
+        names = [n for n, _, _ in spec if n != "t" and n in self.data]
+        index = pd.Index(np.asarray(self.data["t"], dtype=float), name="t")
+        df = pd.DataFrame({n: self.data[n] for n in names}, index=index)
+        units = {n: u for n, u, _ in spec if n in names}
+        attrs: dict[str, Any] = {"units": units}
+        for key in ("case", "load"):
+            value = self.meta.get(key, self.summary.get(key))
+            if value is not None:
+                attrs[key] = value
+        df.attrs.update(attrs)
+        return df
 
-    def plot(self, path: str | None = None) -> Figure:
-        """Positions, speeds, pressures, beam angle and margin (4); saved to ``path`` if given."""
+    def plot(
+        self,
+        path: str | Path | None = None,
+        *,
+        panels: str | Sequence[str] | None = None,
+        ax: Axes | Sequence[Axes] | None = None,
+        fig: Figure | None = None,
+    ) -> Figure:
+        """Positions, speeds, pressures, beam angle and margin (4), as a pyplot-free Figure.
+
+        Never changes the matplotlib backend: in a notebook the returned figure shows inline; to
+        draw into your own figure pass ``fig=plt.figure()`` or ``ax=``.
+
+        Parameters
+        ----------
+        path : str or Path, optional
+            File to write: PNG, SVG or PDF after its suffix (any other suffix is a ValueError).
+        panels : str or sequence of str, optional
+            Which panels, from ``displacement``, ``velocity``, ``pressure``, ``angle``, ``margin``
+            (default all five).
+        ax : Axes or sequence of Axes, optional
+            Draw into these axes, one per panel: ``res.plot(ax=ax, panels="velocity")``.
+        fig : Figure, optional
+            An empty figure to draw the panels into.
+
+        Returns
+        -------
+        Figure
+            The figure drawn into.
+        """
         from .plotting import plot_run
 
-        return plot_run(self.to_frame(), self.summary, path=path)
+        summary: dict[str, Any] = {k: self.meta[k] for k in ("case", "load") if k in self.meta}
+        summary.update(self.summary)
+        return plot_run(self.to_frame(), summary, path=path, panels=panels, ax=ax, fig=fig)

@@ -1,7 +1,12 @@
-"""Saving runs: a run directory appears complete or not at all.
+"""Run files: the time series and summary of a run, written and read back.
 
-Files are written into a temporary sibling directory that is renamed into place at the end,
-so an interrupted or failed run leaves no directory that looks complete.
+A run directory (``dathc simulate --out DIR``) holds ``timeseries.csv`` (or ``.parquet``),
+``summary.json`` and ``system.toml``; a study directory (``dathc reproduce``) holds one
+``<case>-<load>.csv`` per run (see :mod:`dathc.studydir`). Where and how directories are created,
+replaced and protected is :mod:`dathc.outputs`' job.
+
+The CSV has one plain header row of column names (SI units, listed in :data:`dathc.result.COLUMNS`
+and in the run's ``summary.json`` under ``units``), so ``pandas.read_csv(path)`` reads it as is.
 """
 
 from __future__ import annotations
@@ -9,17 +14,34 @@ from __future__ import annotations
 import json
 import math
 import os
-import shutil
-import tempfile
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
+from .errors import ConfigError
+from .outputs import atomic_write, prepare_dir
 from .result import COLUMNS, SimulationResult
 
 if TYPE_CHECKING:
     import pandas as pd
+
+__all__ = [
+    "UNITS",
+    "atomic_write",
+    "load_run",
+    "run_summary",
+    "save_run",
+    "to_json",
+    "write_run_files",
+    "write_timeseries",
+]
+
+UNITS: dict[str, str] = {n: u for n, u, _ in COLUMNS}
+"""Unit of every time-series column (SI)."""
+
+_META_KEYS = ("case", "load", "rtol", "dt_out", "solver")
 
 
 def _clean(obj: Any) -> Any:
@@ -39,130 +61,150 @@ def to_json(obj: Any) -> str:
     return json.dumps(_clean(obj), indent=2)
 
 
-@contextmanager
-def atomic_dir(target: Path, *, replace: bool = True) -> Iterator[Path]:
-    """Yield a temporary directory that becomes ``target`` only if the block succeeds."""
-    target = Path(target)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.partial-", dir=target.parent))
-    try:
-        yield tmp
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    if target.exists():
-        if not replace:
-            shutil.rmtree(tmp, ignore_errors=True)
-            raise FileExistsError(f"{target} exists")
-        old = target.with_name(f".{target.name}.old-{os.getpid()}")
-        target.rename(old)
-        tmp.rename(target)
-        shutil.rmtree(old, ignore_errors=True)
-    else:
-        tmp.rename(target)
+def _matrix(res: SimulationResult) -> np.ndarray:
+    return np.column_stack([np.asarray(res.data[n], dtype=float) for n, _, _ in COLUMNS])
 
 
-def atomic_write(path: Path, write: Callable[[Path], object]) -> None:
-    """Write a file via a temporary sibling and rename it into place."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, name = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    os.close(fd)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(name, 0o666 & ~umask)  # mkstemp makes 0600; give the file the permissions open() would
-    try:
-        write(Path(name))
-        os.replace(name, path)
-    except BaseException:
-        Path(name).unlink(missing_ok=True)
-        raise
+def write_timeseries(res: SimulationResult, path: Path, fmt: str = "csv") -> None:
+    """Write the time series (the columns of :data:`COLUMNS`, SI) to ``path`` as CSV or Parquet.
 
-
-def write_timeseries_csv(res: SimulationResult, path: Path) -> None:
-    """``timeseries.csv``: ``#`` metadata lines, a header row, then one row per sample (SI)."""
-    df = res.to_frame()
-    with open(path, "w", encoding="utf-8", newline="") as fh:
-        fh.write("# dathc time series; SI units: " + ", ".join(f"{n} [{u}]" for n, u, _ in COLUMNS) + "\n")
-        for key in ("case", "load", "rtol", "dt_out", "solver"):
-            if key in res.meta:
-                fh.write(f"# {key}: {res.meta[key]}\n")
-        df.to_csv(fh, index=False, float_format="%.9g")
-
-
-def write_timeseries_parquet(res: SimulationResult, path: Path) -> None:
-    """``timeseries.parquet``: the same columns as the CSV (SI), metadata in the file's key-value store."""
+    CSV: a plain header row, then one row per sample with 9 significant digits. Parquet: the same
+    columns, units and case/load/solver settings in the file's key-value metadata.
+    """
+    if fmt == "csv":
+        with open(path, "w", encoding="utf-8", newline="") as fh:
+            np.savetxt(fh, _matrix(res), fmt="%.9g", delimiter=",", header=",".join(UNITS), comments="")
+        return
+    if fmt != "parquet":
+        raise ValueError(f"format: {fmt!r} must be csv or parquet")
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    table = pa.Table.from_pandas(res.to_frame(), preserve_index=False)
-    meta = {"dathc.units": json.dumps({n: u for n, u, _ in COLUMNS})}
-    meta.update({f"dathc.{k}": str(res.meta[k]) for k in ("case", "load", "rtol", "dt_out", "solver") if k in res.meta})
-    table = table.replace_schema_metadata(
-        {**(table.schema.metadata or {}), **{k.encode(): v.encode() for k, v in meta.items()}}
-    )
+    table = pa.table({n: np.asarray(res.data[n], dtype=float) for n in UNITS})
+    meta = {"dathc.units": json.dumps(UNITS)}
+    meta.update({f"dathc.{k}": str(res.meta[k]) for k in _META_KEYS if k in res.meta})
+    table = table.replace_schema_metadata({k.encode(): v.encode() for k, v in meta.items()})
     pq.write_table(table, path)
+
+
+def run_summary(res: SimulationResult) -> dict[str, Any]:
+    """What ``summary.json`` holds: the summary without bulky fields, the events, the units."""
+    out = {k: v for k, v in res.summary.items() if k != "intervals"}
+    out["events"] = [e.to_dict() for e in res.events]
+    return out
+
+
+def write_run_files(
+    res: SimulationResult, directory: Path, *, fmt: str = "csv", extra: Mapping[str, Callable[[Path], object]] = {}
+) -> None:
+    """Write ``timeseries.<fmt>``, ``summary.json`` and ``extra`` files into ``directory``."""
+    write_timeseries(res, directory / f"timeseries.{fmt}", fmt)
+    summary = {**run_summary(res), "units": UNITS}
+    (directory / "summary.json").write_text(to_json(summary), encoding="utf-8")
+    for name, fn in extra.items():
+        fn(directory / name)
 
 
 def save_run(
     res: SimulationResult,
-    out: Path,
+    out: str | os.PathLike[str],
     *,
-    extra: dict[str, Callable[[Path], object]] | None = None,
+    extra: Mapping[str, Callable[[Path], object]] | None = None,
     fmt: str = "csv",
+    force: bool = False,
 ) -> Path:
-    """Save ``timeseries.csv`` (or ``.parquet`` with ``fmt="parquet"``) and ``summary.json`` (plus ``extra``
-    files) into ``out``, atomically."""
+    """Save a run into the new run directory ``out``; it appears complete or not at all.
+
+    A previous dathc run directory is replaced only with ``force``; anything else that exists at
+    ``out`` is refused (:class:`dathc.errors.OutputError`, see :mod:`dathc.outputs`).
+    """
     if fmt not in ("csv", "parquet"):
         raise ValueError(f"format: {fmt!r} must be csv or parquet")
-    with atomic_dir(Path(out)) as tmp:
-        if fmt == "parquet":
-            write_timeseries_parquet(res, tmp / "timeseries.parquet")
-        else:
-            write_timeseries_csv(res, tmp / "timeseries.csv")
-        summary = {**res.summary, "events": [e.to_dict() for e in res.events]}
-        (tmp / "summary.json").write_text(to_json(summary), encoding="utf-8")
-        for name, fn in (extra or {}).items():
-            fn(tmp / name)
+    with prepare_dir(out, kind="run", force=force) as d:
+        write_run_files(res, d.path, fmt=fmt, extra=extra or {})
     return Path(out)
 
 
-def load_run(run_dir: Path) -> tuple[pd.DataFrame, dict[str, Any]]:
-    """Read a saved run directory: the time series (CSV or Parquet) and ``summary.json``.
+# --------------------------------------------------------------------------- reading
+
+
+def _locate(path: Path) -> tuple[Path, Path]:
+    """``(time-series file, summary file)`` of a run directory or of one run in a study directory.
+
+    A study run is named by its stem or file: ``STUDY/3-F1`` or ``STUDY/3-F1.csv``.
+    """
+    from .studydir import is_study, study_run_files
+
+    if path.is_dir():
+        for name in ("timeseries.parquet", "timeseries.csv"):
+            if (path / name).is_file():
+                if not (path / "summary.json").is_file():
+                    raise ConfigError(f"{path}: not a run directory (no summary.json)")
+                return path / name, path / "summary.json"
+        if is_study(path):
+            raise ConfigError(f"{path}: is a study directory; name one of its runs, for example {path / '3-F1'}")
+        raise ConfigError(f"{path}: not a run directory (no timeseries.csv or timeseries.parquet)")
+    found = study_run_files(path.parent, path.name)
+    if found is None:
+        raise ConfigError(f"{path}: no such run directory (nor a run of a study directory)")
+    return found
+
+
+def _read_summary(path: Path, run_key: str | None) -> dict[str, Any]:
+    from .studydir import study_run_summary
+
+    if run_key is not None:
+        return study_run_summary(path, run_key)
+    try:
+        summary = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise ConfigError(f"{path}: unreadable summary ({str(exc).splitlines()[0]})") from None
+    if not isinstance(summary, dict):
+        raise ConfigError(f"{path}: expected one run's summary (a JSON object)")
+    return summary
+
+
+def _read_frame(path: Path) -> pd.DataFrame:
+    import pandas as pd
+
+    try:
+        if path.suffix == ".parquet":
+            frame = pd.read_parquet(path)
+        else:
+            frame = pd.read_csv(path, comment="#")  # '#' lines: files of dathc 0.1
+    except (ValueError, OSError, ImportError) as exc:  # pandas' parser errors are ValueErrors
+        raise ConfigError(f"{path}: unreadable time series ({str(exc).splitlines()[0]})") from None
+    missing = [c for c in UNITS if c not in frame.columns]
+    if missing:
+        raise ConfigError(f"{path}: missing column {missing[0]!r} (expected {', '.join(UNITS)})")
+    for c in UNITS:
+        col = frame[c]
+        if not pd.api.types.is_numeric_dtype(col) or pd.api.types.is_bool_dtype(col):
+            bad = pd.to_numeric(col, errors="coerce").isna() & col.notna()
+            row = int(np.argmax(bad.to_numpy())) if bad.any() else 0
+            raise ConfigError(f"{path}: column {c!r} holds text ({str(col.iloc[row])[:20]!r} in data row {row + 1})")
+    if len(frame) < 2:
+        raise ConfigError(f"{path}: holds {len(frame)} samples; a run has at least two")
+    return frame.astype(float).set_index("t")
+
+
+def load_run(run: str | os.PathLike[str]) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """Read a saved run: its time series (indexed by ``t`` [s], SI columns) and its summary.
+
+    ``run`` is a run directory, or one run of a study directory (``STUDY/3-F1``).
 
     Raises
     ------
     ConfigError
-        When the directory, its time series or its summary is missing or unreadable.
+        When the run, its time series or its summary is missing, unreadable or edited out of shape
+        (one line naming the file and the key or column).
     """
-    import pandas as pd
+    from .summary_schema import validate_summary
 
-    from .errors import ConfigError
-
-    d = Path(run_dir)
-    if not d.is_dir():
-        raise ConfigError(f"{d}: no such run directory")
-    summary_path = d / "summary.json"
-    if not summary_path.is_file():
-        raise ConfigError(f"{d}: not a run directory (no summary.json)")
-    try:
-        summary = json.loads(summary_path.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise ConfigError(f"{summary_path}: malformed JSON ({exc})") from None
-    if not isinstance(summary, dict):
-        raise ConfigError(f"{summary_path}: expected one run's summary (a JSON object)")
-    try:
-        if (d / "timeseries.parquet").is_file():
-            name, frame = "timeseries.parquet", pd.read_parquet(d / "timeseries.parquet")
-        elif (d / "timeseries.csv").is_file():
-            name, frame = "timeseries.csv", pd.read_csv(d / "timeseries.csv", comment="#")
-        else:
-            raise ConfigError(f"{d}: no timeseries.csv or timeseries.parquet")
-    except (ValueError, OSError) as exc:  # pandas' parser errors are ValueErrors
-        if isinstance(exc, ConfigError):
-            raise
-        raise ConfigError(f"{d}: unreadable time series ({str(exc).splitlines()[0]})") from None
-    missing = [c for c, _, _ in COLUMNS if c not in frame.columns]
-    if missing:
-        raise ConfigError(f"{d / name}: missing column {missing[0]!r} (expected {', '.join(c for c, _, _ in COLUMNS)})")
+    path = Path(run)
+    series, summary_path = _locate(path)
+    run_key = None if series.parent == path else series.stem
+    summary = validate_summary(_read_summary(summary_path, run_key), str(summary_path))
+    frame = _read_frame(series)
+    frame.attrs["units"] = {k: v for k, v in UNITS.items() if k != "t"}
     return frame, summary

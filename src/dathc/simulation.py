@@ -7,10 +7,11 @@ from typing import Any
 
 import numpy as np
 
+from . import plausibility
 from .constraint import structural_parameter
 from .detect import DetectorSettings, detect
 from .result import Event, SimulationResult
-from .solver import DEFAULT_DT_OUT, DEFAULT_RTOL, SOLVER_NAMES, default_method, integrate
+from .solver import DEFAULT_DT_OUT, DEFAULT_RTOL, SOLVER_NAMES, ProgressCallback, default_method, integrate
 from .state import N_STATES, NAMES, P1, P2, P_A, P_B, P_PUMP, P_S, V1, V2, X1, X2, XS
 from .system import OUTPUT_NAMES, SystemParameters
 
@@ -23,6 +24,8 @@ def simulate(
     t_end: float | None = None,
     detector: DetectorSettings | None = None,
     meta: dict[str, Any] | None = None,
+    progress: ProgressCallback | None = None,
+    max_wall_time: float | None = None,
 ) -> SimulationResult:
     """Simulate the erecting system from rest through the command profile.
 
@@ -40,13 +43,28 @@ def simulate(
         Thresholds of the overspeed-descent detector.
     meta : dict, optional
         Extra metadata stored with the result (case, load, ...).
+    progress : callable, optional
+        ``progress(t, t_end)`` [s], called at most every 0.2 s of wall time while the integration
+        runs and once at its end (see :func:`dathc.solver.integrate`).
+    max_wall_time : float, optional
+        Wall-time budget of the integration [s]; ``None`` (default): no limit.
 
     Returns
     -------
     SimulationResult
-        Time series (``.to_frame()``), summary, events.
+        Time series (``.to_frame()``), summary, events. Besides the detector's verdict
+        (:func:`dathc.detect.detect`) the summary holds ``lambda`` (Eq. 9), ``not_erected_reason``
+        (only when the beam was not erected: what limited the run), ``relief_pressure`` [Pa] (the
+        run's ``supply.p_k3``), ``peak_pressures`` (``{"p1", "p2", "p_supply"}`` maxima [Pa]),
+        ``warnings`` (one line per implausible finding, :func:`dathc.plausibility.check`) and
+        ``plausible`` (no warning).
+
+    Raises
+    ------
+    SimulationError
+        When the integrator fails or the run exceeds ``max_wall_time``.
     """
-    t, Y, D = integrate(sp, rtol=rtol, dt_out=dt_out, t_end=t_end)
+    t, Y, D = integrate(sp, rtol=rtol, dt_out=dt_out, t_end=t_end, progress=progress, max_wall_time=max_wall_time)
     out = {name: D[:, N_STATES + i] for i, name in enumerate(OUTPUT_NAMES)}
     data = {
         "t": t,
@@ -74,14 +92,21 @@ def simulate(
         "f01": out["f01"],
         "f12": out["f12"],
     }
+    data = {k: np.ascontiguousarray(v) for k, v in data.items()}  # own columns, so Y and D can be freed
     cy = sp.cylinder
     a = cy.areas
     data["margin4"] = _margin4(data, sp, out["sin_psi"])
+    del Y, D, out
     summary = detect(data, a.S2, a.S4, sp.beam.phi_max, detector)
     lam = structural_parameter(cy.d1, cy.d2, cy.d3, cy.d4)
     summary = {"lambda": lam, **summary}
     if not summary["erected"]:
         summary["not_erected_reason"] = _stall_reason(data, sp)
+    summary["relief_pressure"] = sp.supply.p_k3
+    summary["peak_pressures"] = plausibility.peak_pressures(data)
+    found = plausibility.check(data, plausibility.limits(sp))
+    summary["warnings"] = found
+    summary["plausible"] = not found
     events = _events(data, summary, sp)
     info = {
         "rtol": DEFAULT_RTOL if rtol is None else rtol,
@@ -115,23 +140,77 @@ def _margin4(data: dict[str, np.ndarray], sp: SystemParameters, sin_psi: np.ndar
     )
 
 
+def _fixed(x: float, digits: int) -> str:
+    """``x`` with ``digits`` decimals, never ``-0.00``."""
+    return f"{round(x, digits) + 0.0:.{digits}f}"
+
+
+MOVING_SPEED = 1e-3
+"""Extension speed above which the beam counts as still rising [m/s] (the detector's threshold)."""
+
+
 def _stall_reason(data: dict[str, np.ndarray], sp: SystemParameters) -> str:
+    """Why the beam did not reach its upright stop, read from what the run shows.
+
+    The extend phase runs from the first sample with an extend command (``u > 0``) to the next
+    retract command (``u < 0``) or the end of the run. At its last sample:
+
+    * no extend command at all: ``"the command never extended the cylinder ..."``;
+    * the beam still rising (``v2 > 1 mm/s``): ``"still rising at 45 mm/s (stage 2 moving, 87.7 deg)
+      when the extend command ended at 50.00 s"``;
+    * both stages at the end of their strokes: the cylinder is too short for the upright stop;
+    * at rest with the relief valve open (supply pressure above ``p_tank + 0.99 p_k3``) and that
+      pressure reaching the cylinder (``p1`` within 10 % of it): the stage that should move next,
+      the pressure it needs, ``(F + p2 S_back) / A`` (Eqs. 1-2 with the stage on its stop:
+      ``A = S1 + S3``, ``S_back = S2`` for stage 1 carrying stage 2, ``A = S3``, ``S_back = S4`` for
+      stage 2) and the relief setting;
+    * otherwise what was seen: angle, speed, supply pressure against the relief setting, ``p1``
+      and the command (and, with the relief open but ``p1`` far below it, that the flow is
+      throttled before the cylinder).
+    """
     t, u = data["t"], data["u"]
-    before = ~(u < 0) & (t < (t[u < 0][0] if (u < 0).any() else np.inf))
-    x1 = data["x1"][before]
-    k = int(np.argmax(data["phi"][before]))
-    stage = 1 if float(np.max(x1)) < sp.cylinder.x1max - 1e-3 else 2
-    if data["v2"][before][-1] > 1e-3:
+    ext = np.flatnonzero(u > 0.0)
+    if ext.size == 0:
+        return f"the command never extended the cylinder (the PDCV command peaked at {float(np.max(u)) * 100:+.0f} %)"
+    i0 = int(ext[0])
+    later = np.flatnonzero(u[i0:] < 0.0)
+    i1 = i0 + int(later[0]) if later.size else t.size
+    e = i1 - 1
+    when = f"when the extend command ended at {t[i1]:.2f} s" if i1 < t.size else f"when the run ended at {t[e]:.2f} s"
+    cy, a = sp.cylinder, sp.cylinder.areas
+    deg = round(math.degrees(float(data["phi"][e])), 1) + 0.0  # no "-0.0"
+    v1, v2 = float(data["v1"][e]), float(data["v2"][e])
+    stage = 1 if float(data["x1"][e]) < cy.x1max - 1e-3 else 2
+    if v2 > MOVING_SPEED:
+        moving = 1 if v1 > MOVING_SPEED else 2
+        return f"still rising at {v2 * 1e3:.0f} mm/s (stage {moving} moving, {deg:.1f} deg) {when}"
+    x1e, xre = float(data["x1"][e]), float(data["x2"][e]) - float(data["x1"][e])
+    if x1e >= cy.x1max - 1e-3 and xre >= cy.x12max - 1e-3:
         return (
-            f"still rising at {data['v2'][before][-1] * 1e3:.0f} mm/s (stage {stage} moving, "
-            f"{math.degrees(float(data['phi'][before][-1])):.1f} deg) when the extend command ended"
+            f"the cylinder is fully extended ({cy.x1max * 1e3:.0f} + {cy.x12max * 1e3:.0f} mm) at {deg:.1f} deg, "
+            f"short of the upright stop at {math.degrees(sp.beam.phi_max):g} deg"
         )
-    area = sp.cylinder.areas.S1 + sp.cylinder.areas.S3 if stage == 1 else sp.cylinder.areas.S3
-    need = float(data["F"][k]) / area
-    return (
-        f"stage {stage} stalled at {math.degrees(float(data['phi'][k])):.1f} deg: it needs about {need / 1e6:.1f} MPa "
-        f"on {area * 1e4:.0f} cm^2 and the relief valve limits the supply to {sp.supply.p_k3 / 1e6:.0f} MPa"
+    p_t, relief = sp.fluid.p_tank, sp.supply.p_k3
+    ps, p1, p2 = float(data["p_supply"][e]), float(data["p1"][e]), float(data["p2"][e])
+    cmd = f"{float(u[e]) * 100:+.3g} %"
+    relief_open = ps - p_t >= 0.99 * relief
+    if relief_open and p1 - p_t >= 0.9 * (ps - p_t):
+        area, back = (a.S1 + a.S3, a.S2) if stage == 1 else (a.S3, a.S4)
+        need = (float(data["F"][e]) + (p2 - p_t) * back) / area
+        return (
+            f"stage {stage} stalled at {deg:.1f} deg: it needs about {need / 1e6:.1f} MPa on {area * 1e4:.0f} cm^2 "
+            f"and the relief valve limits the supply to {relief / 1e6:.3g} MPa"
+        )
+    seen = (
+        f"stopped at {deg:.1f} deg {when}: stage {stage} at {_fixed(v2 * 1e3, 1)} mm/s, supply "
+        f"{_fixed(ps / 1e6, 2)} MPa (relief setting {relief / 1e6:.3g} MPa), p1 {_fixed(p1 / 1e6, 2)} MPa, "
+        f"PDCV command {cmd}"
     )
+    if relief_open:
+        seen += (
+            "; the supply is at the relief setting but p1 is far below it: the flow is throttled before the cylinder"
+        )
+    return seen
 
 
 def _events(data: dict[str, np.ndarray], summary: dict[str, Any], sp: SystemParameters) -> list[Event]:

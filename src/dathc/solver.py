@@ -1,5 +1,8 @@
 """Integration of the system: stiff, error-controlled, restarted at every command breakpoint.
 
+Long runs are bounded and observable: at most :data:`MAX_SAMPLES` output samples, an optional
+``progress(t, t_end)`` callback and an optional wall-time budget (``max_wall_time``).
+
 Default method: SUNDIALS CVODE (variable-order BDF, dense Newton) called through its C interface
 (:mod:`dathc.cvode`) with the compiled right-hand side and Jacobian of :mod:`dathc.system`, so the
 integrator never calls back into Python. Fallback, and the method of the oil-volume audit:
@@ -9,7 +12,13 @@ See ``docs/solver.md`` for the measurements behind the choice.
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import time
+import warnings
+from collections.abc import Callable
+from functools import lru_cache
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -43,11 +52,22 @@ RTOL_MAX = 1e-6
 in ``docs/solver.md`` (worst max |dx2| 0.87 mm over the 48 runs, no verdict changed); looser
 tolerances flip verdicts (25 of 48 at 1e-2, 9 at 1e-3)."""
 
-MAX_SAMPLES = 10_000_000
-"""Most output samples of one run (1e5 s at 10 ms; about 1 GB of states)."""
+MAX_SAMPLES = 1_000_000
+"""Most output samples of one run: 10 000 s at the default 10 ms. A result holds 25 time-series
+columns of 8 bytes per sample (:data:`BYTES_PER_SAMPLE`, 200 MB at the limit); a longer run needs a
+longer ``dt_out`` (up to 0.01 s) or a shorter ``t_end``."""
+
+BYTES_PER_SAMPLE = 25 * 8
+"""Memory of one output sample in a :class:`~dathc.result.SimulationResult` [bytes]."""
 
 DEFAULT_DT_OUT = 0.01
 """Default output sampling [s]."""
+
+PROGRESS_INTERVAL = 0.2
+"""Least wall time between two calls of a ``progress`` callback [s]."""
+
+ProgressCallback = Callable[[float, float], None]
+"""``progress(t, t_end)``: simulated time reached and the stop time [s]."""
 
 
 def default_method(audit: bool = False) -> str:
@@ -62,6 +82,118 @@ SOLVER_NAMES = {
 }
 
 
+@lru_cache(maxsize=1)
+def _warn_fallback() -> None:
+    """Say once per process that the slower LSODA fallback runs, and why."""
+    warnings.warn(
+        f"dathc: the SUNDIALS CVODE integrator is not available ({cvode.unavailable_reason()}); "
+        "running the LSODA fallback (scipy), about 10x slower, same model and tolerances",
+        RuntimeWarning,
+        stacklevel=3,
+    )
+
+
+# Parameters whose value, far from the paper's rig, makes the system stiff: (component, field,
+# +1 when a larger value is stiffer, -1 when a smaller one is, SI unit).
+_STIFF: tuple[tuple[str, str, int, str], ...] = (
+    ("cylinder", "K01", 1, "N/m"),
+    ("cylinder", "K12", 1, "N/m"),
+    ("cylinder", "c01", 1, "N s/m"),
+    ("cylinder", "c12", 1, "N s/m"),
+    ("cylinder", "delta_c", -1, "m"),
+    ("cylinder", "v_s", -1, "m/s"),
+    ("cylinder", "k_f1", 1, "N s/m"),
+    ("cylinder", "k_f2", 1, "N s/m"),
+    ("cylinder", "m1", -1, "kg"),
+    ("cylinder", "m2", -1, "kg"),
+    ("cylinder", "V_dead1", -1, "m^3"),
+    ("cylinder", "V_dead2", -1, "m^3"),
+    ("beam", "K_stop", 1, "N m/rad"),
+    ("beam", "c_stop", 1, "N m s/rad"),
+    ("beam", "delta_c", -1, "rad"),
+    ("fluid", "beta", 1, "Pa"),
+    ("fluid", "eps", -1, ""),
+    ("fluid", "dp_low", -1, "Pa"),
+    ("pump", "V_p", -1, "m^3"),
+    ("supply", "V_r", -1, "m^3"),
+    ("supply", "k_r3", 1, "m^3/(s Pa)"),
+    ("supply", "k_c4", 1, "m^3/(s Pa)"),
+    ("pdcv", "p_tr", -1, "Pa"),
+    ("pdcv", "tau", -1, "s"),
+    ("counterbalance", "p_tr", -1, "Pa"),
+    ("counterbalance", "tau_m", -1, "s"),
+    ("counterbalance", "V_line", -1, "m^3"),
+    ("counterbalance", "k_c", 1, "m^3/(s Pa)"),
+)
+
+
+def stiffness_suspects(sp: SystemParameters, factor: float = 10.0, most: int = 3) -> list[str]:
+    """The parameters that make this system much stiffer than the paper's rig, worst first.
+
+    A parameter is named when it is at least ``factor`` times stiffer than the paper's default
+    (a contact stiffness or damping, a bulk modulus or flow gradient larger; a volume, mass,
+    time constant, orifice transition pressure or smoothing width smaller), e.g.
+    ``"cylinder.K01 = 1e+15 N/m (paper's rig: 1e+09 N/m)"``.
+    """
+    found: list[tuple[float, str]] = []
+    for comp, name, sense, unit in _STIFF:
+        obj = getattr(sp, comp)
+        default = next(f.default for f in dataclasses.fields(obj) if f.name == name)
+        value = getattr(obj, name)
+        if not (isinstance(default, float | int) and default > 0 and value > 0):
+            continue
+        ratio = (value / default) ** sense
+        u = f" {unit}" if unit else ""
+        if ratio >= factor:
+            found.append((ratio, f"{comp}.{name} = {value:.3g}{u} (paper's rig: {default:.3g}{u})"))
+    return [text for _, text in sorted(found, key=lambda f: -f[0])[:most]]
+
+
+def _stiff_advice(sp: SystemParameters) -> str:
+    suspects = stiffness_suspects(sp)
+    if suspects:
+        return "the system is very stiff: check " + ", ".join(suspects)
+    return (
+        "if the system is stiff, check the contact stiffnesses (cylinder.K01, cylinder.K12, beam.K_stop), "
+        "the orifice transition pressures (pdcv.p_tr, counterbalance.p_tr) and the small volumes "
+        "(pump.V_p, supply.V_r, counterbalance.V_line)"
+    )
+
+
+def _failure_advice(sp: SystemParameters, rtol: float) -> str:
+    tighter = f"; or try a tighter rtol (down to {RTOL_MIN:g})" if rtol > RTOL_MIN * (1 + 1e-12) else ""
+    return _stiff_advice(sp) + tighter
+
+
+def _seconds(x: float) -> str:
+    return f"{x:.0f}" if x >= 10 else f"{x:.2g}"
+
+
+class _Overtime(Exception):
+    """Raised by the monitor when the wall-time budget is spent."""
+
+    def __init__(self, t: float, elapsed: float) -> None:
+        super().__init__(t, elapsed)
+        self.t, self.elapsed = t, elapsed
+
+
+class _Monitor:
+    """Called with the simulated time reached: reports progress, enforces the wall-time budget."""
+
+    def __init__(self, t_end: float, progress: ProgressCallback | None, max_wall_time: float | None) -> None:
+        self.t_end, self.progress = t_end, progress
+        self.start = self.last = time.perf_counter()
+        self.deadline = None if max_wall_time is None else self.start + max_wall_time
+
+    def __call__(self, t: float) -> None:
+        now = time.perf_counter()
+        if self.deadline is not None and now > self.deadline:
+            raise _Overtime(t, now - self.start)
+        if self.progress is not None and now - self.last >= PROGRESS_INTERVAL:
+            self.last = now
+            self.progress(min(max(t, 0.0), self.t_end), self.t_end)
+
+
 def integrate(
     sp: SystemParameters,
     *,
@@ -71,8 +203,34 @@ def integrate(
     max_step: float = 0.5,
     audit: bool = False,
     method: str | None = None,
+    progress: ProgressCallback | None = None,
+    max_wall_time: float | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Integrate from rest to ``t_end`` and sample every ``dt_out``.
+
+    Parameters
+    ----------
+    sp : SystemParameters
+        The system, SI.
+    rtol : float, optional
+        Relative tolerance in [:data:`RTOL_MIN`, :data:`RTOL_MAX`] (default :data:`DEFAULT_RTOL`).
+    dt_out : float
+        Output sampling [s], at most 0.01.
+    t_end : float, optional
+        Stop time [s] (default: the end of the command profile); at most :data:`MAX_SAMPLES` samples.
+    max_step : float
+        Largest integrator step [s].
+    audit : bool
+        Integrate the four audit quadratures of :func:`dathc.system.rhs_audit` alongside (LSODA)
+        and append them to ``Y`` as its last columns.
+    method : str, optional
+        ``"cvode"`` (default where the SUNDIALS libraries load) or ``"lsoda"``.
+    progress : callable, optional
+        ``progress(t, t_end)`` [s], called at most every :data:`PROGRESS_INTERVAL` s of wall time
+        while the integration runs (CVODE: between chunks of output samples; LSODA: from its
+        right-hand-side calls), and once more with ``(t_end, t_end)`` at the end.
+    max_wall_time : float, optional
+        Wall-time budget of the integration [s]; ``None`` (default): no limit.
 
     Returns
     -------
@@ -84,14 +242,13 @@ def integrate(
         Derivatives and outputs at the samples, [n_t x (N_STATES + N_OUTPUTS)] (see
         :func:`dathc.system.evaluate`).
 
-    With ``audit=True`` the four audit quadratures of :func:`dathc.system.rhs_audit` are
-    integrated alongside (by LSODA) and appended to ``Y`` as its last columns. ``method`` is
-    ``"cvode"`` (default where the SUNDIALS libraries load) or ``"lsoda"``.
-
     Raises
     ------
     SimulationError
-        When the integrator fails, naming the time and the state.
+        When the integrator fails (naming the time and the state, and the parameters that make
+        the system stiff) or when the run exceeds ``max_wall_time``.
+    ValueError
+        For an rtol, dt_out, t_end or max_wall_time out of range.
     """
     rtol = DEFAULT_RTOL if rtol is None else float(rtol)
     if not (math.isfinite(rtol) and RTOL_MIN <= rtol <= RTOL_MAX):
@@ -100,14 +257,86 @@ def integrate(
         )
     if not (math.isfinite(dt_out) and 0 < dt_out <= 0.01 + 1e-15):
         raise ValueError(f"dt_out = {dt_out:g} s must be positive and at most 0.01 s")
-    p = pack(sp)
-    tc, uc = sp.command.arrays()
+    if max_wall_time is not None and not (math.isfinite(max_wall_time) and max_wall_time > 0):
+        raise ValueError(f"max_wall_time = {max_wall_time:g} s must be positive (or None for no limit)")
     t_stop = sp.command.t_end if t_end is None else float(t_end)
     if not (math.isfinite(t_stop) and t_stop > 0):
         raise ValueError(f"t_end = {t_stop:g} s must be positive")
+    n_samples = int(round(t_stop / dt_out)) + 1
+    if n_samples > MAX_SAMPLES + 1:
+        raise ValueError(
+            f"t_end = {t_stop:g} s at dt_out = {dt_out:g} s needs {n_samples - 1:,} output samples, more than the "
+            f"{MAX_SAMPLES:,} one run keeps (about {MAX_SAMPLES * BYTES_PER_SAMPLE / 1e6:.0f} MB): "
+            f"give a shorter t_end (at most {MAX_SAMPLES * dt_out:g} s at this dt_out)"
+            + (f" or a longer dt_out (up to 0.01 s: {MAX_SAMPLES * 0.01:g} s)" if dt_out < 0.01 - 1e-15 else "")
+        )
+    if method is None:
+        method = default_method(audit)
+        if method == "lsoda" and not audit:
+            _warn_fallback()
+    if method not in ("cvode", "lsoda"):
+        raise ValueError(f"method: {method!r} is not a solver (choose cvode or lsoda)")
+    if method == "cvode":
+        if audit:
+            raise ValueError("method: the oil-volume audit runs with lsoda")
+        if not cvode.available():
+            raise SimulationError(f"method cvode: the SUNDIALS libraries cannot be used: {cvode.unavailable_reason()}")
+    p = pack(sp)
+    tc, uc = sp.command.arrays()
     scale = np.asarray(SCALE)
     atol = rtol * scale
-    fun = rhs
+    t_all = np.linspace(0.0, t_stop, n_samples)
+    cuts, ends = _segments(t_all, sp.command.breakpoints(), t_stop)
+    y0 = initial_state(sp)
+    monitor = None if progress is None and max_wall_time is None else _Monitor(t_stop, progress, max_wall_time)
+    try:
+        if method == "cvode":
+            Y = _integrate_cvode(sp, p, tc, uc, y0, t_all, cuts, ends, rtol, atol, scale, max_step, monitor)
+        else:
+            Y = _integrate_lsoda(sp, p, tc, uc, y0, t_all, cuts, ends, rtol, atol, scale, max_step, audit, monitor)
+    except _Overtime as exc:
+        raise SimulationError(
+            f"run stopped after {_seconds(exc.elapsed)} s of computing at t = {exc.t:.1f} s of {t_stop:g} s "
+            f"(max_wall_time = {max_wall_time:g} s): {_stiff_advice(sp)}"
+            + ("" if stiffness_suspects(sp) else "; or give it more time")
+        ) from None
+    t = t_all[: Y.shape[0]]
+    D = outputs(t, np.ascontiguousarray(Y[:, :N_STATES]), p, tc, uc)
+    assert D.shape[1] == N_STATES + N_OUTPUTS and len(OUTPUT_NAMES) == N_OUTPUTS
+    if progress is not None:
+        progress(t_stop, t_stop)
+    return t, Y, D
+
+
+def _segments(
+    t_all: NDArray[np.float64], breakpoints: list[float], t_stop: float
+) -> tuple[NDArray[np.float64], NDArray[np.intp]]:
+    """The stretches between restarts: ``cuts[k]`` ends stretch ``k`` [s] (the last is ``t_stop``)
+    and its samples are ``t_all[ends[k - 1]:ends[k]]`` (``ends[-1]`` counts as 1), i.e. those in
+    ``(cuts[k - 1], cuts[k]]`` to within 1e-12 s. O(n log n) in the number of breakpoints."""
+    b = np.asarray(breakpoints, dtype=float)
+    cuts = np.append(b[(b > 0.0) & (b < t_stop)], t_stop)
+    ends = np.searchsorted(t_all, cuts + 1e-12, side="right")
+    return cuts, ends
+
+
+def _integrate_lsoda(
+    sp: SystemParameters,
+    p: NDArray[np.float64],
+    tc: NDArray[np.float64],
+    uc: NDArray[np.float64],
+    y0: NDArray[np.float64],
+    t_all: NDArray[np.float64],
+    cuts: NDArray[np.float64],
+    ends: NDArray[np.intp],
+    rtol: float,
+    atol: NDArray[np.float64],
+    scale: NDArray[np.float64],
+    max_step: float,
+    audit: bool,
+    monitor: _Monitor | None,
+) -> NDArray[np.float64]:
+    fun: Callable[..., Any] = rhs
     if audit:
         fun = rhs_audit
         atol = np.concatenate([atol, np.full(N_AUDIT, rtol * 1e-6)])
@@ -122,29 +351,22 @@ def integrate(
         jac_fn = jacobian_audit
     else:
         jac_fn = jacobian
-    if t_stop / dt_out > MAX_SAMPLES:
-        raise ValueError(
-            f"t_end = {t_stop:g} s is too long: at most {MAX_SAMPLES * dt_out:g} s at dt_out = {dt_out:g} s"
-        )
-    n_samples = int(round(t_stop / dt_out)) + 1
-    t_all = np.linspace(0.0, t_stop, n_samples)
-    cuts = [b for b in sp.command.breakpoints() if 0.0 < b < t_stop] + [t_stop]
+    if monitor is not None:
+        compiled, watch = fun, monitor
 
-    if method is None:
-        method = default_method(audit)
-    if method not in ("cvode", "lsoda"):
-        raise ValueError(f"method: {method!r} is not a solver (choose cvode or lsoda)")
-    if method == "cvode":
-        if audit:
-            raise ValueError("method: the oil-volume audit runs with lsoda")
-        if not cvode.available():
-            raise SimulationError("method cvode: the SUNDIALS libraries of scikit-sundae could not be loaded")
-        return _integrate_cvode(sp, p, tc, uc, t_all, cuts, rtol, atol, scale, max_step)
-    y = initial_state(sp)
+        def watched(t, yy, p, tc, uc):  # type: ignore[no-untyped-def]
+            watch(t)
+            return compiled(t, yy, p, tc, uc)
+
+        fun = watched
+
+    y = y0
     if audit:
         y = np.concatenate([y, np.zeros(N_AUDIT)])
     Ys = [y[None, :]]
-    for t0, t1, sel in _segments(t_all, cuts):
+    i0, t0 = 1, 0.0
+    for t1, i1 in zip(cuts.tolist(), ends.tolist(), strict=True):
+        sel = t_all[i0:i1]
         reach = sel if sel.size and sel[-1] >= t1 else np.append(sel, t1)  # end exactly at the breakpoint
         sol = solve_ivp(
             fun,
@@ -163,26 +385,14 @@ def integrate(
             y_fail = sol.y[:, -1] if sol.y.size else y
             state = ", ".join(f"{n}={v:.4g}" for n, v in zip(NAMES, y_fail[:N_STATES], strict=True))
             raise SimulationError(
-                f"integrator failed at t = {t_fail:.4f} s ({sol.message}); state: {state}. "
-                "Try a looser rtol or check the parameters"
+                f"integrator failed at t = {t_fail:.4f} s ({sol.message}); state: {state}; {_failure_advice(sp, rtol)}"
             )
         Ys.append(sol.y[:, : sel.size].T)
         y = sol.y[:, -1].copy()
-    Y = np.vstack(Ys)
-    t = t_all[: Y.shape[0]]
-    D = outputs(t, np.ascontiguousarray(Y[:, :N_STATES]), p, tc, uc)
-    assert D.shape[1] == N_STATES + N_OUTPUTS and len(OUTPUT_NAMES) == N_OUTPUTS
-    return t, Y, D
-
-
-def _segments(t_all: NDArray[np.float64], cuts: list[float]) -> list[tuple[float, float, NDArray[np.float64]]]:
-    """``(t_start, t_stop, samples in (t_start, t_stop])`` for each stretch between restarts."""
-    out = []
-    t0 = 0.0
-    for t1 in cuts:
-        out.append((t0, t1, t_all[(t_all > t0 + 1e-12) & (t_all <= t1 + 1e-12)]))
-        t0 = t1
-    return out
+        if monitor is not None:
+            monitor(t1)
+        i0, t0 = i1, t1
+    return np.vstack(Ys)
 
 
 def _integrate_cvode(
@@ -190,23 +400,23 @@ def _integrate_cvode(
     p: NDArray[np.float64],
     tc: NDArray[np.float64],
     uc: NDArray[np.float64],
+    y0: NDArray[np.float64],
     t_all: NDArray[np.float64],
-    cuts: list[float],
+    cuts: NDArray[np.float64],
+    ends: NDArray[np.intp],
     rtol: float,
     atol: NDArray[np.float64],
     scale: NDArray[np.float64],
     max_step: float,
-) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    y0 = initial_state(sp)
-    segments = _segments(t_all, cuts)
-    Y, flag, t_fail, message = cvode.integrate_cvode(p, tc, uc, y0, segments, rtol, atol, scale, max_step)
-    Y = np.vstack([y0[None, :], Y])
+    monitor: _Monitor | None,
+) -> NDArray[np.float64]:
+    Y, flag, t_fail, message = cvode.integrate_cvode(
+        p, tc, uc, y0, t_all, cuts, ends, rtol, atol, scale, max_step, monitor=monitor
+    )
+    Y = np.concatenate([y0[None, :], Y])
     if flag != 0 or not np.all(np.isfinite(Y)):
         state = ", ".join(f"{n}={v:.4g}" for n, v in zip(NAMES, Y[-1], strict=True))
         raise SimulationError(
-            f"integrator failed at t = {t_fail:.4f} s ({message}); state: {state}. "
-            "Try a looser rtol or check the parameters"
+            f"integrator failed at t = {t_fail:.4f} s ({message}); state: {state}; {_failure_advice(sp, rtol)}"
         )
-    t = t_all[: Y.shape[0]]
-    D = outputs(t, np.ascontiguousarray(Y), p, tc, uc)
-    return t, Y, D
+    return Y

@@ -154,19 +154,21 @@ def pack(sp: SystemParameters) -> NDArray[np.float64]:
 
 @njit(cache=True, error_model="numpy")
 def command(t: float, tc: NDArray[np.float64], uc: NDArray[np.float64]) -> float:
-    """PDCV command at ``t``, piecewise linear through ``(tc, uc)`` (right-continuous at steps)."""
+    """PDCV command at ``t``, piecewise linear through ``(tc, uc)`` (right-continuous at steps).
+
+    The segment is found by bisection (``np.searchsorted``), O(log n) in the number of points:
+    ``i`` is the last point with ``tc[i] <= t``.
+    """
     n = tc.shape[0]
     if t <= tc[0]:
         return uc[0]
-    for i in range(n - 1, -1, -1):
-        if t >= tc[i]:
-            if i == n - 1:
-                return uc[n - 1]
-            dt = tc[i + 1] - tc[i]
-            if dt <= 0.0:
-                return uc[i + 1]
-            return uc[i] + (uc[i + 1] - uc[i]) * (t - tc[i]) / dt
-    return uc[n - 1]
+    i = np.searchsorted(tc, t, side="right") - 1
+    if i >= n - 1:
+        return uc[n - 1]
+    dt = tc[i + 1] - tc[i]
+    if dt <= 0.0:
+        return uc[i + 1]
+    return uc[i] + (uc[i + 1] - uc[i]) * (t - tc[i]) / dt
 
 
 @njit(cache=True, error_model="numpy")

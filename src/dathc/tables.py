@@ -39,20 +39,45 @@ def cases() -> dict[int, PaperCase]:
 
 
 def case(n: int) -> PaperCase:
-    """Table 3's design ``n`` (1-12)."""
+    """Table 3's design ``n`` (1-12).
+
+    Raises
+    ------
+    ValueError
+        ``case: 13 is not a case of Table 3 (choose 1-12)``.
+    """
     table = cases()
-    if n not in table:
-        raise ValueError(f"case: {n} is not a case of Table 3 (choose 1-12)")
+    if isinstance(n, bool) or not isinstance(n, int) or n not in table:
+        raise ValueError(f"case: {n!r} is not a case of Table 3 (choose 1-12)")
     return table[n]
 
 
 LOAD_NAMES = ("F1", "F2", "F3", "F4")
 
 
+def canonical_load(name: str) -> str:
+    """The canonical name of a Table 4 load: ``"f1"``, ``" F1 "`` -> ``"F1"``.
+
+    Raises
+    ------
+    ValueError
+        ``load: 'F9' is not a load of Table 4 (choose one of F1, F2, F3, F4)``.
+    """
+    canon = name.strip().upper() if isinstance(name, str) else None
+    if canon not in LOAD_NAMES:
+        shown = repr(name if not isinstance(name, str) or len(name) <= 20 else name[:20] + "...")
+        raise ValueError(f"load: {shown} is not a load of Table 4 (choose one of {', '.join(LOAD_NAMES)})")
+    return canon
+
+
 def load_geometry(name: str) -> dict[str, float]:
-    """Tables 2 and 4 for load ``name``: hinge and CG coordinates [m] and weight G [N]."""
-    loads = _data()["load"]
-    if name not in loads:
-        raise ValueError(f"load: {name!r} is not a load of Table 4 (choose one of {', '.join(LOAD_NAMES)})")
-    row = loads[name]
+    """Tables 2 and 4 for load ``name`` (case-insensitive: ``"f1"`` is ``"F1"``).
+
+    Returns
+    -------
+    dict
+        Hinge and CG coordinates [m] and weight ``G`` [N]; the canonical name is
+        :func:`canonical_load`.
+    """
+    row = _data()["load"][canonical_load(name)]
     return {k: (float(v) if k == "G" else float(v) * 1e-3) for k, v in row.items()}

@@ -6,13 +6,14 @@ import argparse
 import io
 import json
 import math
+import textwrap
 from pathlib import Path
 from typing import Any
 
 from ..units import parse_length
 
 _SHORT = {
-    "lambda": "lam",
+    "lambda": "lambda",
     "annulus": "S4-S2",
     "push1": "push1",
     "push2": "push2",
@@ -26,11 +27,50 @@ _SHORT = {
     "erect_time": "t_up",
     "lower_time": "t_down",
 }
-_OBJ_FMT = {
-    "mass": ("mass [kg]", 1.0, "{:.1f}"),
-    "outer_diameter": ("D [mm]", 1e3, "{:.1f}"),
-    "erect_time": ("t_up [s]", 1.0, "{:.1f}"),
+_LEGEND = {
+    "annulus": "annulus margin (S4 - S2 - min)/S4",
+    "push1": "stage-1 thrust margin",
+    "push2": "stage-2 thrust margin",
+    "pull": "pulling-force margin",
+    "stroke": "stroke margin",
+    "barrel": "barrel hoop-stress margin",
+    "envelope": "barrel outer-diameter margin",
+    "tube": "stage-1 tube hoop-stress margin",
+    "tube_wall": "stage-1 tube wall margin",
+    "buckling": "buckling margin",
+    "erect_time": "erecting-time margin",
+    "lower_time": "lowering-time margin",
 }
+_OBJ_FMT = {
+    "mass": ("mass\n[kg]", 1.0, "{:.1f}"),
+    "outer_diameter": ("D\n[mm]", 1e3, "{:.1f}"),
+    "erect_time": ("t_up\n[s]", 1.0, "{:.1f}"),
+}
+_OBJ_LEGEND = {
+    "mass": "mass: estimated steel mass",
+    "outer_diameter": "D: barrel outer diameter",
+    "erect_time": "t_up: erecting time at the pump flow",
+}
+VERIFY_WALL_TIME = 120.0
+"""Wall-time budget of each --verify run [s] (a run of the paper's rig takes about 0.05 s)."""
+
+DESCRIPTION = """\
+Screen every nesting of GB/T 2348 diameters d1 > d2 > d3 > d4 against the
+requirements (overspeed constraint, force, stroke, walls, buckling, times) and
+rank the feasible designs. The table shows lambda (Eq. 9) and the smallest
+margin of each design; --wide shows every margin. Margins are the fraction to
+spare (+25% = 25% to spare, negative: fails)."""
+
+EPILOG = """\
+examples:
+  dathc design req.toml --top 5                  the 5 best feasible designs
+  dathc design req.toml --top 5 --wide           the same with every margin
+  dathc design req.toml --why 220 180 140 125    which checks one design passes
+  dathc design req.toml --verify 3               simulate the top 3 on the rig
+  dathc design req.toml --out all.csv            every candidate, every margin
+  (write req.toml with: dathc init --design req.toml)
+
+exit status: 0 feasible designs found, 1 no feasible design, 2 bad input."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -39,18 +79,22 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser(
         "design",
         help="find the standard-diameter cylinders that meet a requirements file, best first",
-        description="Screen every nesting of GB/T 2348 diameters d1 > d2 > d3 > d4 against the requirements "
-        "(overspeed constraint, force, stroke, walls, buckling, times) and rank the feasible designs. "
-        "Margins are fractions (+25%% = 25%% to spare) except lambda (lambda_max - lambda). "
-        "Exit status 0 with feasible designs, 1 when none is feasible, 2 on bad input.",
+        description=DESCRIPTION,
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("requirements", metavar="REQUIREMENTS.toml", help="requirements file (dathc init --design PATH)")
     p.add_argument("--objective", choices=sorted(OBJECTIVES), help="rank by this (default: objective.rank_by)")
     p.add_argument("--top", metavar="K", help="how many designs to show (default: objective.top)")
+    p.add_argument("--wide", action="store_true", help="show every margin (a table wider than 80 columns)")
     p.add_argument("--why", nargs=4, metavar=("D1", "D2", "D3", "D4"), help="explain one design (mm by default)")
     p.add_argument("--json", action="store_true", help="print JSON (SI units) instead of tables")
     p.add_argument("--out", metavar="PATH", help="write every candidate with every margin to PATH (.csv or .parquet)")
-    p.add_argument("--verify", metavar="K", help="simulate the top K designs with the full model, in parallel")
+    p.add_argument(
+        "--verify",
+        metavar="K",
+        help="simulate the top K designs with the full model on the requirements' rig, in parallel",
+    )
     p.set_defaults(func=run)
 
 
@@ -72,35 +116,80 @@ def _margin(name: str, m: float) -> str:
     return f"{m:+.2f}" if name == "lambda" else f"{m * 100:+.0f}%"
 
 
-def _fails(v: Any) -> str:
-    return ", ".join(f"{c.name} {_margin(c.name, c.margin)}" for c in v.failed)
+def _fails(v: Any, lambda_max: float) -> str:
+    def one(c: Any) -> str:
+        if c.name == "lambda":
+            return f"lambda {v.metrics['lambda']:+.2f} (needs < {lambda_max:g})"
+        return f"{c.name} {_margin(c.name, c.margin)}"
+
+    return ", ".join(one(c) for c in v.failed)
 
 
-def _table(title: str, verdicts: list[Any], objective: str, show_fails: bool) -> None:
+def _least(v: Any) -> str:
+    """The smallest margin of the fractional checks (lambda is shown as itself)."""
+    margins = [c for c in v.checks if c.name != "lambda" and math.isfinite(c.margin)]
+    if not margins:
+        return "-"
+    c = min(margins, key=lambda c: c.margin)
+    return f"{_SHORT.get(c.name, c.name)} {_margin(c.name, c.margin)}"
+
+
+def _legend(names: list[str], objective: str, lambda_max: float, wide: bool, show_fails: bool) -> str:
+    parts = [_OBJ_LEGEND[objective], f"lambda: structural parameter (Eq. 9), must be < {lambda_max:g}"]
+    if wide:
+        parts += [f"{_SHORT.get(n, n)}: {_LEGEND[n]}" for n in names if n in _LEGEND]
+    elif show_fails:
+        parts.append("fails: the checks it fails, with their margins")
+    else:
+        parts.append("least margin: the check with the smallest margin")
+    text = "; ".join(parts) + ". Margins are the fraction to spare (+25% = 25% to spare; red: fails)"
+    if not wide:
+        text += "; --wide shows every margin"
+    return textwrap.fill(text + ".", width=100 if wide else 80)
+
+
+def _table(
+    title: str, verdicts: list[Any], objective: str, lambda_max: float, show_fails: bool, wide: bool = False
+) -> None:
+    """The ranked designs: diameters, objective, lambda itself and the margins (fits 80 columns
+    unless ``wide``), then a legend naming every short column."""
     from rich.console import Console
+    from rich.markup import escape
     from rich.table import Table
 
-    head, scale, fmt = _OBJ_FMT[objective]
     from ..design import OBJECTIVES
 
-    t = Table(title=title)
-    for col in ("#", "d1", "d2", "d3", "d4 [mm]", head):
-        t.add_column(col, justify="right")
+    head, scale, fmt = _OBJ_FMT[objective]
+    print(title)
+    t = Table()
+    for col in ("#", "d1\n[mm]", "d2\n[mm]", "d3\n[mm]", "d4\n[mm]", head, "lambda\n[-]"):
+        t.add_column(escape(col), justify="right")
     names = [c.name for c in verdicts[0].checks] if verdicts else []
-    for n in names:
+    margins = [n for n in names if n != "lambda"] if wide else []
+    for n in margins:
         t.add_column(_SHORT.get(n, n), justify="right")
     if show_fails:
         t.add_column("fails", justify="left")
+    elif not wide:
+        t.add_column("least\nmargin", justify="right")
     for k, v in enumerate(verdicts, 1):
         row = [str(k)] + [f"{d * 1e3:g}" for d in (v.d1, v.d2, v.d3, v.d4)]
         row.append(fmt.format(v.metrics[OBJECTIVES[objective]] * scale))
+        lam = next(c for c in v.checks if c.name == "lambda")
+        cell = f"{v.metrics['lambda']:+.2f}"
+        row.append(cell if lam.passed else f"[bold red]{cell}[/]")
         for c in v.checks:
-            cell = _margin(c.name, c.margin)
-            row.append(cell if c.passed else f"[bold red]{cell}[/]")
+            if c.name in margins:
+                cell = _margin(c.name, c.margin)
+                row.append(cell if c.passed else f"[bold red]{cell}[/]")
         if show_fails:
-            row.append(_fails(v))
+            row.append(_fails(v, lambda_max))
+        elif not wide:
+            row.append(_least(v))
         t.add_row(*row)
-    Console(width=200).print(t)
+    console = Console(width=200) if wide else Console(width=80)
+    console.print(t)
+    print(_legend(names, objective, lambda_max, wide, show_fails))
 
 
 def _write_table(path: str, frame: Any) -> None:
@@ -145,7 +234,7 @@ def _why(req: Any, texts: list[str], as_json: bool) -> int:
 
 def run(args: argparse.Namespace) -> int:
     from ..design import load_requirements, screen
-    from ..design.verify import simulator, verify
+    from ..design.verify import describe, verify
 
     top = _positive_int(args.top, "--top")
     k_verify = _positive_int(args.verify, "--verify")
@@ -154,8 +243,6 @@ def run(args: argparse.Namespace) -> int:
     req = load_requirements(args.requirements)
     if args.why:
         return _why(req, args.why, args.json)
-    if k_verify is not None:
-        simulator()
     objective = args.objective or req.objective.rank_by
     top = top or req.objective.top
     s = screen(req)
@@ -167,7 +254,8 @@ def run(args: argparse.Namespace) -> int:
     checked = None
     if k_verify is not None:
         targets = best[:k_verify] if best else closest[:k_verify]
-        checked = verify(targets, req.beam_parameters(), req.force.max_pressure)
+        checked = verify(targets, req, max_wall_time=VERIFY_WALL_TIME)
+    lambda_max = req.constraint.lambda_max
     if args.json:
         out: dict[str, Any] = {
             "objective": objective,
@@ -179,6 +267,7 @@ def run(args: argparse.Namespace) -> int:
             out["message"] = "no feasible design"
             out["closest"] = [v.to_dict() for v in closest]
         if checked is not None:
+            out["verify_rig"] = describe(req)
             out["verify"] = [c.to_dict() for c in checked]
         print(json.dumps(out, indent=2))
     else:
@@ -188,12 +277,23 @@ def run(args: argparse.Namespace) -> int:
                 f"{n_ok} of {len(s)} standard designs pass every check; best {len(best)} by {objective}",
                 best,
                 objective,
+                lambda_max,
                 show_fails=False,
+                wide=args.wide,
             )
         else:
             print(f"no feasible design: none of the {len(s)} standard designs passes every check")
-            _table("closest designs and the checks they fail", closest, objective, show_fails=True)
+            _table(
+                "closest designs and the checks they fail",
+                closest,
+                objective,
+                lambda_max,
+                show_fails=True,
+                wide=args.wide,
+            )
         if checked is not None:
+            print()
+            print(textwrap.fill(describe(req), width=80))
             _verify_table(checked)
         if args.out:
             print(f"wrote {len(s)} candidates to {args.out}")
@@ -201,23 +301,41 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _verify_table(rows: list[Any]) -> None:
+    """Screen against simulation, one row per design (80 columns), then each run's reason and warnings."""
     from rich.console import Console
+    from rich.markup import escape
     from rich.table import Table
 
     def yn(v: bool | None) -> str:
         return "-" if v is None else ("yes" if v else "no")
 
-    t = Table(title="screen versus full simulation")
-    for col in ("d1", "d2", "d3", "d4 [mm]", "screen", "lambda ok", "erected", "overspeed", "max angle", "agrees"):
-        t.add_column(col, justify="right")
+    def simulated(r: Any) -> str:
+        if r.error:
+            return "run failed"
+        if not r.erected:
+            return "not erected"
+        return "OVERSPEED" if r.overspeed_descent else "ok"
+
+    print("screen versus full simulation")
+    t = Table()
+    for col in ("design [mm]", "screen", "lambda\n< max", "simulated", "max angle\n[deg]", "agrees"):
+        t.add_column(escape(col), justify="right")
+    notes: list[str] = []
     for r in rows:
+        name = "/".join(f"{d * 1e3:g}" for d in (r.d1, r.d2, r.d3, r.d4))
         t.add_row(
-            *(f"{d * 1e3:g}" for d in (r.d1, r.d2, r.d3, r.d4)),
+            name,
             "feasible" if r.screen_feasible else "infeasible",
             yn(r.screen_constraint),
-            yn(r.erected),
-            yn(r.overspeed_descent),
-            "-" if r.max_angle_deg is None else f"{r.max_angle_deg:.1f} deg",
-            r.error or yn(r.agrees),
+            simulated(r),
+            "-" if r.max_angle_deg is None else f"{r.max_angle_deg:.1f}",
+            yn(r.agrees),
         )
-    Console(width=160).print(t)
+        if r.error:
+            notes.append(f"{name}: {r.error}")
+        if r.reason:
+            notes.append(f"{name}: not erected: {r.reason}")
+        notes += [f"{name}: warning: {w}" for w in r.warnings]
+    Console(width=80).print(t)
+    for n in notes:
+        print(textwrap.fill(n, width=80, subsequent_indent="    "))

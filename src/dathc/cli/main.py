@@ -1,4 +1,4 @@
-"""Command-line entry point: a thin layer over the library; holds no physics.
+"""Design checks and simulation of hydraulic erecting systems with a double-acting telescopic cylinder.
 
 Every handled error prints one line ``dathc: error: ...`` on stderr and exits 2.
 """
@@ -6,10 +6,25 @@ Every handled error prints one line ``dathc: error: ...`` on stderr and exits 2.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 
 from ..errors import ConfigError, DesignError, SimulationError
+
+DESCRIPTION = (
+    "Check a telescopic cylinder's diameters against the overspeed-descent constraint lambda < -1, "
+    "simulate a whole erecting system (pump, valves, cylinder, beam) and watch whether the load runs away, "
+    "reproduce the paper's study, and search the standard diameters for safe designs."
+)
+EPILOG = """start here:
+  dathc check 220 180 140 125        is this cylinder safe against overspeed descent? (mm)
+  dathc init rig.toml                write a commented system file for the paper's rig
+  dathc simulate rig.toml --out run  simulate it; then `dathc explain run`, `dathc plot run`
+  dathc reproduce --out study        the paper's 48 runs with a report
+  dathc design req.toml              standard-diameter designs that meet requirements
+Exit status: 0 done, 1 no feasible design (design), 2 bad input or a failed run,
+130 interrupted (Ctrl-C), 143 terminated (SIGTERM). `dathc COMMAND --help` shows each command."""
 
 
 class UsageError(Exception):
@@ -22,33 +37,29 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from . import check as check_cmd
+    from . import check, design, explain, init, plot, reproduce, simulate
 
-    parser = _Parser(prog="dathc", description=__doc__.splitlines()[0] if __doc__ else None)
+    parser = _Parser(
+        prog="dathc", description=DESCRIPTION, epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--version", action="store_true", help="print the version and exit")
-    sub = parser.add_subparsers(dest="command", parser_class=_Parser)
-    check_cmd.register(sub)
-    for module in _optional_commands():
+    sub = parser.add_subparsers(dest="command", parser_class=_Parser, metavar="COMMAND")
+    for module in (check, simulate, explain, plot, reproduce, init, design):
         module.register(sub)
     return parser
 
 
-def _optional_commands() -> list:  # type: ignore[type-arg]
-    mods = []
-    import importlib
-
-    for name in ("simulate", "reproduce", "plot", "explain", "init", "design"):
-        try:
-            mods.append(importlib.import_module(f"dathc.cli.{name}"))
-        except ModuleNotFoundError as exc:
-            if exc.name != f"dathc.cli.{name}":
-                raise
-    return mods
+def _one_line(exc: BaseException) -> str:
+    text = str(exc)
+    return text.splitlines()[0] if text.strip() else type(exc).__name__
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the CLI; returns the exit status (0 done, 2 bad input or failed run)."""
+    """Run the CLI; returns the exit status (0 done, 1 check failed, 2 bad input or failed run)."""
+    from .progress import Terminated, install_signal_handlers, restore_signal_handlers
+
     args_list = list(sys.argv[1:] if argv is None else argv)
+    previous = install_signal_handlers()
     try:
         parser = build_parser()
         args = parser.parse_args(args_list)
@@ -60,11 +71,25 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.command is None:
             parser.print_help()
             return 2
-        return int(args.func(args) or 0)
+        status = int(args.func(args) or 0)
+        sys.stdout.flush()
+        return status
+    except BrokenPipeError:
+        # the reader went away (`dathc ... | head`): end quietly, as a Unix tool does
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
     except (UsageError, DesignError, ConfigError, SimulationError, ValueError, OSError) as exc:
-        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        print(f"dathc: error: {msg}", file=sys.stderr)
+        print(f"dathc: error: {_one_line(exc)}", file=sys.stderr)
         return 2
+    except RecursionError:
+        print("dathc: error: the input is nested too deeply", file=sys.stderr)
+        return 2
+    except Terminated:
+        print("dathc: terminated", file=sys.stderr)
+        return 143
     except KeyboardInterrupt:
         print("dathc: interrupted", file=sys.stderr)
         return 130
+    finally:
+        restore_signal_handlers(previous)

@@ -5,27 +5,47 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+EXAMPLE = """examples:
+  dathc plot run                  run/plot.png
+  dathc plot run --out run.svg    SVG (or .pdf, .png) wherever you like
+  dathc plot study/3-F1           one run of a study directory: study/3-F1.png"""
+
+SUFFIXES = (".png", ".svg", ".pdf")
+
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser(
         "plot",
         help="plot a saved run",
-        description="Plot a run directory written by `dathc simulate --out`: positions, speeds, pressures, "
+        description="Plot a run directory written by `dathc simulate --out`, or one run of a study directory "
+        "written by `dathc reproduce` (STUDY/3-F1): positions, speeds, pressures with the relief setting, "
         "beam angle and the margin of inequality (4), with units on every axis.",
+        epilog=EXAMPLE,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("run_dir", type=Path, metavar="RUN_DIR", help="run directory")
-    p.add_argument("--out", type=Path, default=None, help="PNG file to write (default: RUN_DIR/plot.png)")
+    p.add_argument("run_dir", type=Path, metavar="RUN", help="run directory, or STUDY/<case>-<load>")
+    p.add_argument(
+        "--out", type=str, default=None, help="figure to write: .png, .svg or .pdf (default: RUN/plot.png)"
+    )
+    p.add_argument("--force", action="store_true", help="replace an existing --out file")
     p.set_defaults(func=run)
 
 
+def default_path(run: Path) -> Path:
+    """``RUN/plot.png`` for a run directory, ``STUDY/3-F1.png`` for a run of a study."""
+    return run / "plot.png" if run.is_dir() else run.with_name(run.name.rsplit(".", 1)[0] + ".png")
+
+
 def run(args: argparse.Namespace) -> int:
+    from ..outputs import check_file
     from ..plotting import plot_run
     from ..rundir import load_run
 
     frame, summary = load_run(args.run_dir)
-    out = args.out or args.run_dir / "plot.png"
-    if out.suffix.lower() != ".png":
-        raise ValueError(f"--out: {out} must end in .png")
+    if args.out is None:
+        out = default_path(args.run_dir)  # dathc's own file name inside its own directory: replaced
+    else:
+        out = check_file(args.out, force=args.force, suffixes=SUFFIXES)
     plot_run(frame, summary, path=out)
     print(f"wrote {out}")
     return 0

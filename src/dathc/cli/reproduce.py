@@ -3,84 +3,147 @@
 from __future__ import annotations
 
 import argparse
+import math
 import os
-import shutil
 import signal
 import sys
 from pathlib import Path
 from typing import Any
 
-from ..constraint import meets_constraint
+from .progress import interrupted_status, make_progress
+
+EXAMPLE = """examples:
+  dathc reproduce --out study                      all 48 runs, report in study/report.html
+  dathc reproduce --out short --cases 3,8 --loads F1 --t-end 70
+  dathc reproduce --out study                      again: resumes, runs only what is missing
+  dathc reproduce --out study --t-end 60 --force   replace the study by one with other settings"""
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser(
         "reproduce",
-        help="run the paper's study: 12 designs x 4 loads",
+        help="run the paper's study: 12 designs x 4 loads, with a report",
         description="Simulate Table 3's twelve designs under Table 4's four loads with one parameter set; "
-        "write DIR/<case>-<load>.csv, DIR/summary.json, the report DIR/report.html (self-contained) and "
-        "DIR/report.md with DIR/figures/*.png, and print a table. Ctrl-C stops and keeps the finished runs.",
+        "write DIR/<case>-<load>.csv (or .parquet), DIR/summary.json, the report DIR/report.html "
+        "(self-contained) and DIR/report.md with DIR/figures/*.png, and print a table. "
+        "A rerun into the same DIR resumes: finished runs are kept, the rest are run. Ctrl-C (or SIGTERM) "
+        "stops and keeps the finished runs. DIR must be new, empty or a study of dathc; another study's "
+        "settings are replaced only with --force, and only by a complete study.",
+        epilog=EXAMPLE,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("--out", type=Path, required=True, help="output directory")
+    p.add_argument("--out", type=str, required=True, metavar="DIR", help="study directory")
     p.add_argument("--jobs", type=int, default=None, help="parallel processes (default: all cores)")
     p.add_argument("--cases", default=None, help="subset of cases, e.g. 1,3,8 (default: all twelve)")
     p.add_argument("--loads", default=None, help="subset of loads, e.g. F1,F3 (default: all four)")
     p.add_argument("--t-end", type=float, default=None, help="stop time [s] (default: the whole 100 s profile)")
+    p.add_argument("--format", choices=("csv", "parquet"), default="csv", help="time-series files (default: csv)")
+    p.add_argument("--force", action="store_true", help="replace a study made with other settings")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no table (for scripts)")
     p.add_argument("--no-report", action="store_true", help="skip report.html, report.md and the figures")
     p.set_defaults(func=run)
 
 
-def _ints(text: str | None) -> list[int] | None:
+def _cases(text: str | None) -> list[int] | None:
+    from ..tables import case as table_case
+
     if text is None:
         return None
+    parts = [v.strip() for v in text.split(",")]
+    if not any(parts):
+        raise ValueError("--cases: the list is empty; give case numbers such as 1,3,8, or leave --cases out for all")
     try:
-        return [int(v) for v in text.split(",") if v.strip()]
+        out = [int(v) for v in parts if v]
     except ValueError:
-        raise ValueError(f"--cases: expected comma-separated case numbers, got {text!r}") from None
+        raise ValueError(f"--cases: expected comma-separated case numbers (1-12), got {text!r}") from None
+    for c in out:
+        table_case(c)
+    return list(dict.fromkeys(out))
 
 
-def _ignore_sigint() -> None:
-    """Worker initializer: Ctrl-C reaches the parent only, which stops cleanly."""
+def _loads(text: str | None) -> list[str] | None:
+    from ..tables import LOAD_NAMES
+
+    if text is None:
+        return None
+    parts = [v.strip() for v in text.split(",") if v.strip()]
+    if not parts:
+        raise ValueError("--loads: the list is empty; give loads such as F1,F3, or leave --loads out for all")
+    out = []
+    for v in parts:
+        name = next((n for n in LOAD_NAMES if n.lower() == v.lower()), None)
+        if name is None:
+            raise ValueError(f"--loads: {v!r} is not a load of Table 4 (choose from {', '.join(LOAD_NAMES)})")
+        out.append(name)
+    return list(dict.fromkeys(out))
+
+
+def _t_end(value: float | None) -> float | None:
+    from ..solver import DEFAULT_DT_OUT, MAX_SAMPLES
+
+    if value is None:
+        return None
+    longest = MAX_SAMPLES * DEFAULT_DT_OUT
+    if not (math.isfinite(value) and value > 0):
+        raise ValueError(f"--t-end: {value:g} s must be a finite time greater than zero")
+    if value > longest:
+        raise ValueError(f"--t-end: {value:g} s is longer than the longest run, {longest:g} s")
+    return value
+
+
+def _job(
+    case: int, load: str, t_end: float | None, fmt: str, directory: str, frame: bool
+) -> tuple[dict[str, Any], Any]:
+    """One run in a worker: simulate, write its time series into the study, return its summary (and
+    its frame, for the report)."""
+    from ..outputs import atomic_write
+    from ..paper import run as run_case
+    from ..rundir import run_summary, write_timeseries
+    from ..studydir import run_key
+
+    res = run_case(case, load, t_end=t_end)
+    name = f"{run_key(case, load)}.{fmt}"
+    atomic_write(Path(directory) / name, lambda p: write_timeseries(res, p, fmt))
+    return run_summary(res), res.to_frame() if frame else None
+
+
+def _worker_init() -> None:
+    """Workers leave Ctrl-C and SIGTERM to the parent, which stops them."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
 
 
 def _execute(
-    todo: list[tuple[int, str]], jobs: int, t_end: float | None, quiet: bool
-) -> tuple[dict[tuple[int, str], Any], dict[tuple[int, str], str], bool]:
-    """Run ``todo`` over ``jobs`` processes with a progress bar; returns (results, failures, interrupted)."""
+    todo: list[tuple[int, str]],
+    jobs: int,
+    t_end: float | None,
+    fmt: str,
+    directory: Path,
+    quiet: bool,
+    frames_for: set[tuple[int, str]],
+) -> tuple[dict[str, Any], dict[str, Any], dict[str, str], bool]:
+    """Run ``todo``; journal each run as it finishes. Returns (summaries, frames, failures, interrupted)."""
     from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+    from concurrent.futures.process import BrokenProcessPool
 
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
+    from ..studydir import append_journal, run_key
 
-    from ..paper import run as run_case
+    summaries: dict[str, Any] = {}
+    frames: dict[str, Any] = {}
+    failures: dict[str, str] = {}
+    progress = make_progress("runs", quiet)
 
-    results: dict[tuple[int, str], Any] = {}
-    failures: dict[tuple[int, str], str] = {}
-    progress = Progress(
-        TextColumn("[bold]runs"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TextColumn("{task.fields[failed]} failed"),
-        TimeElapsedColumn(),
-        TextColumn("left"),
-        TimeRemainingColumn(),
-        disable=quiet,
-        transient=False,
-    )
-
-    def done(key: tuple[int, str], fn: Any) -> None:
+    def done(key: str, fn: Any) -> None:
         try:
-            results[key] = fn()
-        except (ValueError, RuntimeError, ArithmeticError) as exc:
+            summary, frame = fn()
+        except (ValueError, RuntimeError, ArithmeticError, OSError) as exc:
             failures[key] = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            append_journal(directory, [{"key": key, "status": "failed", "error": failures[key]}])
+        else:
+            summaries[key] = summary
+            if frame is not None:
+                frames[key] = frame
+            append_journal(directory, [{"key": key, "status": "ok", "file": f"{key}.{fmt}", "summary": summary}])
         progress.update(task, advance=1, failed=len(failures))
 
     interrupted = False
@@ -88,138 +151,221 @@ def _execute(
         task = progress.add_task("runs", total=len(todo), failed=0)
         if jobs <= 1:
             try:
-                for key in todo:
-                    done(key, lambda k=key: run_case(k[0], k[1], t_end=t_end))  # type: ignore[misc]
+                for c, ld in todo:
+                    want = (c, ld) in frames_for
+                    done(run_key(c, ld), lambda c=c, ld=ld, w=want: _job(c, ld, t_end, fmt, str(directory), w))
             except KeyboardInterrupt:
                 interrupted = True
-            return results, failures, interrupted
-        ex = ProcessPoolExecutor(max_workers=jobs, initializer=_ignore_sigint)
-        pending: dict[Future[Any], tuple[int, str]] = {}
+            return summaries, frames, failures, interrupted
+        ex = ProcessPoolExecutor(max_workers=jobs, initializer=_worker_init)
+        pending: dict[Future[Any], str] = {}
         try:
-            pending = {ex.submit(run_case, c, ld, t_end=t_end): (c, ld) for c, ld in todo}
+            for c, ld in todo:
+                job = ex.submit(_job, c, ld, t_end, fmt, str(directory), (c, ld) in frames_for)
+                pending[job] = run_key(c, ld)
             while pending:
                 finished, _ = wait(pending, return_when=FIRST_COMPLETED)
                 for fut in finished:
                     done(pending.pop(fut), fut.result)
         except KeyboardInterrupt:
             interrupted = True
-            for fut in pending:
-                fut.cancel()
+            for proc in list(getattr(ex, "_processes", {}).values()):
+                proc.kill()  # stop at once: a run a worker finishes now would not be journalled
+        except BrokenProcessPool:
+            for key in pending.values():  # a worker died (killed, out of memory): its runs failed
+                failures[key] = "a worker process died while running it (killed, or out of memory?)"
         finally:
-            ex.shutdown(wait=not interrupted, cancel_futures=True)
-    return results, failures, interrupted
+            ex.shutdown(wait=True, cancel_futures=True)
+    return summaries, frames, failures, interrupted
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..paper import summary_row
-    from ..rundir import atomic_dir, to_json, write_timeseries_csv
-    from ..tables import LOAD_NAMES, cases, load_geometry
-    from ..tables import case as table_case
+    from .. import __version__
+    from ..outputs import atomic_write, prepare_dir
+    from ..rundir import to_json
+    from ..solver import DEFAULT_RTOL
+    from ..studydir import finished, parse_key, run_key
+    from ..tables import LOAD_NAMES, cases
 
     if args.jobs is not None and args.jobs < 1:
         raise ValueError(f"--jobs: {args.jobs} must be at least 1")
-    if args.t_end is not None and not args.t_end > 0:
-        raise ValueError(f"--t-end: {args.t_end:g} s must be greater than zero")
-    cases_ = _ints(args.cases)
-    for c in cases_ or []:
-        table_case(c)
-    loads = [v.strip() for v in args.loads.split(",")] if args.loads else None
-    for ld in loads or []:
-        load_geometry(ld)
-    todo = [(c, ld) for c in (cases_ or sorted(cases())) for ld in (loads or list(LOAD_NAMES))]
-    jobs = min(args.jobs or os.cpu_count() or 1, len(todo))
-    results, failures, interrupted = _execute(todo, jobs, args.t_end, args.quiet)
-    ordered = [results[k] for k in todo if k in results]
-    rows = [summary_row(r) for r in ordered]
-    report: dict[str, Any] | None = None
-    # Ctrl-C while the finished runs are written is deferred, so they are kept; the report, which
-    # takes longer, can be interrupted and is then left out (the INTERRUPTED file says so).
-    deferred = {"sigint": False}
-
-    def _defer(signum: int, frame: Any) -> None:
-        deferred["sigint"] = True
-
-    previous = signal.signal(signal.SIGINT, _defer)
+    t_end = _t_end(args.t_end)
+    wanted = [(c, ld) for c in (_cases(args.cases) or sorted(cases())) for ld in (_loads(args.loads) or LOAD_NAMES)]
+    settings = {"t_end": t_end, "format": args.format, "rtol": DEFAULT_RTOL, "dathc": __version__}
+    out = prepare_dir(args.out, kind="study", force=args.force, settings=settings, in_place=True)
+    directory = out.path
+    kept = finished(directory) if out.mode == "resume" else {}
+    todo = [k for k in wanted if run_key(*k) not in kept]
+    if kept and not args.quiet:
+        print(f"resuming the study in {args.out}: {len(kept)} runs had finished, {len(todo)} to run")
+    jobs = max(1, min(args.jobs or os.cpu_count() or 1, len(todo)))
     try:
-        with atomic_dir(args.out) as tmp:
-            for r in ordered:
-                write_timeseries_csv(r, tmp / f"{r.summary['case']}-{r.summary['load']}.csv")
-            (tmp / "summary.json").write_text(to_json(rows), encoding="utf-8")
-            if failures:
-                text = "".join(f"case {c}, load {ld}: {msg}\n" for (c, ld), msg in sorted(failures.items()))
-                (tmp / "failures.txt").write_text(text, encoding="utf-8")
-            if not interrupted and not deferred["sigint"] and not args.no_report:
-                from ..report import build_report
-
-                settings = {"t_end": "end of the command profile" if args.t_end is None else f"{args.t_end:g} s"}
-                signal.signal(signal.SIGINT, previous)
-                try:
-                    report = build_report(
-                        tmp, {k: results[k] for k in todo if k in results}, failures=failures, settings=settings
-                    )
-                except KeyboardInterrupt:
-                    interrupted = True
-                    for name in ("report.html", "report.md"):
-                        (tmp / name).unlink(missing_ok=True)
-                    shutil.rmtree(tmp / "figures", ignore_errors=True)
-                finally:
-                    signal.signal(signal.SIGINT, _defer)
-            interrupted = interrupted or deferred["sigint"]
-            if interrupted:
-                missing = [f"{c}-{ld}" for c, ld in todo if (c, ld) not in results and (c, ld) not in failures]
-                (tmp / "INTERRUPTED").write_text(
-                    f"interrupted: {len(results)} of {len(todo)} runs finished, no report; "
-                    f"not run: {', '.join(missing) or 'none'}\n",
-                    encoding="utf-8",
-                )
-    finally:
-        signal.signal(signal.SIGINT, previous)
+        frames_for = set() if args.no_report else set(todo)
+        summaries, frames, failures, interrupted = _execute(
+            todo, jobs, t_end, args.format, directory, args.quiet or not todo, frames_for
+        )
+    except BaseException:
+        out.abandon()
+        raise
+    all_runs = {**kept, **summaries}
+    order = {(c, ld): i for i, (c, ld) in enumerate((c, ld) for c in sorted(cases()) for ld in LOAD_NAMES)}
+    keys = sorted(all_runs, key=lambda k: order[parse_key(k)])
+    rows = [{k: v for k, v in all_runs[key].items() if k != "events"} for key in keys]
+    missing = [run_key(*k) for k in wanted if run_key(*k) not in all_runs and run_key(*k) not in failures]
+    report: dict[str, Any] | None = None
+    with _deferred_signals() as pending_signal:
+        atomic_write(directory / "summary.json", lambda p: p.write_text(to_json(rows), encoding="utf-8"))
+        failures_file = directory / "failures.txt"
+        if failures:
+            text = "".join(f"run {k}: {msg}\n" for k, msg in sorted(failures.items()))
+            atomic_write(failures_file, lambda p: p.write_text(text, encoding="utf-8"))
+        elif failures_file.exists():
+            failures_file.unlink()  # from an earlier attempt of this study: dathc's own file
+        stopped = interrupted or pending_signal()
+        note = directory / "INTERRUPTED"
+        if stopped:
+            text = (
+                f"interrupted: {len(all_runs)} of {len(wanted)} runs finished, no report; not run: "
+                f"{', '.join(missing) or 'none'}. Run the same command again to finish the study.\n"
+            )
+            atomic_write(note, lambda p: p.write_text(text, encoding="utf-8"))
+        elif note.exists():
+            note.unlink()  # dathc's own note of an earlier interruption
+    complete = not stopped and not failures
+    if not stopped and not args.no_report and (todo or not (directory / "report.html").exists()):
+        report = _report(directory, keys, all_runs, frames, failures, t_end, args.quiet)
+        if report is None:
+            stopped = True
+    if out.staged:
+        if complete and not stopped:
+            out.commit()
+        else:
+            out.abandon()
+    else:
+        out.commit()
     if not args.quiet and rows:
         _print_table(rows)
-    if interrupted:
-        print(f"dathc: interrupted: kept {len(results)} finished runs in {args.out} (no report)", file=sys.stderr)
-        return 130
-    print(f"wrote {len(results)} runs to {args.out}")
+    if stopped:
+        what = "kept" if not out.staged else "discarded (the previous study is unchanged):"
+        print(
+            f"dathc: interrupted: {what} {len(all_runs)} finished runs in {args.out}; run again to resume",
+            file=sys.stderr,
+        )
+        return 130 if interrupted_status() == signal.SIGINT else 143
+    if not todo and not args.quiet:
+        print(f"nothing to run: all {len(wanted)} runs had finished in {args.out}")
+    print(f"{len(all_runs)} runs in {args.out}")
     if report is not None:
-        print(f"report: {args.out / 'report.html'} (and report.md, {len(report['figures'])} figures)")
+        print(f"report: {Path(args.out) / 'report.html'} (and report.md, {len(report['figures'])} figures)")
     if failures:
         first = sorted(failures.items())[0]
+        kept_note = "; the previous study is unchanged" if out.staged else ""
         print(
-            f"dathc: error: {len(failures)} of {len(todo)} runs failed (case {first[0][0]}, load {first[0][1]}: "
-            f"{first[1]}); see {args.out / 'failures.txt'}",
+            f"dathc: error: {len(failures)} of {len(wanted)} runs failed (run {first[0]}: {first[1]}); "
+            f"see {Path(args.out) / 'failures.txt'}{kept_note}",
             file=sys.stderr,
         )
         return 2
     return 0
 
 
-def _print_table(rows: list[dict]) -> None:  # type: ignore[type-arg]
+def _report(
+    directory: Path,
+    keys: list[str],
+    summaries: dict[str, Any],
+    frames: dict[str, Any],
+    failures: dict[str, str],
+    t_end: float | None,
+    quiet: bool,
+) -> dict[str, Any] | None:
+    """Build the report; None when it was interrupted (it is then left out)."""
+    from ..report import RunRecord, build_report
+    from ..rundir import _read_frame
+    from ..studydir import parse_key
+
+    try:
+        with _status("building the report", quiet):
+            recs = {}
+            for k in keys:
+                frame = frames.get(k)
+                if frame is None:
+                    found = [directory / f"{k}{s}" for s in (".parquet", ".csv")]
+                    frame = _read_frame(next(p for p in found if p.is_file()))
+                recs[parse_key(k)] = RunRecord(summary=summaries[k], frame=frame)
+            settings = {"t_end": "end of the command profile" if t_end is None else f"{t_end:g} s"}
+            return build_report(
+                directory, recs, failures={parse_key(k): v for k, v in failures.items()}, settings=settings
+            )
+    except KeyboardInterrupt:
+        from ..outputs import remove_output
+
+        for name in ("report.html", "report.md"):
+            (directory / name).unlink(missing_ok=True)
+        figures = directory / "figures"
+        if figures.is_dir():
+            remove_output(figures, "study")
+        return None
+
+
+class _status:
+    """A spinner with a message while a phase without steps runs (nothing with ``quiet``)."""
+
+    def __init__(self, text: str, quiet: bool) -> None:
+        self.text, self.quiet = text, quiet
+        self.cm: Any = None
+
+    def __enter__(self) -> None:
+        if not self.quiet:
+            from rich.console import Console
+
+            self.cm = Console(stderr=True).status(self.text)
+            self.cm.__enter__()
+
+    def __exit__(self, *exc: Any) -> None:
+        if self.cm is not None:
+            self.cm.__exit__(*exc)
+
+
+class _deferred_signals:
+    """Hold SIGINT/SIGTERM while the study's files are written; the caller asks whether one came."""
+
+    def __enter__(self) -> Any:
+        self.got: list[int] = []
+        self.previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+        for s in self.previous:
+            signal.signal(s, lambda signum, frame: self.got.append(signum))
+        return lambda: bool(self.got)
+
+    def __exit__(self, *exc: Any) -> None:
+        for s, h in self.previous.items():
+            signal.signal(s, h)
+        if self.got:
+            from .progress import note_signal
+
+            note_signal(self.got[0])
+
+
+def _print_table(rows: list[dict[str, Any]]) -> None:
     from rich.console import Console
     from rich.table import Table
 
+    from ..constraint import meets_constraint
+
     t = Table(title="Overspeed descent: the simulation's verdict next to the constraint lambda < -1")
-    for col in (
-        "case",
-        "load",
-        "lambda",
-        "constraint",
-        "erected",
-        "max angle",
-        "overspeed",
-        "onset [s]",
-        "peak [mm/s]",
-    ):
+    heads = ("case", "load", "lambda", "constraint", "erected", "max angle", "overspeed", "onset [s]", "peak [mm/s]")
+    for col in heads:
         t.add_column(col, justify="right")
     for r in rows:
+        erected = bool(r.get("erected"))
         t.add_row(
             str(r["case"]),
             r["load"],
             f"{r['lambda']:.2f}",
             "meets" if meets_constraint(r["lambda"]) else "violates",
-            "yes" if r["erected"] else "[yellow]no[/]",
+            "yes" if erected else "[yellow]no[/]",
             f"{r['max_angle_deg']:.1f}",
-            "[bold red]YES[/]" if r["overspeed_descent"] else "no",
-            "" if r["onset_time"] is None else f"{r['onset_time']:.2f}",
-            f"{r['peak_retraction_speed'] * 1e3:.0f}",
+            ("[bold red]YES[/]" if r["overspeed_descent"] else "no") if erected else "-",
+            "" if r.get("onset_time") is None or not erected else f"{r['onset_time']:.2f}",
+            f"{r['peak_retraction_speed'] * 1e3:.0f}" if erected else "-",
         )
     Console(width=130).print(t)

@@ -1,66 +1,132 @@
-"""``dathc simulate``: one run of the erecting system, saved to a run directory."""
+"""``dathc simulate``: one run of the erecting system, its verdict, and a run directory."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Any
+
+EXAMPLE = """examples:
+  dathc simulate rig.toml --out run             then `dathc explain run` and `dathc plot run`
+  dathc simulate --case 3 --load F1 --out run3 --format parquet
+  dathc simulate run/system.toml --out run2     the resolved file re-runs the same simulation
+  dathc simulate rig.toml --out run --force     replace the earlier run in run/
+  dathc simulate rig.toml --json                the machine summary (SI) on stdout, no files"""
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    from ..solver import RTOL_MAX, RTOL_MIN
+
     p = sub.add_parser(
         "simulate",
         help="simulate a system file, or one of the paper's cases under one load",
         description="Simulate the erecting system (Fig. 5) described in SYSTEM.toml (write an example with "
-        "`dathc init`), or Table 3's design --case under Table 4's --load, and write DIR/timeseries.csv "
-        "(or .parquet), DIR/summary.json and DIR/system.toml, the system as resolved (SI), which re-runs "
-        "the same simulation: `dathc simulate DIR/system.toml`.",
+        "`dathc init`), or Table 3's design --case under Table 4's --load, and print the verdict. With --out, "
+        "write DIR/timeseries.csv (or .parquet), DIR/summary.json and DIR/system.toml, the system as resolved "
+        "(SI), which re-runs the same simulation. DIR must be new or empty; a previous run directory of dathc "
+        "is replaced only with --force, and only when the new run succeeds.",
+        epilog=EXAMPLE,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("system", nargs="?", type=Path, default=None, metavar="SYSTEM.toml", help="system file")
     p.add_argument("--case", type=int, default=None, help="Table 3 case, 1-12 (instead of a system file)")
     p.add_argument("--load", default=None, help="Table 4 load: F1, F2, F3 or F4 (with --case)")
-    p.add_argument("--out", type=Path, help="run directory to write (default: print the summary only)")
-    p.add_argument("--format", choices=("csv", "parquet"), default="csv", help="time-series file format")
-    p.add_argument("--rtol", type=float, default=None, help="relative tolerance of the integrator")
+    p.add_argument("--out", type=str, metavar="DIR", help="run directory to write (default: none)")
+    p.add_argument("--force", action="store_true", help="replace a previous dathc run directory at --out")
+    p.add_argument(
+        "--format", choices=("csv", "parquet"), default="csv", help="time-series file format (default: csv)"
+    )
+    p.add_argument(
+        "--rtol",
+        type=float,
+        default=None,
+        help=f"relative tolerance of the integrator, {RTOL_MIN:g} to {RTOL_MAX:g} (default: the file's, or 1e-8)",
+    )
     p.add_argument("--t-end", type=float, default=None, help="stop time [s] (default: the end of the command)")
+    p.add_argument("--json", action="store_true", help="print the run's summary as JSON (SI) instead of words")
     p.set_defaults(func=run)
 
 
-def run(args: argparse.Namespace) -> int:
-    from ..config import SolverSettings, load_system, resolved_toml
+def _load(args: argparse.Namespace) -> tuple[Any, Any, dict[str, Any]]:
+    """The system, its solver settings and its origin (case and load, where it is one of the paper's)."""
+    from ..config import SolverSettings, load_system_file
     from ..paper import system as paper_system
-    from ..rundir import save_run, to_json
-    from ..simulation import simulate
+    from ..tables import canonical_load
 
     if args.system is not None:
         if args.case is not None or args.load is not None:
             raise ValueError("simulate: give either SYSTEM.toml or --case and --load, not both")
-        sp, settings = load_system(args.system)
-        meta: dict[str, object] = {"system": str(args.system)}
-    else:
-        if args.case is None or args.load is None:
-            raise ValueError("simulate: give a SYSTEM.toml file, or both --case and --load")
-        sp, settings = paper_system(args.case, args.load), SolverSettings()
-        meta = {"case": args.case, "load": args.load}
-    if args.t_end is not None and not args.t_end > 0:
-        raise ValueError(f"--t-end: {args.t_end:g} s must be greater than zero")
-    settings = SolverSettings(
-        rtol=settings.rtol if args.rtol is None else args.rtol,
-        dt_out=settings.dt_out,
-        t_end=settings.t_end if args.t_end is None else args.t_end,
-    )
-    res = simulate(sp, rtol=settings.rtol, dt_out=settings.dt_out, t_end=settings.t_end, meta=meta)
-    if args.case is not None:
-        res.summary = {"case": args.case, "load": args.load, **res.summary}
-    if args.out is not None:
-        text = resolved_toml(sp, settings, source=str(args.system) if args.system else f"case {args.case}, {args.load}")
-        save_run(
-            res,
-            args.out,
-            extra={"system.toml": lambda p: p.write_text(text, encoding="utf-8")},
-            fmt=args.format,
+        loaded = load_system_file(args.system)
+        return loaded.system, loaded.settings, dict(loaded.origin)
+    if args.case is None or args.load is None:
+        raise ValueError("simulate: give a SYSTEM.toml file, or both --case and --load")
+    load = canonical_load(args.load)
+    return paper_system(args.case, load), SolverSettings(), {"case": args.case, "load": load}
+
+
+def run(args: argparse.Namespace) -> int:
+    import math
+
+    from ..config import SolverSettings, resolved_toml
+    from ..outputs import prepare_dir
+    from ..rundir import to_json, write_run_files
+    from ..simulation import simulate
+
+    # refuse a bad --out, and find out that it can be written, before reading or simulating anything
+    out = None if args.out is None else prepare_dir(args.out, kind="run", force=args.force, inputs=[args.system])
+    try:
+        sp, settings, origin = _load(args)
+        if args.t_end is not None and not (math.isfinite(args.t_end) and args.t_end > 0):
+            raise ValueError(f"--t-end: {args.t_end:g} s must be a finite time greater than zero")
+        settings = SolverSettings(
+            rtol=settings.rtol if args.rtol is None else args.rtol,
+            dt_out=settings.dt_out,
+            t_end=settings.t_end if args.t_end is None else args.t_end,
         )
+        meta: dict[str, object] = {**origin, **({"system": str(args.system)} if args.system is not None else {})}
+        res = simulate(sp, rtol=settings.rtol, dt_out=settings.dt_out, t_end=settings.t_end, meta=meta)
+        if origin:
+            res.summary = {**origin, **res.summary}
+        if out is not None:
+            source = str(args.system) if args.system else f"case {args.case}, load {origin.get('load')}"
+            text = resolved_toml(sp, settings, source=source, origin=origin or None)
+            write_run_files(
+                res, out.path, fmt=args.format, extra={"system.toml": lambda p: p.write_text(text, encoding="utf-8")}
+            )
+            out.commit()
+    finally:
+        if out is not None:
+            out.abandon()  # nothing when committed
     s = res.summary
-    print(to_json({k: v for k, v in s.items() if k != "intervals"}))
+    if args.json:
+        print(to_json({k: v for k, v in s.items() if k != "intervals"}))
+        return 0
+    print(_words(s))
     if args.out is not None:
-        print(f"wrote {args.out}/timeseries.{args.format}, summary.json and system.toml")
+        print(
+            f"wrote {args.out}/: timeseries.{args.format}, summary.json, system.toml; "
+            f"`dathc explain {args.out}` tells the sequence of events"
+        )
     return 0
+
+
+def _words(s: dict[str, Any]) -> str:
+    """The human verdict: the headline of ``explain``, the constraint and the speeds."""
+    from ..constraint import meets_constraint
+    from ..explain import headline
+
+    who = f"Case {s['case']} under load {s.get('load')}" if s.get("case") is not None else "This rig"
+    lines = [f"{who}: {headline(s)}"]
+    lam = s.get("lambda")
+    if lam is not None:
+        verdict = "meets" if meets_constraint(lam) else "violates"
+        lines.append(f"  lambda = {lam:.2f}: {verdict} the constraint lambda < -1")
+    if s.get("erected"):
+        lines.append(
+            f"  retraction: peak {s.get('peak_retraction_speed', 0.0) * 1e3:.0f} mm/s, "
+            f"steady {s.get('steady_retraction_speed', 0.0) * 1e3:.0f} mm/s"
+        )
+    else:
+        lines.append(f"  the beam rose to {s.get('max_angle_deg', float('nan')):.1f} deg")
+    lines += [f"  warning: {w}" for w in s.get("warnings", [])]
+    return "\n".join(lines)

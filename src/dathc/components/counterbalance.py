@@ -39,7 +39,8 @@ class CounterbalanceParameters:
     dp_open : float
         ``p_mmax - p_mk`` of Eq. 18 [Pa]. From Table 1: the pilot pressure must rise 0.7 MPa above
         cracking for maximum opening; it enters Eq. 18 multiplied by the pilot ratio, so
-        ``p_mmax - p_mk = kappa * 0.7 MPa = 2.1 MPa``.
+        ``p_mmax - p_mk = kappa * 0.7 MPa = 2.1 MPa``; in a system file this default follows
+        ``kappa`` unless given.
     kappa : float
         Pilot ratio [-]. Table 1: 3.
     q_main : float

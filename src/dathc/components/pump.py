@@ -24,7 +24,8 @@ class PumpParameters:
         eta_v at ``rated_pressure`` [-]. Assumed: 0.95, typical of a gear or axial-piston pump
         at its rated pressure; it sets the leakage coefficient c_p (Eq. 10).
     rated_pressure : float
-        Pressure where ``volumetric_efficiency`` holds [Pa]. Assumed: 21e6, the relief setting.
+        Pressure where ``volumetric_efficiency`` holds [Pa]. Assumed: 21e6, the relief setting; in a
+        system file this default follows ``supply.p_k3`` unless given.
     V_p : float
         Outlet volume V_p between pump and check valve [m^3]. Assumed: 0.2e-3 (pump outlet
         port plus a short pipe).

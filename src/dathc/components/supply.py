@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 from numba import njit
 
+from ..errors import DesignError
 from ._validate import require_positive
 
 _LPM = 1e-3 / 60.0
@@ -18,15 +19,18 @@ class SupplyParameters:
     Attributes
     ----------
     p_k4 : float
-        Check-valve cracking pressure p_k4 [Pa]. Assumed: 0.05e6, a light spring.
+        Check-valve cracking pressure p_k4 [Pa]. Assumed: 0.05e6, a light spring. Must be below
+        ``p_k3``: the check valve cracks before the relief valve opens.
     k_c4 : float
         Check-valve flow-pressure gradient k_c4 [m^3/(s Pa)]. Assumed: 67.5 L/min per 0.5 MPa,
-        full pump flow at 0.5 MPa above cracking.
+        full pump flow at 0.5 MPa above cracking. In a system file this default follows the pump:
+        ``pump flow / 0.5 MPa`` (displacement x speed), unless given.
     p_k3 : float
         Relief cracking pressure p_k3 [Pa]. Table 1: 21 MPa.
     k_r3 : float
         Relief flow-pressure gradient k_r3 [m^3/(s Pa)]. Assumed: 67.5 L/min per 1 MPa, an
-        override of 1 MPa at full pump flow (direct-acting relief valve).
+        override of 1 MPa at full pump flow (direct-acting relief valve). In a system file this
+        default follows the pump: ``pump flow / 1 MPa``, unless given.
     V_r : float
         Supply volume V_r between check valve, relief valve and PDCV [m^3]. Assumed: 0.5e-3.
     """
@@ -39,6 +43,11 @@ class SupplyParameters:
 
     def __post_init__(self) -> None:
         require_positive(self, "supply")
+        if not self.p_k4 < self.p_k3:
+            raise DesignError(
+                f"supply.p_k4 = {self.p_k4 / 1e6:g} MPa must be below supply.p_k3 = {self.p_k3 / 1e6:g} MPa "
+                "(the check valve must crack before the relief valve opens)"
+            )
 
 
 @njit(cache=True, error_model="numpy")

@@ -7,6 +7,7 @@ diameters at once, ``why`` explains one design. See ``docs/design.md``.
 from __future__ import annotations
 
 import os
+import shlex
 import tempfile
 from importlib import resources
 from pathlib import Path
@@ -32,9 +33,18 @@ __all__ = [
 ]
 
 
-def example_requirements_text() -> str:
-    """The commented example requirements file for the paper's rig (load F1, 21 MPa)."""
-    return resources.files("dathc").joinpath("data/design_example.toml").read_text(encoding="utf-8")
+def example_requirements_text(name: str = "req.toml") -> str:
+    """The commented example requirements file for the paper's rig (load F1, 21 MPa).
+
+    Parameters
+    ----------
+    name : str
+        The file's name, for the "Run:" lines of its header (quoted for the shell where needed).
+    """
+    from ..tomlfile import one_line
+
+    text = resources.files("dathc").joinpath("data/design_example.toml").read_text(encoding="utf-8")
+    return text.replace("dathc design design_example.toml", f"dathc design {one_line(shlex.quote(name))}")
 
 
 def atomic_write(path: str | Path, data: bytes) -> None:
@@ -61,5 +71,5 @@ def write_example_requirements(path: str | Path, overwrite: bool = False) -> Pat
     p = Path(path)
     if p.exists() and not overwrite:
         raise FileExistsError(f"{p}: already exists (not overwritten)")
-    atomic_write(p, example_requirements_text().encode("utf-8"))
+    atomic_write(p, example_requirements_text(p.name).encode("utf-8"))
     return p

@@ -1,8 +1,15 @@
 """The requirements file of ``dathc design``: what the erecting system needs from its cylinder.
 
-A TOML file read into a frozen pydantic model, SI inside. Values take a unit (``"21 MPa"``,
-``"911 mm"``); a bare number takes the field's default unit (see :data:`UNITS`). Every error is
-one line naming the key path and the rule, raised as :class:`~dathc.errors.ConfigError`.
+A TOML file read into a frozen pydantic model, SI inside. Every value follows the rule of every
+input file (:func:`dathc.units.read_value`, shared with system files): ``<number> [<unit>]``
+with a unit of the key's kind (``"21 MPa"``, ``"911 mm"``, ``"1500 rpm"`` or ``"25 Hz"``), a
+decimal point, at most 64 characters, inside the key's physical range. A bare number is refused
+for a dimensional key (the message gives an example with its unit); the dimensionless keys
+(``efficiency`` and ``volumetric_efficiency``, also as ``"95 %"``; the safety factors;
+``lambda_max``; ``top``) take plain numbers. The keys shared with system files (beam geometry,
+pump, strokes) use the same declaration (:data:`dathc.config_keys.SECTIONS`), ranges included;
+the others are declared in :data:`SPECS`. Every error is one line naming the key path and the
+rule, raised as :class:`~dathc.errors.ConfigError`.
 """
 
 from __future__ import annotations
@@ -15,23 +22,138 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, BeforeValidator, ConfigDict, ValidationError, ValidationInfo
 
 from ..components.beam import BeamParameters
+from ..config_keys import SECTIONS
 from ..errors import ConfigError, DesignError
-from ..tomlfile import read_toml
-from ..units import parse_quantity
+from ..tomlfile import key_path, one_line, read_toml
+from ..units import Spec, read_value, show
 
-UNITS: dict[str, tuple[str, str, str]] = {
-    # kind: (pint dimensionality, default unit of a bare number, name in messages)
-    "length": ("[length]", "mm", "length"),
-    "area": ("[area]", "cm^2", "area"),
-    "pressure": ("[pressure]", "MPa", "pressure"),
-    "force": ("[force]", "N", "force"),
-    "time": ("[time]", "s", "time"),
-    "flow": ("[volume]/[time]", "L/min", "flow rate"),
-    "volume": ("[volume]", "mL", "volume"),
-    "density": ("[mass]/[volume]", "kg/m^3", "density"),
-    "angle": ("[]", "deg", "angle"),
-    "speed": ("1/[time]", "rpm", "rotational speed"),
+MPa = 1e6
+_LPM = 1e-3 / 60.0
+_P = "[mass] / [length] / [time] ** 2"
+
+SPECS: dict[str, Spec] = {
+    # the keys of a requirements file that a system file does not have; range [SI] and example
+    "force.max_pressure": Spec(
+        "a pressure",
+        _P,
+        "MPa",
+        "Pa",
+        "relief-valve setting p_k3, the largest cylinder pressure [Pa]; up to 1000 bar",
+        0.1 * MPa,
+        100 * MPa,
+        example=21e6,
+    ),
+    "force.efficiency": Spec(
+        "a plain number",
+        "",
+        "",
+        "",
+        "cylinder force efficiency (seal friction) [-]",
+        0.0,
+        1.0,
+        "(]",
+        percent=True,
+        example=1.0,
+    ),
+    "times.erect_max": Spec(
+        "a time", "[time]", "s", "s", "required time to erect from 0 to phi_max [s]", 0.0, 1e5, "(]", example=60.0
+    ),
+    "times.lower_max": Spec(
+        "a time", "[time]", "s", "s", "required time to lower from phi_max to 0 [s]", 0.0, 1e5, "(]", example=40.0
+    ),
+    "times.lowering_flow": Spec(
+        "a flow",
+        "[length] ** 3 / [time]",
+        "L/min",
+        "m^3/s",
+        "commanded rod-side flow while lowering [m^3/s]; default: the pump flow",
+        0.0,
+        10000 * _LPM,
+        "(]",
+        example=30 * _LPM,
+    ),
+    "material.yield_strength": Spec(
+        "a pressure",
+        _P,
+        "MPa",
+        "Pa",
+        "yield strength of barrel, tube and rod steel [Pa]; above any steel made",
+        1 * MPa,
+        10000 * MPa,
+        example=355e6,
+    ),
+    "material.elastic_modulus": Spec(
+        "a pressure",
+        _P,
+        "GPa",
+        "Pa",
+        "elastic modulus of the steel [Pa]; polymers to carbides",
+        1e9,
+        1000e9,
+        example=206e9,
+    ),
+    "material.density": Spec(
+        "a density",
+        "[mass] / [length] ** 3",
+        "kg/m^3",
+        "kg/m^3",
+        "density of the steel [kg/m^3]; foams to tungsten",
+        100.0,
+        30000.0,
+        example=7850.0,
+    ),
+    "walls.safety_factor": Spec("a plain number", "", "", "", "safety factor [-], at least 1", 1.0, 100.0, example=1.5),
+    "walls.barrel_min": Spec(
+        "a length", "[length]", "mm", "m", "minimum barrel wall [m]", 0.0, 1.0, "(]", example=8e-3
+    ),
+    "walls.tube_min": Spec(
+        "a length", "[length]", "mm", "m", "minimum stage-1 tube wall (d2 - d3)/2 [m]", 0.0, 1.0, "(]", example=5e-3
+    ),
+    "walls.barrel_step": Spec(
+        "a length", "[length]", "mm", "m", "the barrel wall is a multiple of this [m]", 0.0, 0.1, "(]", example=0.5e-3
+    ),
+    "walls.barrel_outer_max": Spec(
+        "a length",
+        "[length]",
+        "mm",
+        "m",
+        "largest barrel outer diameter [m]; optional; the largest bore is 5 m",
+        0.0,
+        5.0,
+        "(]",
+        example=0.28,
+    ),
+    "buckling.safety_factor": Spec(
+        "a plain number", "", "", "", "safety factor [-], at least 1", 1.0, 100.0, example=3.0
+    ),
+    "buckling.rod_extra": Spec(
+        "a length",
+        "[length]",
+        "mm",
+        "m",
+        "length of rod 2 outside stage 1 when retracted [m]; as the strokes, 50 m",
+        0.0,
+        50.0,
+        example=0.0,
+    ),
+    "constraint.lambda_max": Spec(
+        "a plain number",
+        "",
+        "",
+        "",
+        "bound of the constraint lambda < lambda_max [-]; Eq. 8 is -1",
+        None,
+        -1.0,
+        example=-1.0,
+    ),
+    "constraint.annulus_margin_min": Spec(
+        "an area", "[length] ** 2", "cm^2", "m^2", "least margin S4 - S2 [m^2]", 0.0, 1.0, example=0.0
+    ),
 }
+"""Requirement keys not shared with system files: kind, display unit, range [SI] and example."""
+
+TOP_MAX = 100_000
+"""Most designs ``objective.top`` asks for."""
 
 
 def _strip(msg: str, field: str) -> str:
@@ -39,76 +161,23 @@ def _strip(msg: str, field: str) -> str:
     return msg[len(prefix) :] if msg.startswith(prefix) else msg
 
 
-def _parse(value: Any, kind: str, field: str) -> float:
-    dim, unit, name = UNITS[kind]
-    if not isinstance(value, str | int | float) or isinstance(value, bool):
-        raise ValueError(f'expected a {name} such as "10 {unit}", got {value!r}')
-    text = value
-    if kind == "volume" and isinstance(text, str):
-        # a displacement per revolution: "45 mL/r", "45 mL/rev" -> "45 mL"
-        for suffix in ("/revolution", "/rev", "/r"):
-            if text.strip().endswith(suffix):
-                text = text.strip()[: -len(suffix)]
-                break
-    if kind == "speed" and isinstance(text, str):
-        text = text.replace("r/min", "rpm").replace("rev/min", "rpm")
-        if "hz" in text.lower() or "/s" in text.replace(" ", ""):
-            raise ValueError(f"give the speed in rpm (r/min), got {value!r}")
-    try:
-        out = parse_quantity(text, dim, unit, field)
-    except ValueError as exc:
-        msg = _strip(str(exc), field)
-        if msg.startswith("expected a "):
-            msg = f"expected {'an' if name[0] in 'aeiou' else 'a'} {name}, got {value!r}"
-        raise ValueError(msg) from None
-    if kind == "speed":
-        out /= 2.0 * math.pi  # pint reads rpm as rad/s; revolutions per second
-    return out
-
-
-def _quantity(kind: str, rule: str = "positive") -> BeforeValidator:
+def _value(spec: Spec) -> BeforeValidator:
     def check(value: Any, info: ValidationInfo) -> float:
         field = info.field_name or "value"
-        out = _parse(value, kind, field)
-        if rule == "positive" and not out > 0:
-            raise ValueError(f"{value!r} must be greater than zero")
-        if rule == "nonnegative" and not out >= 0:
-            raise ValueError(f"{value!r} must not be negative")
-        return out
+        try:
+            return read_value(value, spec, field)
+        except ConfigError as exc:
+            raise ValueError(_strip(str(exc), field)) from None
 
     return BeforeValidator(check)
 
 
-def _number(rule: str = "positive", low: float | None = None, high: float | None = None) -> BeforeValidator:
-    def check(value: Any) -> float:
-        if not isinstance(value, int | float) or isinstance(value, bool):
-            raise ValueError(f"expected a plain number, got {value!r}")
-        v = float(value)
-        if not math.isfinite(v):
-            raise ValueError(f"{value!r} is not finite")
-        if rule == "positive" and not v > 0:
-            raise ValueError(f"{value!r} must be greater than zero")
-        if low is not None and v < low:
-            raise ValueError(f"{value!r} must be at least {low:g}")
-        if high is not None and v > high:
-            raise ValueError(f"{value!r} must be at most {high:g}")
-        return v
-
-    return BeforeValidator(check)
+def _shared(section: str, key: str) -> BeforeValidator:
+    return _value(SECTIONS[section][key])
 
 
-Coordinate = Annotated[float, _quantity("length", "any")]
-Length = Annotated[float, _quantity("length")]
-Pressure = Annotated[float, _quantity("pressure")]
-Force = Annotated[float, _quantity("force")]
-Time = Annotated[float, _quantity("time")]
-Flow = Annotated[float, _quantity("flow")]
-Volume = Annotated[float, _quantity("volume")]
-Density = Annotated[float, _quantity("density")]
-Angle = Annotated[float, _quantity("angle")]
-Speed = Annotated[float, _quantity("speed")]
-Area = Annotated[float, _quantity("area", "nonnegative")]
-Extra = Annotated[float, _quantity("length", "nonnegative")]
+def _own(key: str) -> BeforeValidator:
+    return _value(SPECS[key])
 
 
 class _Section(BaseModel):
@@ -116,31 +185,39 @@ class _Section(BaseModel):
 
 
 class BeamSection(_Section):
-    """Hinge geometry, centre of gravity and weight with the beam horizontal (Table 2)."""
+    """Hinge geometry, centre of gravity and weight with the beam horizontal (Table 2).
 
-    x_o1: Coordinate
-    y_o1: Coordinate
-    x_o2: Coordinate
-    y_o2: Coordinate
-    x_g: Coordinate
-    y_g: Coordinate
-    G: Force
-    phi_max: Angle = math.pi / 2
+    Coordinates [m] within 100 m of the hinge o; ``G`` [N] in (0, 10^6 kN]; ``phi_max`` [rad] in
+    (0, 180) deg: the ranges of the system file's ``[beam]``.
+    """
+
+    x_o1: Annotated[float, _shared("beam", "x_o1")]
+    y_o1: Annotated[float, _shared("beam", "y_o1")]
+    x_o2: Annotated[float, _shared("beam", "x_o2")]
+    y_o2: Annotated[float, _shared("beam", "y_o2")]
+    x_g: Annotated[float, _shared("beam", "x_g")]
+    y_g: Annotated[float, _shared("beam", "y_g")]
+    G: Annotated[float, _shared("beam", "G")]
+    phi_max: Annotated[float, _shared("beam", "phi_max")] = math.pi / 2
 
 
 class ForceSection(_Section):
-    """``max_pressure`` [Pa]: the relief setting; ``efficiency`` [-]: cylinder force efficiency."""
+    """``max_pressure`` [Pa] in [0.1, 100] MPa: the relief setting; ``efficiency`` [-] in (0, 1] (or "95 %")."""
 
-    max_pressure: Pressure
-    efficiency: Annotated[float, _number("positive", high=1.0)] = 1.0
+    max_pressure: Annotated[float, _own("force.max_pressure")]
+    efficiency: Annotated[float, _own("force.efficiency")] = 1.0
 
 
 class PumpSection(_Section):
-    """``displacement`` [m^3 per revolution], ``speed`` [rev/s], ``volumetric_efficiency`` [-]."""
+    """``displacement`` [m^3 per revolution], ``speed`` [rev/s], ``volumetric_efficiency`` [-].
 
-    displacement: Volume
-    speed: Speed
-    volumetric_efficiency: Annotated[float, _number("positive", high=1.0)] = 1.0
+    The ranges of the system file's ``[pump]``: 0.1 mL to 10 L per revolution, 1 to 20000 rpm,
+    an efficiency in (0, 1].
+    """
+
+    displacement: Annotated[float, _shared("pump", "displacement")]
+    speed: Annotated[float, _shared("pump", "speed")]
+    volumetric_efficiency: Annotated[float, _shared("pump", "volumetric_efficiency")] = 1.0
 
     @property
     def flow(self) -> float:
@@ -149,55 +226,60 @@ class PumpSection(_Section):
 
 
 class StrokeSection(_Section):
-    """``x1max`` and ``x12max`` [m]: stroke of stage 1 in the barrel and of stage 2 in stage 1."""
+    """``x1max`` and ``x12max`` [m] in (0, 50] m: stroke of stage 1 in the barrel and of stage 2 in stage 1."""
 
-    x1max: Length
-    x12max: Length
+    x1max: Annotated[float, _shared("cylinder", "x1max")]
+    x12max: Annotated[float, _shared("cylinder", "x12max")]
 
 
 class TimesSection(_Section):
-    """Required times [s] and the commanded rod-side flow while lowering [m^3/s] (default: pump flow)."""
+    """Required times [s] in (0, 10^5] s and the commanded rod-side flow while lowering [m^3/s]
+    in (0, 10000] L/min (default: pump flow)."""
 
-    erect_max: Time
-    lower_max: Time
-    lowering_flow: Flow | None = None
+    erect_max: Annotated[float, _own("times.erect_max")]
+    lower_max: Annotated[float, _own("times.lower_max")]
+    lowering_flow: Annotated[float, _own("times.lowering_flow")] | None = None
 
 
 class MaterialSection(_Section):
-    """Steel of barrel, tube and rod: ``yield_strength`` and ``elastic_modulus`` [Pa], ``density`` [kg/m^3]."""
+    """Steel of barrel, tube and rod: ``yield_strength`` [Pa] in [1, 10000] MPa, ``elastic_modulus``
+    [Pa] in [1, 1000] GPa, ``density`` [kg/m^3] in [100, 30000] kg/m^3."""
 
-    yield_strength: Pressure
-    elastic_modulus: Pressure = 206e9
-    density: Density = 7850.0
+    yield_strength: Annotated[float, _own("material.yield_strength")]
+    elastic_modulus: Annotated[float, _own("material.elastic_modulus")] = 206e9
+    density: Annotated[float, _own("material.density")] = 7850.0
 
 
 class WallsSection(_Section):
-    """Wall rules [m]; ``safety_factor`` [-] on the yield strength for the hoop stress."""
+    """Wall rules [m] in (0, 1] m (``barrel_step`` (0, 100] mm, ``barrel_outer_max`` (0, 5] m);
+    ``safety_factor`` [-] in [1, 100] on the yield strength for the hoop stress."""
 
-    safety_factor: Annotated[float, _number("positive", low=1.0)]
-    barrel_min: Length
-    tube_min: Length
-    barrel_step: Length = 0.5e-3
-    barrel_outer_max: Length | None = None
+    safety_factor: Annotated[float, _own("walls.safety_factor")]
+    barrel_min: Annotated[float, _own("walls.barrel_min")]
+    tube_min: Annotated[float, _own("walls.tube_min")]
+    barrel_step: Annotated[float, _own("walls.barrel_step")] = 0.5e-3
+    barrel_outer_max: Annotated[float, _own("walls.barrel_outer_max")] | None = None
 
 
 class BucklingSection(_Section):
-    """``safety_factor`` [-] on the Euler load; ``load``: the compressive load to check; ``rod_extra`` [m]."""
+    """``safety_factor`` [-] in [1, 100] on the Euler load; ``load``: the compressive load to check;
+    ``rod_extra`` [m] in [0, 50] m."""
 
-    safety_factor: Annotated[float, _number("positive", low=1.0)]
+    safety_factor: Annotated[float, _own("buckling.safety_factor")]
     load: Literal["load", "thrust"] = "load"
-    rod_extra: Extra = 0.0
+    rod_extra: Annotated[float, _own("buckling.rod_extra")] = 0.0
 
 
 class ConstraintSection(_Section):
-    """Overspeed constraint: ``lambda < lambda_max`` (<= -1) and ``S4 - S2 > annulus_margin_min`` [m^2]."""
+    """Overspeed constraint: ``lambda < lambda_max`` (at most -1) and ``S4 - S2 > annulus_margin_min``
+    [m^2] in [0, 10000] cm^2."""
 
-    lambda_max: Annotated[float, _number("any", high=-1.0)] = -1.0
-    annulus_margin_min: Area = 0.0
+    lambda_max: Annotated[float, _own("constraint.lambda_max")] = -1.0
+    annulus_margin_min: Annotated[float, _own("constraint.annulus_margin_min")] = 0.0
 
 
 class ObjectiveSection(_Section):
-    """Ranking of the feasible designs."""
+    """Ranking of the feasible designs; ``top`` in [1, 100000]."""
 
     rank_by: Literal["mass", "outer_diameter", "erect_time"] = "mass"
     top: Annotated[int, BeforeValidator(lambda v: _int_positive(v))] = 10
@@ -205,7 +287,9 @@ class ObjectiveSection(_Section):
 
 def _int_positive(v: Any) -> int:
     if not isinstance(v, int) or isinstance(v, bool) or v < 1:
-        raise ValueError(f"expected a whole number of at least 1, got {v!r}")
+        raise ValueError(f"expected a whole number of at least 1, got {show(v)}")
+    if v > TOP_MAX:
+        raise ValueError(f"{show(v)} must be at most {TOP_MAX}")
     return v
 
 
@@ -251,25 +335,25 @@ def _message(exc: ValidationError) -> str:
     errors = sorted(exc.errors(), key=lambda e: e["type"] != "extra_forbidden")
     err = errors[0]
     loc = tuple(err["loc"])
-    path = ".".join(str(p) for p in loc) or "(top level)"
+    path = key_path(loc) or "(top level)"
     kind = err["type"]
     if kind == "missing":
         msg = f"{path}: required key is missing"
     elif kind == "extra_forbidden":
         parent = _model_at(loc[:-1])
         valid = sorted(parent.model_fields) if parent is not None else []
-        close = difflib.get_close_matches(str(loc[-1]), valid, n=1, cutoff=0.5)
+        close = difflib.get_close_matches(str(loc[-1])[:64], valid, n=1, cutoff=0.5)
         near = ".".join((*(str(x) for x in loc[:-1]), close[0])) if close else ""
         hint = f"did you mean {near!r}?" if close else f"valid keys: {', '.join(valid)}"
         msg = f"{path}: unknown key; {hint}"
     elif kind == "value_error":
-        msg = f"{path}: {str(err['msg']).removeprefix('Value error, ')}"
+        msg = f"{path}: {one_line(str(err['msg']).removeprefix('Value error, '))}"
     elif kind == "model_type":
-        msg = f"{path}: expected a table [{path}], got {err.get('input')!r}"
+        msg = f"{path}: expected a table [{path}], got {show(err.get('input'))}"
     elif kind == "literal_error":
-        msg = f"{path}: {err['msg'].lower()}, got {err.get('input')!r}"
+        msg = f"{path}: {one_line(err['msg'].lower())}, got {show(err.get('input'))}"
     else:
-        msg = f"{path}: {err['msg']}"
+        msg = f"{path}: {one_line(err['msg'])}"
     n = len(errors)
     return msg + (f" (and {n - 1} more error{'s' if n > 2 else ''})" if n > 1 else "")
 
@@ -288,7 +372,7 @@ def requirements_from_dict(data: dict[str, Any]) -> Requirements:
     except ValidationError as exc:
         raise ConfigError(_message(exc)) from None
     except DesignError as exc:
-        raise ConfigError(str(exc)) from None
+        raise ConfigError(one_line(str(exc).splitlines()[0])) from None
     return req
 
 

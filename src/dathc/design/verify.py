@@ -1,48 +1,101 @@
 """``--verify K``: simulate the screen's top designs with the full model, in parallel.
 
-Calls ``dathc.paper.simulate_design(d1, d2, d3, d4, beam, relief_pressure=...)``, whose result has a
-``.summary`` dict with ``erected`` (bool), ``overspeed_descent`` (bool) and ``max_angle_deg``.
+Each design is simulated on the rig the requirements describe (:func:`rig`), not on the paper's:
+strokes, pump, relief pressure, beam and erecting time come from the requirements file, every
+other value from the paper's rig (``docs/parameters.md``). The verdict is the simulation's
+(:func:`dathc.simulation.simulate`: ``erected`` and ``overspeed_descent``, from the motion alone).
 """
 
 from __future__ import annotations
 
-import importlib
+import math
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
-from ..components.beam import BeamParameters
+from ..components.cylinder import CylinderParameters
+from ..components.pump import PumpParameters
+from ..components.supply import SupplyParameters
+from ..simulation import simulate
+from ..system import CommandProfile, SystemParameters
+from .requirements import Requirements
 from .screen import DesignVerdict
 
-UNAVAILABLE = "--verify needs the simulation model (dathc.paper.simulate_design), not available in this build"
+PAPER_COMMAND = CommandProfile()
+"""The paper's scenario (§4.1): extend at +100 % to 50 s, retract at -20 % to 100 s."""
 
 
-def simulator() -> Callable[..., Any]:
-    """``dathc.paper.simulate_design``.
+def command(req: Requirements) -> CommandProfile:
+    """The PDCV command of the verification run [s, -].
+
+    Extend at +100 % for ``times.erect_max`` (the time the requirements allow for erecting: a design
+    still rising then fails them), then retract at the paper's -20 % for the paper's 50 s
+    (the requirements' ``lowering_flow`` is a flow, not a valve command, so the paper's command
+    amplitude is kept).
+    """
+    t_up = req.times.erect_max
+    u_ext, u_ret = PAPER_COMMAND.values[0], PAPER_COMMAND.values[-1]
+    t_ret = PAPER_COMMAND.times[-1] - PAPER_COMMAND.times[1]
+    return CommandProfile(times=(0.0, t_up, t_up, t_up + t_ret), values=(u_ext, u_ext, u_ret, u_ret))
+
+
+def rig(req: Requirements, d1: float, d2: float, d3: float, d4: float) -> SystemParameters:
+    """The erecting system the requirements describe, with the cylinder ``d1 > d2 > d3 > d4`` [m].
+
+    Field by field (everything not listed takes the paper's rig, ``docs/parameters.md``):
+
+    * ``cylinder``: the diameters ``d1``-``d4``; ``x1max = stroke.x1max``, ``x12max = stroke.x12max``
+      [m] (Table 1 in the shipped example). Masses, seal friction and end stops: the paper's rig
+      (``force.efficiency`` enters the screen's force checks only; the simulation has its own
+      seal friction, Eqs. 27-28).
+    * ``beam``: hinges ``x_o1 .. y_g`` [m], weight ``G`` [N] and upright stop ``phi_max`` [rad] of
+      ``[beam]`` (Table 2 in the example); moment of inertia and stop contacts: the paper's rig.
+    * ``pump``: ``displacement`` [m^3/rev], ``speed`` [rev/s] and ``volumetric_efficiency`` [-] of
+      ``[pump]``; the rated pressure, where that efficiency holds, is the relief setting
+      ``force.max_pressure`` (the paper's rig does the same with its 21 MPa).
+    * ``supply``: relief cracking pressure ``p_k3 = force.max_pressure`` [Pa]; check valve, relief
+      gradient and volume: the paper's rig.
+    * ``pdcv``, ``counterbalance``, ``fluid``: the paper's rig (counterbalance setting 21 MPa).
+    * ``command``: :func:`command` (extend for ``times.erect_max``, then the paper's retraction).
 
     Raises
     ------
-    ValueError
-        :data:`UNAVAILABLE` when the simulation model is not part of this build.
+    DesignError
+        When the diameters or the requirements make no valid rig (naming the field).
     """
-    try:
-        fn = importlib.import_module("dathc.paper").simulate_design
-    except (ImportError, AttributeError):
-        raise ValueError(UNAVAILABLE) from None
-    if not callable(fn):
-        raise ValueError(UNAVAILABLE)
-    return fn  # type: ignore[no-any-return]
+    pump = PumpParameters(
+        displacement=req.pump.displacement,
+        speed=req.pump.speed,
+        volumetric_efficiency=req.pump.volumetric_efficiency,
+        rated_pressure=req.force.max_pressure,
+    )
+    return SystemParameters(
+        cylinder=CylinderParameters(d1=d1, d2=d2, d3=d3, d4=d4, x1max=req.stroke.x1max, x12max=req.stroke.x12max),
+        beam=req.beam_parameters(),
+        pump=pump,
+        supply=SupplyParameters(p_k3=req.force.max_pressure),
+        command=command(req),
+    )
 
 
-def available() -> bool:
-    """Whether the simulation model can be called."""
-    try:
-        simulator()
-    except ValueError:
-        return False
-    return True
+def describe(req: Requirements) -> str:
+    """One line saying what ``--verify`` simulates, in engineering units.
+
+    ``simulated the requirements' rig: strokes 911 + 848 mm, pump 45 mL x 1500 rpm, relief 21 MPa,
+    beam G = 58.4 kN, extend command 60 s (times.erect_max); other values: the paper's rig
+    (docs/parameters.md)``
+    """
+    pu = req.pump
+    eta = "" if pu.volumetric_efficiency == 1.0 else f" at eta_v {pu.volumetric_efficiency:g}"
+    return (
+        f"simulated the requirements' rig: strokes {req.stroke.x1max * 1e3:.0f} + {req.stroke.x12max * 1e3:.0f} mm, "
+        f"pump {pu.displacement * 1e6:.3g} mL x {pu.speed * 60:.0f} rpm{eta}, "
+        f"relief {req.force.max_pressure / 1e6:.3g} MPa, "
+        f"beam G = {req.beam.G / 1e3:.1f} kN, extend command {req.times.erect_max:g} s (times.erect_max); "
+        "other values: the paper's rig (docs/parameters.md)"
+    )
 
 
 @dataclass(frozen=True)
@@ -51,6 +104,8 @@ class Verification:
 
     ``ok`` is the simulation's verdict: the beam erected and no overspeed descent occurred.
     ``agrees`` compares it with the screen's ``screen_feasible``; ``error`` is set when the run failed.
+    ``reason`` says why the beam was not erected; ``warnings`` are the run's plausibility warnings
+    (:func:`dathc.plausibility.check`).
     """
 
     d1: float
@@ -63,6 +118,8 @@ class Verification:
     overspeed_descent: bool | None
     max_angle_deg: float | None
     error: str | None = None
+    reason: str | None = None
+    warnings: tuple[str, ...] = ()
 
     @property
     def ok(self) -> bool | None:
@@ -88,17 +145,20 @@ class Verification:
             "simulated_ok": self.ok,
             "agrees": self.agrees,
             "error": self.error,
+            "not_erected_reason": self.reason,
+            "warnings": list(self.warnings),
         }
 
 
-def _simulate(d: tuple[float, float, float, float], beam: BeamParameters, relief: float) -> dict[str, Any]:
+def _simulate(sp: SystemParameters, max_wall_time: float | None) -> dict[str, Any]:
     try:
-        res = simulator()(*d, beam, relief_pressure=relief)
-        s = res.summary
+        s = simulate(sp, max_wall_time=max_wall_time).summary
         return {
             "erected": bool(s["erected"]),
             "overspeed_descent": bool(s["overspeed_descent"]),
             "max_angle_deg": float(s["max_angle_deg"]),
+            "reason": s.get("not_erected_reason"),
+            "warnings": tuple(s.get("warnings", ())),
         }
     except Exception as exc:  # a failed run is reported next to the others, not raised
         return {"error": f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"}
@@ -106,30 +166,31 @@ def _simulate(d: tuple[float, float, float, float], beam: BeamParameters, relief
 
 def verify(
     verdicts: Sequence[DesignVerdict],
-    beam: BeamParameters,
-    relief_pressure: float,
+    req: Requirements,
     workers: int | None = None,
+    max_wall_time: float | None = None,
 ) -> list[Verification]:
-    """Simulate each design (in parallel processes) and pair the result with the screen's verdict.
+    """Simulate each design on the requirements' rig (in parallel processes) next to the screen's verdict.
 
     Parameters
     ----------
     verdicts : sequence of DesignVerdict
         The screened designs to simulate.
-    beam : BeamParameters
-        The erecting beam of the requirements.
-    relief_pressure : float
-        Maximum pressure of the requirements [Pa], passed as the relief setting.
+    req : Requirements
+        The requirements: each design runs on :func:`rig` ``(req, d1, d2, d3, d4)``.
     workers : int, optional
         Number of processes (default: one per design, at most the CPU count).
+    max_wall_time : float, optional
+        Wall-time budget of each run [s] (default: none); a run over it is reported as an error.
     """
-    simulator()  # fail fast, in this process, with the one-line message
     if not verdicts:
         return []
+    if max_wall_time is not None and not (math.isfinite(max_wall_time) and max_wall_time > 0):
+        raise ValueError(f"max_wall_time = {max_wall_time:g} s must be positive")
+    rigs = [rig(req, v.d1, v.d2, v.d3, v.d4) for v in verdicts]
     n = workers or max(1, min(len(verdicts), os.cpu_count() or 1))
-    designs = [(v.d1, v.d2, v.d3, v.d4) for v in verdicts]
     with ProcessPoolExecutor(max_workers=n) as pool:
-        futures = [pool.submit(_simulate, d, beam, relief_pressure) for d in designs]
+        futures = [pool.submit(_simulate, sp, max_wall_time) for sp in rigs]
         results = [f.result() for f in futures]
     out = []
     for v, r in zip(verdicts, results, strict=True):
@@ -146,6 +207,8 @@ def verify(
                 overspeed_descent=r.get("overspeed_descent"),
                 max_angle_deg=r.get("max_angle_deg"),
                 error=r.get("error"),
+                reason=r.get("reason"),
+                warnings=r.get("warnings", ()),
             )
         )
     return out

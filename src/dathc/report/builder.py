@@ -2,17 +2,20 @@
 
 Mirrors the paper's §4.1: displacement and velocity of cases 1-6 and 7-12 under load F1
 (cf. Figs. 7, 8, 10, 11), case 3 and case 8 under the four loads (Figs. 12, 13), stage 1 against
-stage 2 in case 3 (Fig. 17), the load F against the beam angle (Fig. 4), a verdict table and a
-sequence of events for every run that fails. Holds no physics: it reads columns and summaries;
-the F-phi curve comes from :func:`dathc.components.beam.load_force`.
+stage 2 in case 3 (Fig. 17), the load F against the beam angle (Fig. 4), a verdict table with each
+run's headline (:func:`dathc.explain.headline`), the plausibility warnings of the simulation and a
+sequence of events for every run that fails. Figure titles name the cases and loads actually
+drawn. Holds no physics: it reads columns and summaries; the F-phi curve comes from
+:func:`dathc.components.beam.load_force`. Never selects a matplotlib backend.
 """
 
 from __future__ import annotations
 
 import base64
 import html
+import re
 import time
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -20,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..constraint import meets_constraint
+from ..explain import headline
 from ..rundir import atomic_write
 from ..tables import LOAD_NAMES
 
@@ -39,7 +43,11 @@ class RunRecord:
 
 @dataclass(frozen=True)
 class Figure:
-    """A figure of the report: file stem, title, the paper's figure it mirrors."""
+    """A figure of the report: file stem, generic title, the paper's figure it mirrors.
+
+    The title drawn and printed is built from the runs actually present (see :func:`figure_titles`);
+    ``title`` names the figure when it is not drawn.
+    """
 
     stem: str
     title: str
@@ -47,8 +55,8 @@ class Figure:
 
 
 FIGURES: tuple[Figure, ...] = (
-    Figure("fig07_cases_1-6", "Cases 1-6 (lambda > -1) under load F1: displacement and velocity", "Figs. 7 and 10"),
-    Figure("fig08_cases_7-12", "Cases 7-12 (lambda < -1) under load F1: displacement and velocity", "Figs. 8 and 11"),
+    Figure("fig07_cases_1-6", "Cases 1-6 (lambda > -1) under load F1: displacements and velocity", "Figs. 7 and 10"),
+    Figure("fig08_cases_7-12", "Cases 7-12 (lambda < -1) under load F1: displacements and velocity", "Figs. 8 and 11"),
     Figure("fig12_case3_loads", "Case 3 under the four loads", "Fig. 12"),
     Figure("fig13_case8_loads", "Case 8 under the four loads", "Fig. 13"),
     Figure("fig17_case3_stages", "Stage 1 against stage 2 in case 3, load F1", "Fig. 17"),
@@ -75,30 +83,108 @@ def _load_curves() -> dict[str, tuple[Any, Any]]:
     return curves
 
 
-def _figures(runs: Mapping[tuple[int, str], RunRecord], fig_dir: Path) -> dict[str, Path]:
-    """Draw every figure that has data; returns stem -> PNG path."""
-    import matplotlib
+def short_list(items: Iterable[int | str]) -> str:
+    """Numbers or names like ``F2`` in a short form: ``1, 3-6``, ``F1-F4``, ``F1, F3``.
 
-    matplotlib.use("Agg", force=False)
+    Three or more consecutive numbers (with the same prefix) become a range; the rest are listed.
+    """
+    parsed: list[tuple[str, int | None, str]] = []
+    for it in items:
+        m = re.fullmatch(r"([^\d]*)(\d+)", str(it))
+        parsed.append((m.group(1), int(m.group(2)), str(it)) if m else ("", None, str(it)))
+    parsed.sort(key=lambda p: (p[0], -1 if p[1] is None else p[1], p[2]))
+    out: list[str] = []
+    i = 0
+    while i < len(parsed):
+        prefix, n, text = parsed[i]
+        j = i
+        while (
+            n is not None
+            and j + 1 < len(parsed)
+            and parsed[j + 1][0] == prefix
+            and parsed[j + 1][1] == (parsed[j][1] or 0) + 1
+        ):
+            j += 1
+        if j - i >= 2:
+            out.append(f"{text}-{parsed[j][2]}")
+        else:
+            out += [p[2] for p in parsed[i : j + 1]]
+        i = j + 1
+    return ", ".join(out)
+
+
+def _plural(word: str, n: int) -> str:
+    return word if n == 1 else word + "s"
+
+
+def _lambda_note(case_numbers: list[int]) -> str:
+    from ..constraint import structural_parameter
+    from ..tables import case as table_case
+
+    meets = set()
+    for n in case_numbers:
+        c = table_case(n)
+        meets.add(meets_constraint(structural_parameter(c.d1, c.d2, c.d3, c.d4)))
+    if meets == {False}:
+        return " (lambda > -1)"
+    if meets == {True}:
+        return " (lambda < -1)"
+    return ""
+
+
+def cases_title(keys: Iterable[tuple[int, str]]) -> str:
+    """``Cases 1, 3-6 under load F1`` for the (case, load) keys present."""
+    keys = list(keys)
+    cs = sorted({c for c, _ in keys})
+    lds = sorted({ld for _, ld in keys})
+    return f"{_plural('Case', len(cs))} {short_list(cs)} under {_plural('load', len(lds))} {short_list(lds)}"
+
+
+def figure_titles(runs: Mapping[tuple[int, str], Any]) -> dict[str, str]:
+    """The title of every figure that has data, built from the runs present (stem -> title)."""
+    titles: dict[str, str] = {}
+    for stem, keys, what in _FAMILIES:
+        have = [k for k in keys if k in runs]
+        if not have:
+            continue
+        lam = _lambda_note(sorted({c for c, _ in have})) if stem in ("fig07_cases_1-6", "fig08_cases_7-12") else ""
+        base = cases_title(have)
+        if lam:
+            base = base.replace(" under", f"{lam} under", 1)
+        titles[stem] = f"{base}: {what}"
+    if (3, "F1") in runs:
+        titles["fig17_case3_stages"] = "Stage 1 against stage 2 in case 3, load F1"
+    titles["fig04_load_angle"] = f"Load F against the beam angle for loads {short_list(LOAD_NAMES)}"
+    return titles
+
+
+_FAMILIES: tuple[tuple[str, list[tuple[int, str]], str], ...] = (
+    ("fig07_cases_1-6", [(c, "F1") for c in range(1, 7)], "displacements and velocity"),
+    ("fig08_cases_7-12", [(c, "F1") for c in range(7, 13)], "displacements and velocity"),
+    ("fig12_case3_loads", [(3, ld) for ld in LOAD_NAMES], "displacements and velocity"),
+    ("fig13_case8_loads", [(8, ld) for ld in LOAD_NAMES], "displacements and velocity"),
+)
+
+
+def _figures(runs: Mapping[tuple[int, str], RunRecord], fig_dir: Path) -> tuple[dict[str, Path], dict[str, str]]:
+    """Draw every figure that has data; returns stem -> PNG path and stem -> title."""
     from ..plotting import plot_family, plot_load_angle, plot_stages
 
     out: dict[str, Path] = {}
-
-    def family(stem: str, keys: list[tuple[int, str]], label: Any, title: str) -> None:
+    titles = figure_titles(runs)
+    for stem, keys, _ in _FAMILIES:
         have = [k for k in keys if k in runs]
         if not have:
-            return
+            continue
+        by_load = stem.endswith("_loads")
+        label = (lambda k: f"load {k[1]}") if by_load else (lambda k: f"case {k[0]}")
         frames = {label(k): runs[k].frame for k in have}
-        bad = {label(k): bool(runs[k].summary.get("overspeed_descent")) for k in have}
+        summaries = {label(k): runs[k].summary for k in have}
+        # a fixed color per case (per load): a curve keeps its color whichever runs are present
+        colors = {label(k): f"C{(LOAD_NAMES.index(k[1]) if by_load else k[0] - 1) % 10}" for k in have}
         path = fig_dir / f"{stem}.png"
-        plot_family(frames, title, path=path, verdicts=bad)
+        plot_family(frames, titles[stem], path=path, summaries=summaries, colors=colors)
         out[stem] = path
-
-    loads = LOAD_NAMES
-    family("fig07_cases_1-6", [(c, "F1") for c in range(1, 7)], lambda k: f"case {k[0]}", FIGURES[0].title)
-    family("fig08_cases_7-12", [(c, "F1") for c in range(7, 13)], lambda k: f"case {k[0]}", FIGURES[1].title)
-    family("fig12_case3_loads", [(3, ld) for ld in loads], lambda k: f"load {k[1]}", FIGURES[2].title)
-    family("fig13_case8_loads", [(8, ld) for ld in loads], lambda k: f"load {k[1]}", FIGURES[3].title)
     if (3, "F1") in runs:
         path = fig_dir / "fig17_case3_stages.png"
         plot_stages(runs[(3, "F1")].frame, runs[(3, "F1")].summary, "Case 3, load F1", path=path)
@@ -106,7 +192,7 @@ def _figures(runs: Mapping[tuple[int, str], RunRecord], fig_dir: Path) -> dict[s
     path = fig_dir / "fig04_load_angle.png"
     plot_load_angle(_load_curves(), path=path)
     out["fig04_load_angle"] = path
-    return out
+    return out, titles
 
 
 _HEAD = (
@@ -123,6 +209,7 @@ _HEAD = (
     "peak speed [mm/s]",
     "steady speed [mm/s]",
     "onset [s]",
+    "warnings",
 )
 
 
@@ -141,8 +228,17 @@ def _rows(runs: Mapping[tuple[int, str], RunRecord], failures: Mapping[tuple[int
     return rows
 
 
+def _warnings(summary: Mapping[str, Any]) -> list[str]:
+    """The simulation's plausibility warnings of a run (one line each)."""
+    return [str(w) for w in summary.get("warnings", []) or []]
+
+
 def _cells(row: dict[str, Any]) -> tuple[list[str], str, str]:
-    """Table cells as text, plus the constraint and simulation verdict classes (ok / bad / fail)."""
+    """Table cells as text, plus the constraint and simulation verdict classes (ok / bad / fail).
+
+    The simulation cell is the run's headline (:func:`dathc.explain.headline`); a run whose beam
+    never reached the top has no peak speed (empty cell).
+    """
     from ..constraint import structural_parameter
 
     d = row["d"]
@@ -150,18 +246,27 @@ def _cells(row: dict[str, Any]) -> tuple[list[str], str, str]:
     meets = meets_constraint(lam)
     base = [str(row["case"]), row["load"], *(f"{v * 1e3:g}" for v in d), f"{lam:.2f}", "meets" if meets else "violates"]
     if "error" in row:
-        return [*base, "run failed", "", "", "", ""], "ok" if meets else "bad", "fail"
+        return [*base, "run failed", "", "", "", "", ""], "ok" if meets else "bad", "fail"
     s = row["summary"]
     onset = s.get("onset_time")
+    erected = s.get("erected") is not False
+    overspeed = bool(s.get("overspeed_descent")) and erected
+
+    def speed(key: str) -> str:
+        v = s.get(key)
+        return f"{v * 1e3:.0f}" if isinstance(v, int | float) else ""
+
+    n_warn = len(_warnings(s))
     cells = [
         *base,
-        "OVERSPEED" if s["overspeed_descent"] else ("ok" if s["erected"] else "not erected"),
-        "yes" if s["erected"] else "NO",
-        f"{s['peak_retraction_speed'] * 1e3:.0f}",
-        f"{s['steady_retraction_speed'] * 1e3:.0f}",
-        "" if onset is None else f"{onset:.2f}",
+        headline(s),
+        "yes" if erected else "NO",
+        speed("peak_retraction_speed") if erected else "",
+        speed("steady_retraction_speed"),
+        "" if onset is None or not erected else f"{onset:.2f}",
+        str(n_warn) if n_warn else "",
     ]
-    sim = "bad" if s["overspeed_descent"] else ("ok" if s["erected"] else "fail")
+    sim = "bad" if overspeed else ("ok" if erected else "fail")
     return cells, "ok" if meets else "bad", sim
 
 
@@ -209,7 +314,7 @@ def build_report(
         k: (v if isinstance(v, RunRecord) else record(v)) for k, v in runs.items()
     }
     failures = dict(failures or {})
-    figs = _figures(recs, fig_dir)
+    figs, titles = _figures(recs, fig_dir)
     rows = _rows(recs, failures)
     stamp = time.strftime("%Y-%m-%d %H:%M")
     setting_text = ", ".join(f"{k} = {v}" for k, v in (settings or {}).items())
@@ -218,9 +323,15 @@ def build_report(
         + (f" Settings: {setting_text}." if setting_text else "")
         + " Constraint: lambda < -1 (Eq. 8). Simulation: the overspeed-descent detector judges the motion alone."
     )
-    failing = [r for r in rows if "summary" in r and r["summary"].get("overspeed_descent")]
+    failing = [
+        r for r in rows if "summary" in r and r["summary"].get("overspeed_descent") and r["summary"].get("erected")
+    ]
+    warned = [r for r in rows if "summary" in r and _warnings(r["summary"])]
+    if warned:
+        verb = "carries" if len(warned) == 1 else "carry"
+        intro += f" {len(warned)} {_plural('run', len(warned))} {verb} plausibility warnings (see Warnings)."
     explanations = {(r["case"], r["load"]): explain_summary(r["summary"]) for r in failing}
-    agree = [r for r in rows if "summary" in r and r["summary"]["erected"]]  # a run never erected never descends
+    agree = [r for r in rows if "summary" in r and r["summary"].get("erected")]  # a run never erected never descends
     n_agree = sum(
         1 for r in agree if meets_constraint(r["summary"]["lambda"]) == (not r["summary"]["overspeed_descent"])
     )
@@ -232,12 +343,18 @@ def build_report(
     for r in rows:
         cells, _, _ = _cells(r)
         cells[7] = f"**{cells[7]}**" if cells[7] == "violates" else cells[7]
-        cells[8] = f"**{cells[8]}**" if cells[8] in ("OVERSPEED", "run failed") else cells[8]
-        md.append("| " + " | ".join(cells) + " |")
+        cells[8] = f"**{cells[8]}**" if cells[8].startswith(("OVERSPEED", "run failed", "not erected")) else cells[8]
+        md.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
     md.append("")
+    if warned:
+        md += ["## Warnings", "", "The simulation's plausibility checks flagged these runs:", ""]
+        for r in warned:
+            md += [f"- case {r['case']}, load {r['load']}:"] + [f"  - {w}" for w in _warnings(r["summary"])]
+        md.append("")
     for f in FIGURES:
         if f.stem in figs:
-            md += [f"## {f.title} (cf. {f.paper})", "", f"![{f.title}](figures/{f.stem}.png)", ""]
+            title = titles.get(f.stem, f.title)
+            md += [f"## {title} (cf. {f.paper})", "", f"![{title}](figures/{f.stem}.png)", ""]
     missing = [f for f in FIGURES if f.stem not in figs]
     if missing:
         md += ["Not drawn (their runs were not in this study): " + "; ".join(f.title for f in missing) + ".", ""]
@@ -261,16 +378,23 @@ def build_report(
         cells, ccls, scls = _cells(r)
         tds = []
         for i, c in enumerate(cells):
-            cls = ccls if i == 7 else scls if i == 8 else ("bad" if c == "NO" else "")
+            cls = ccls if i == 7 else scls if i == 8 else ("bad" if c == "NO" else "fail" if i == 13 and c else "")
             tds.append(f'<td class="{cls}">{h(c)}</td>' if cls else f"<td>{h(c)}</td>")
         body.append("<tr>" + "".join(tds) + "</tr>")
     body.append("</table>")
+    if warned:
+        body.append("<h2>Warnings</h2><p>The simulation's plausibility checks flagged these runs:</p><ul>")
+        for r in warned:
+            items = "".join(f"<li>{h(w)}</li>" for w in _warnings(r["summary"]))
+            body.append(f"<li>case {r['case']}, load {h(r['load'])}:<ul>{items}</ul></li>")
+        body.append("</ul>")
     for f in FIGURES:
         if f.stem in figs:
+            title = titles.get(f.stem, f.title)
             data = base64.b64encode(figs[f.stem].read_bytes()).decode("ascii")
             body.append(
-                f"<h2>{h(f.title)} (cf. {h(f.paper)})</h2>"
-                f'<img alt="{h(f.title)}" data-file="figures/{f.stem}.png" src="data:image/png;base64,{data}">'
+                f"<h2>{h(title)} (cf. {h(f.paper)})</h2>"
+                f'<img alt="{h(title)}" data-file="figures/{f.stem}.png" src="data:image/png;base64,{data}">'
             )
     if missing:
         body.append(
@@ -294,4 +418,4 @@ def build_report(
     return {"html": html_path, "md": md_path, "figures": figs, "seconds": time.perf_counter() - t0}
 
 
-__all__ = ["FIGURES", "RunRecord", "build_report", "record"]
+__all__ = ["FIGURES", "RunRecord", "build_report", "cases_title", "figure_titles", "record", "short_list"]

@@ -1,0 +1,81 @@
+"""Progress bars and signals of the command line (never used by the library).
+
+``install_signal_handlers`` makes SIGTERM stop a command the way Ctrl-C does: both raise
+:class:`KeyboardInterrupt` (SIGTERM as its subclass :class:`Terminated`), so every command's
+clean-up runs; the signal that came is remembered for the exit status (130 or 143).
+"""
+
+from __future__ import annotations
+
+import signal
+from typing import Any
+
+_received: list[int] = []
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM arrived."""
+
+
+def note_signal(signum: int) -> None:
+    """Remember that ``signum`` stopped the command."""
+    _received.append(signum)
+
+
+def interrupted_status() -> int:
+    """The signal that stopped the command (SIGINT if none was recorded)."""
+    return _received[-1] if _received else signal.SIGINT
+
+
+def _handler(signum: int, frame: Any) -> None:
+    note_signal(signum)
+    raise Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
+
+
+def install_signal_handlers() -> dict[int, Any]:
+    """SIGINT and SIGTERM raise KeyboardInterrupt in the main thread; returns the previous handlers.
+
+    Outside the main thread (the CLI called from a worker thread) nothing is changed.
+    """
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return {}
+    _received.clear()
+    previous: dict[int, Any] = {}
+    for s in (signal.SIGINT, signal.SIGTERM):
+        previous[s] = signal.getsignal(s)
+        signal.signal(s, _handler)
+    return previous
+
+
+def restore_signal_handlers(previous: dict[int, Any]) -> None:
+    """Put back what :func:`install_signal_handlers` replaced."""
+    for s, h in previous.items():
+        signal.signal(s, h)
+
+
+def make_progress(label: str, quiet: bool) -> Any:
+    """A rich progress bar: label, bar, n/N, failures, elapsed, rate and time left (on stderr)."""
+    from rich.console import Console
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    return Progress(
+        TextColumn(f"[bold]{label}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("{task.fields[failed]} failed"),
+        TimeElapsedColumn(),
+        TextColumn("left"),
+        TimeRemainingColumn(),
+        disable=quiet,
+        transient=False,
+        console=Console(stderr=True),
+    )
