@@ -8,6 +8,11 @@ import json
 from ..constraint import CheckResult, check
 from ..units import parse_length
 
+EXAMPLE = """examples:
+  dathc check 220 180 140 125          millimetres unless a unit is given
+  dathc check 0.22m 200mm 140 80 --json
+  dathc check --paper                  the twelve designs of the paper's Table 3"""
+
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser(
@@ -15,6 +20,8 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         help="check four diameters against the constraint lambda < -1",
         description="Check a two-stage DATHC's diameters d1 > d2 > d3 > d4 against the overspeed-descent "
         "constraint lambda < -1 (Eq. 8). Numbers are millimetres unless a unit is given (220mm, 0.22m).",
+        epilog=EXAMPLE,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("diameters", nargs="*", metavar="D", help="d1 d2 d3 d4 (mm by default)")
     p.add_argument("--json", action="store_true", help="print one JSON object (SI units)")

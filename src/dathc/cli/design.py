@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import io
 import json
 import math
 import textwrap
@@ -90,6 +89,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--why", nargs=4, metavar=("D1", "D2", "D3", "D4"), help="explain one design (mm by default)")
     p.add_argument("--json", action="store_true", help="print JSON (SI units) instead of tables")
     p.add_argument("--out", metavar="PATH", help="write every candidate with every margin to PATH (.csv or .parquet)")
+    p.add_argument("--force", action="store_true", help="replace an existing --out file")
     p.add_argument(
         "--verify",
         metavar="K",
@@ -192,22 +192,14 @@ def _table(
     print(_legend(names, objective, lambda_max, wide, show_fails))
 
 
-def _write_table(path: str, frame: Any) -> None:
-    from ..design import atomic_write
+def _write_table(path: Path, frame: Any) -> None:
+    """Every candidate to ``path`` (.csv or .parquet), through a temporary file."""
+    from ..outputs import atomic_write
 
-    p = Path(path)
-    suffix = p.suffix.lower()
-    if suffix == ".csv":
-        data = frame.to_csv(index=False).encode("utf-8")
-    elif suffix in (".parquet", ".pq"):
-        buf = io.BytesIO()
-        frame.to_parquet(buf, index=False)
-        data = buf.getvalue()
+    if path.suffix.lower() == ".csv":
+        atomic_write(path, lambda p: frame.to_csv(p, index=False))
     else:
-        raise ValueError(f"design: --out {path}: give a .csv or .parquet file name")
-    if not p.parent.is_dir():
-        raise ValueError(f"design: --out {path}: folder {p.parent} does not exist")
-    atomic_write(p, data)
+        atomic_write(path, lambda p: frame.to_parquet(p, index=False))
 
 
 def _why(req: Any, texts: list[str], as_json: bool) -> int:
@@ -240,14 +232,19 @@ def run(args: argparse.Namespace) -> int:
     k_verify = _positive_int(args.verify, "--verify")
     if args.why and (args.verify or args.out):
         raise ValueError("design: --why explains one design; use it without --verify and --out")
+    table_path = None
+    if args.out:  # refused before any work: an existing file is replaced only with --force
+        from ..outputs import check_file
+
+        table_path = check_file(args.out, force=args.force, suffixes=(".csv", ".parquet"))
     req = load_requirements(args.requirements)
     if args.why:
         return _why(req, args.why, args.json)
     objective = args.objective or req.objective.rank_by
     top = top or req.objective.top
     s = screen(req)
-    if args.out:
-        _write_table(args.out, s.to_frame())
+    if table_path is not None:
+        _write_table(table_path, s.to_frame())
     ranked = s.ranked(objective)
     best = [s.verdict(int(i)) for i in ranked[:top]]
     closest = [] if best else [s.verdict(int(i)) for i in s.closest(top)]

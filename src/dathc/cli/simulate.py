@@ -14,6 +14,10 @@ EXAMPLE = """examples:
   dathc simulate rig.toml --json                the machine summary (SI) on stdout, no files"""
 
 
+DEFAULT_MAX_TIME = 600.0
+"""Wall-time budget of one ``dathc simulate`` run [s]; the paper's runs take well under a second."""
+
+
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     from ..solver import RTOL_MAX, RTOL_MIN
 
@@ -43,6 +47,13 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         help=f"relative tolerance of the integrator, {RTOL_MIN:g} to {RTOL_MAX:g} (default: the file's, or 1e-8)",
     )
     p.add_argument("--t-end", type=float, default=None, help="stop time [s] (default: the end of the command)")
+    p.add_argument(
+        "--max-time",
+        type=float,
+        default=DEFAULT_MAX_TIME,
+        metavar="SECONDS",
+        help=f"stop a run that computes longer than this (default: {DEFAULT_MAX_TIME:g} s)",
+    )
     p.add_argument("--json", action="store_true", help="print the run's summary as JSON (SI) instead of words")
     p.set_defaults(func=run)
 
@@ -84,7 +95,18 @@ def run(args: argparse.Namespace) -> int:
             t_end=settings.t_end if args.t_end is None else args.t_end,
         )
         meta: dict[str, object] = {**origin, **({"system": str(args.system)} if args.system is not None else {})}
-        res = simulate(sp, rtol=settings.rtol, dt_out=settings.dt_out, t_end=settings.t_end, meta=meta)
+        if not (math.isfinite(args.max_time) and args.max_time > 0):
+            raise ValueError(f"--max-time: {args.max_time:g} s must be a finite time greater than zero")
+        with _RunProgress(quiet=args.json) as progress:
+            res = simulate(
+                sp,
+                rtol=settings.rtol,
+                dt_out=settings.dt_out,
+                t_end=settings.t_end,
+                meta=meta,
+                progress=progress,
+                max_wall_time=args.max_time,
+            )
         if origin:
             res.summary = {**origin, **res.summary}
         if out is not None:
@@ -108,6 +130,44 @@ def run(args: argparse.Namespace) -> int:
             f"`dathc explain {args.out}` tells the sequence of events"
         )
     return 0
+
+
+class _RunProgress:
+    """A progress bar for one run, shown only once the run has computed for a second."""
+
+    def __init__(self, quiet: bool) -> None:
+        import time
+
+        self.quiet, self.start = quiet, time.monotonic()
+        self.bar: Any = None
+        self.task: Any = None
+
+    def __enter__(self) -> _RunProgress:
+        return self
+
+    def __call__(self, t: float, t_end: float) -> None:
+        import time
+
+        if self.quiet or (self.bar is None and time.monotonic() - self.start < 1.0):
+            return
+        if self.bar is None:
+            from rich.console import Console
+            from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+            self.bar = Progress(
+                TextColumn("[bold]simulating"),
+                BarColumn(),
+                TextColumn("t = {task.completed:.1f} of {task.total:.1f} s"),
+                TimeElapsedColumn(),
+                console=Console(stderr=True),
+            )
+            self.bar.start()
+            self.task = self.bar.add_task("run", total=t_end)
+        self.bar.update(self.task, completed=t)
+
+    def __exit__(self, *exc: Any) -> None:
+        if self.bar is not None:
+            self.bar.stop()
 
 
 def _words(s: dict[str, Any]) -> str:

@@ -6,12 +6,11 @@ diameters at once, ``why`` explains one design. See ``docs/design.md``.
 
 from __future__ import annotations
 
-import os
 import shlex
-import tempfile
 from importlib import resources
 from pathlib import Path
 
+from ..outputs import atomic_write
 from .requirements import Requirements, load_requirements, requirements_from_dict
 from .screen import CHECKS, OBJECTIVES, CheckOutcome, DesignVerdict, Screen, candidates, screen, why
 
@@ -22,7 +21,6 @@ __all__ = [
     "DesignVerdict",
     "Requirements",
     "Screen",
-    "atomic_write",
     "candidates",
     "example_requirements_text",
     "load_requirements",
@@ -47,19 +45,6 @@ def example_requirements_text(name: str = "req.toml") -> str:
     return text.replace("dathc design design_example.toml", f"dathc design {one_line(shlex.quote(name))}")
 
 
-def atomic_write(path: str | Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file and a rename: never a half-written file."""
-    p = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent if str(p.parent) else ".")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, p)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def write_example_requirements(path: str | Path, overwrite: bool = False) -> Path:
     """Write the example requirements file to ``path`` (for ``dathc init --design PATH``).
 
@@ -71,5 +56,6 @@ def write_example_requirements(path: str | Path, overwrite: bool = False) -> Pat
     p = Path(path)
     if p.exists() and not overwrite:
         raise FileExistsError(f"{p}: already exists (not overwritten)")
-    atomic_write(p, example_requirements_text(p.name).encode("utf-8"))
+    text = example_requirements_text(p.name)
+    atomic_write(p, lambda tmp: tmp.write_text(text, encoding="utf-8"))
     return p
