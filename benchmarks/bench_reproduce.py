@@ -3,7 +3,7 @@
 Each is timed as a whole command in a new process (imports and the on-disk compilation cache
 included, as a user meets it), medians of ``--repeats`` runs, after one warm-up that fills the
 cache. Measured: the 48 simulations alone (``study()``), ``reproduce --no-report`` (simulations
-plus the 48 time-series files and the summary) and ``reproduce`` with the report. Goal: reproduce
+plus the 48 time-series files and the summary; CSV and Parquet) and ``reproduce`` with the report. Goal: reproduce
 within 1.5x of the study.
 
 Run: ``.venv/bin/python benchmarks/bench_reproduce.py [--repeats 3] [--jobs N]``.
@@ -36,11 +36,16 @@ def main() -> int:
     study = [py, "-c", f"import dathc.paper; dathc.paper.study(jobs={args.jobs})"]
     with tempfile.TemporaryDirectory() as tmp:
         _time(study, tmp)  # warm-up: fills numba's cache
-        rows: dict[str, list[float]] = {"study()": [], "reproduce --no-report": [], "reproduce": []}
+        variants = {
+            "reproduce --no-report": ["--no-report"],
+            "reproduce --format parquet --no-report": ["--format", "parquet", "--no-report"],
+            "reproduce": [],
+        }
+        rows: dict[str, list[float]] = {"study()": [], **{k: [] for k in variants}}
         for i in range(args.repeats):
             rows["study()"].append(_time(study, tmp))
-            for label, extra in (("reproduce --no-report", ["--no-report"]), ("reproduce", [])):
-                out = f"{label.replace(' ', '').replace('-', '')}{i}"
+            for k, (label, extra) in enumerate(variants.items()):
+                out = f"out{k}-{i}"
                 argv = [py, "-m", "dathc", "reproduce", "--out", out, "--quiet", "--jobs", str(args.jobs), *extra]
                 rows[label].append(_time(argv, tmp))
     base = statistics.median(rows["study()"])
@@ -48,7 +53,7 @@ def main() -> int:
           f"jobs {args.jobs}; medians of {args.repeats} runs, each a new process")
     for label, times in rows.items():
         med = statistics.median(times)
-        print(f"  {label:24s} {med:6.2f} s   {med / base:5.2f} x study()")
+        print(f"  {label:40s} {med:6.2f} s   {med / base:5.2f} x study()")
     ratio = statistics.median(rows["reproduce"]) / base
     print("goal reproduce < 1.5 x study():", "met" if ratio < 1.5 else "NOT met")
     return 0

@@ -99,9 +99,21 @@ def _check_path(path: str | Path | None) -> Path | None:
     return p
 
 
-def _figure(nrows: int, height: float = 2.2, width: float = 8.0, sharex: bool = True) -> tuple[Figure, list[Axes]]:
-    """A new pyplot-free Figure with ``nrows`` stacked axes."""
-    fig = NotebookFigure(figsize=(width, height * nrows + 0.6), layout="constrained")
+def _figure(
+    nrows: int, height: float = 2.2, width: float = 8.0, sharex: bool = True, fixed: bool = False
+) -> tuple[Figure, list[Axes]]:
+    """A new pyplot-free Figure with ``nrows`` stacked axes.
+
+    ``fixed`` sets the margins once (inches, for two title lines and axis labels) instead of the
+    constrained layout, which measures every label and takes a third of the drawing time; the
+    report's figures use it.
+    """
+    total = height * nrows + 0.6
+    fig = NotebookFigure(figsize=(width, total), layout=None if fixed else "constrained")
+    if fixed:
+        fig.subplots_adjust(
+            left=0.85 / width, right=1 - 0.2 / width, top=1 - 0.75 / total, bottom=0.5 / total, hspace=0.42
+        )
     axes = fig.subplots(nrows, 1, sharex=sharex, squeeze=False)
     return fig, [cast("Axes", a) for a in axes[:, 0]]
 
@@ -449,7 +461,7 @@ def plot_family(
         default the color cycle in the order of ``frames``.
     """
     p = _check_path(path)
-    fig = _figure(3, height=2.5, sharex=False)[0]
+    fig = _figure(3, height=2.5, sharex=False, fixed=True)[0]
     axes = fig.axes
     axes[2].sharex(axes[1])
     starts = [s for s in (_retract_start(f) for f in frames.values()) if s is not None]
@@ -511,7 +523,7 @@ def plot_stages(frame: pd.DataFrame, summary: Mapping[str, Any], title: str, pat
     excursions are marked by triangles and a note of their extremes.
     """
     p = _check_path(path)
-    fig, axes = _figure(2, height=2.8)
+    fig, axes = _figure(2, height=2.8, fixed=True)
     t = frame_time(frame)
     x1, x2, v1, v2 = (_col(frame, n) for n in ("x1", "x2", "v1", "v2"))
     axes[0].plot(t, x1 * 1e3, label="stage 1, x1")

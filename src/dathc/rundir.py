@@ -6,7 +6,8 @@ A run directory (``dathc simulate --out DIR``) holds ``timeseries.csv`` (or ``.p
 replaced and protected is :mod:`dathc.outputs`' job.
 
 The CSV has one plain header row of column names (SI units, listed in :data:`dathc.result.COLUMNS`
-and in the run's ``summary.json`` under ``units``), so ``pandas.read_csv(path)`` reads it as is.
+and in the run's ``summary.json`` under ``units``), so ``pandas.read_csv(path)`` reads it as is, and
+every number reads back to the identical float.
 """
 
 from __future__ import annotations
@@ -61,26 +62,27 @@ def to_json(obj: Any) -> str:
     return json.dumps(_clean(obj), indent=2)
 
 
-def _matrix(res: SimulationResult) -> np.ndarray:
-    return np.column_stack([np.asarray(res.data[n], dtype=float) for n, _, _ in COLUMNS])
-
-
 def write_timeseries(res: SimulationResult, path: Path, fmt: str = "csv") -> None:
     """Write the time series (the columns of :data:`COLUMNS`, SI) to ``path`` as CSV or Parquet.
 
-    CSV: a plain header row, then one row per sample with 9 significant digits. Parquet: the same
-    columns, units and case/load/solver settings in the file's key-value metadata.
+    CSV: a plain header row, then one row per sample, each number in the shortest text that reads
+    back to the identical float (lossless; written by Arrow's CSV writer). Parquet: the same columns,
+    units and case/load/solver settings in the file's key-value metadata.
     """
+    import pyarrow as pa
+
+    table = pa.table({n: np.asarray(res.data[n], dtype=float) for n in UNITS})
     if fmt == "csv":
-        with open(path, "w", encoding="utf-8", newline="") as fh:
-            np.savetxt(fh, _matrix(res), fmt="%.9g", delimiter=",", header=",".join(UNITS), comments="")
+        import pyarrow.csv as pc
+
+        with open(path, "wb") as fh:
+            fh.write((",".join(UNITS) + "\n").encode("ascii"))
+            pc.write_csv(table, fh, pc.WriteOptions(include_header=False))
         return
     if fmt != "parquet":
         raise ValueError(f"format: {fmt!r} must be csv or parquet")
-    import pyarrow as pa
     import pyarrow.parquet as pq
 
-    table = pa.table({n: np.asarray(res.data[n], dtype=float) for n in UNITS})
     meta = {"dathc.units": json.dumps(UNITS)}
     meta.update({f"dathc.{k}": str(res.meta[k]) for k in _META_KEYS if k in res.meta})
     table = table.replace_schema_metadata({k.encode(): v.encode() for k, v in meta.items()})
@@ -177,14 +179,14 @@ def _read_frame(path: Path) -> pd.DataFrame:
     missing = [c for c in UNITS if c not in frame.columns]
     if missing:
         raise ConfigError(f"{path}: missing column {missing[0]!r} (expected {', '.join(UNITS)})")
+    if len(frame) < 2:
+        raise ConfigError(f"{path}: holds {len(frame)} samples; a run has at least two")
     for c in UNITS:
         col = frame[c]
         if not pd.api.types.is_numeric_dtype(col) or pd.api.types.is_bool_dtype(col):
             bad = pd.to_numeric(col, errors="coerce").isna() & col.notna()
             row = int(np.argmax(bad.to_numpy())) if bad.any() else 0
             raise ConfigError(f"{path}: column {c!r} holds text ({str(col.iloc[row])[:20]!r} in data row {row + 1})")
-    if len(frame) < 2:
-        raise ConfigError(f"{path}: holds {len(frame)} samples; a run has at least two")
     return frame.astype(float).set_index("t")
 
 

@@ -126,6 +126,10 @@ def _execute(
     from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
     from concurrent.futures.process import BrokenProcessPool
 
+    import pyarrow.csv
+    import pyarrow.parquet  # noqa: F401 - the writers, imported once here and inherited by the workers
+
+    from .. import paper  # noqa: F401
     from ..studydir import append_journal, run_key
 
     summaries: dict[str, Any] = {}
@@ -198,9 +202,12 @@ def run(args: argparse.Namespace) -> int:
     todo = [k for k in wanted if run_key(*k) not in kept]
     if kept and not args.quiet:
         print(f"resuming the study in {args.out}: {len(kept)} runs had finished, {len(todo)} to run")
-    jobs = max(1, min(args.jobs or os.cpu_count() or 1, len(todo)))
+    cores = max(1, args.jobs or os.cpu_count() or 1)
+    jobs = min(cores, max(1, len(todo)))
     try:
-        frames_for = set() if args.no_report else set(todo)
+        from ..report import FIGURE_RUNS
+
+        frames_for = set() if args.no_report else set(todo) & FIGURE_RUNS
         summaries, frames, failures, interrupted = _execute(
             todo, jobs, t_end, args.format, directory, args.quiet or not todo, frames_for
         )
@@ -233,7 +240,7 @@ def run(args: argparse.Namespace) -> int:
             note.unlink()  # dathc's own note of an earlier interruption
     complete = not stopped and not failures
     if not stopped and not args.no_report and (todo or not (directory / "report.html").exists()):
-        report = _report(directory, keys, all_runs, frames, failures, t_end, args.quiet)
+        report = _report(directory, keys, all_runs, frames, failures, t_end, args.quiet, cores)
         if report is None:
             stopped = True
     if out.staged:
@@ -277,9 +284,10 @@ def _report(
     failures: dict[str, str],
     t_end: float | None,
     quiet: bool,
+    jobs: int,
 ) -> dict[str, Any] | None:
     """Build the report; None when it was interrupted (it is then left out)."""
-    from ..report import RunRecord, build_report
+    from ..report import FIGURE_RUNS, RunRecord, build_report
     from ..rundir import _read_frame
     from ..studydir import parse_key
 
@@ -288,14 +296,13 @@ def _report(
             recs = {}
             for k in keys:
                 frame = frames.get(k)
-                if frame is None:
+                if frame is None and parse_key(k) in FIGURE_RUNS:
                     found = [directory / f"{k}{s}" for s in (".parquet", ".csv")]
                     frame = _read_frame(next(p for p in found if p.is_file()))
                 recs[parse_key(k)] = RunRecord(summary=summaries[k], frame=frame)
             settings = {"t_end": "end of the command profile" if t_end is None else f"{t_end:g} s"}
-            return build_report(
-                directory, recs, failures={parse_key(k): v for k, v in failures.items()}, settings=settings
-            )
+            fails = {parse_key(k): v for k, v in failures.items()}
+            return build_report(directory, recs, failures=fails, settings=settings, jobs=jobs)
     except KeyboardInterrupt:
         from ..outputs import remove_output
 

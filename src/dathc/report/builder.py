@@ -35,10 +35,11 @@ if TYPE_CHECKING:
 
 @dataclass
 class RunRecord:
-    """One run as the report needs it: its summary (with ``events``) and its time series."""
+    """One run as the report needs it: its summary (with ``events``) and its time series (None for a
+    run that no figure draws, see :data:`FIGURE_RUNS`)."""
 
     summary: dict[str, Any]
-    frame: pd.DataFrame
+    frame: pd.DataFrame | None
 
 
 @dataclass(frozen=True)
@@ -166,14 +167,19 @@ _FAMILIES: tuple[tuple[str, list[tuple[int, str]], str], ...] = (
 )
 
 
-def _figures(runs: Mapping[tuple[int, str], RunRecord], fig_dir: Path) -> tuple[dict[str, Path], dict[str, str]]:
-    """Draw every figure that has data; returns stem -> PNG path and stem -> title."""
-    from ..plotting import plot_family, plot_load_angle, plot_stages
+FIGURE_RUNS: frozenset[tuple[int, str]] = frozenset({k for _, keys, _ in _FAMILIES for k in keys} | {(3, "F1")})
+"""The runs whose time series the figures draw; the report needs only the summaries of the others."""
 
-    out: dict[str, Path] = {}
+
+_Job = tuple[str, str, tuple[Any, ...], dict[str, Any]]
+
+
+def _figure_jobs(runs: Mapping[tuple[int, str], RunRecord], fig_dir: Path) -> list[_Job]:
+    """``(stem, plotting function, args, kwargs)`` for every figure that has data."""
     titles = figure_titles(runs)
+    jobs: list[_Job] = []
     for stem, keys, _ in _FAMILIES:
-        have = [k for k in keys if k in runs]
+        have = [k for k in keys if k in runs and runs[k].frame is not None]
         if not have:
             continue
         by_load = stem.endswith("_loads")
@@ -182,17 +188,39 @@ def _figures(runs: Mapping[tuple[int, str], RunRecord], fig_dir: Path) -> tuple[
         summaries = {label(k): runs[k].summary for k in have}
         # a fixed color per case (per load): a curve keeps its color whichever runs are present
         colors = {label(k): f"C{(LOAD_NAMES.index(k[1]) if by_load else k[0] - 1) % 10}" for k in have}
-        path = fig_dir / f"{stem}.png"
-        plot_family(frames, titles[stem], path=path, summaries=summaries, colors=colors)
-        out[stem] = path
-    if (3, "F1") in runs:
+        kw = {"path": fig_dir / f"{stem}.png", "summaries": summaries, "colors": colors}
+        jobs.append((stem, "plot_family", (frames, titles[stem]), kw))
+    if (3, "F1") in runs and runs[(3, "F1")].frame is not None:
+        r = runs[(3, "F1")]
         path = fig_dir / "fig17_case3_stages.png"
-        plot_stages(runs[(3, "F1")].frame, runs[(3, "F1")].summary, "Case 3, load F1", path=path)
-        out["fig17_case3_stages"] = path
-    path = fig_dir / "fig04_load_angle.png"
-    plot_load_angle(_load_curves(), path=path)
-    out["fig04_load_angle"] = path
-    return out, titles
+        jobs.append(("fig17_case3_stages", "plot_stages", (r.frame, r.summary, "Case 3, load F1"), {"path": path}))
+    jobs.append(("fig04_load_angle", "plot_load_angle", (_load_curves(),), {"path": fig_dir / "fig04_load_angle.png"}))
+    return jobs
+
+
+def _draw(fn: str, args: tuple[Any, ...], kwargs: dict[str, Any]) -> None:
+    from .. import plotting
+
+    getattr(plotting, fn)(*args, **kwargs)
+
+
+def _figures(
+    runs: Mapping[tuple[int, str], RunRecord], fig_dir: Path, jobs: int = 1
+) -> tuple[dict[str, Path], dict[str, str]]:
+    """Draw every figure that has data, over ``jobs`` processes; returns stem -> PNG path and stem -> title."""
+    todo = _figure_jobs(runs, fig_dir)
+    if jobs > 1 and len(todo) > 1:
+        from concurrent.futures import ProcessPoolExecutor
+
+        # largest first: the family figures take most of the time
+        order = sorted(todo, key=lambda j: j[1] != "plot_family")
+        with ProcessPoolExecutor(max_workers=min(jobs, len(todo))) as pool:
+            for f in [pool.submit(_draw, fn, a, kw) for _, fn, a, kw in order]:
+                f.result()
+    else:
+        for _, fn, a, kw in todo:
+            _draw(fn, a, kw)
+    return {stem: kw["path"] for stem, _, _, kw in todo}, figure_titles(runs)
 
 
 _HEAD = (
@@ -284,6 +312,7 @@ def build_report(
     *,
     failures: Mapping[tuple[int, str], str] | None = None,
     settings: Mapping[str, Any] | None = None,
+    jobs: int = 1,
 ) -> dict[str, Any]:
     """Write ``out/report.md``, ``out/figures/*.png`` and ``out/report.html``.
 
@@ -297,6 +326,8 @@ def build_report(
         Runs that failed, with their one-line error.
     settings : mapping, optional
         Solver settings and horizon, printed in the report.
+    jobs : int
+        Processes that draw the figures (1: in this process).
 
     Returns
     -------
@@ -314,7 +345,7 @@ def build_report(
         k: (v if isinstance(v, RunRecord) else record(v)) for k, v in runs.items()
     }
     failures = dict(failures or {})
-    figs, titles = _figures(recs, fig_dir)
+    figs, titles = _figures(recs, fig_dir, jobs)
     rows = _rows(recs, failures)
     stamp = time.strftime("%Y-%m-%d %H:%M")
     setting_text = ", ".join(f"{k} = {v}" for k, v in (settings or {}).items())
@@ -418,4 +449,13 @@ def build_report(
     return {"html": html_path, "md": md_path, "figures": figs, "seconds": time.perf_counter() - t0}
 
 
-__all__ = ["FIGURES", "RunRecord", "build_report", "cases_title", "figure_titles", "record", "short_list"]
+__all__ = [
+    "FIGURES",
+    "FIGURE_RUNS",
+    "RunRecord",
+    "build_report",
+    "cases_title",
+    "figure_titles",
+    "record",
+    "short_list",
+]
