@@ -88,12 +88,21 @@ def test_a_long_run_shows_progress_and_stops_at_its_budget(tmp_path: Path) -> No
     assert sorted(p.name for p in tmp_path.iterdir()) == ["slow.toml"]  # nothing left behind
 
 
+def _wait_for_staging(proc: subprocess.Popen[str], parent: Path, timeout: float = 120) -> None:
+    """Until the run's staging directory exists: its signal handlers are installed, it is simulating."""
+    t0 = time.monotonic()
+    while not list(parent.glob(".run.partial-*")):
+        assert time.monotonic() - t0 < timeout and proc.poll() is None
+        time.sleep(0.02)
+    time.sleep(0.5)
+
+
 def test_sigterm_stops_like_ctrl_c(tmp_path: Path) -> None:
     proc = subprocess.Popen(
         [sys.executable, "-m", "dathc", "simulate", str(_stiff(tmp_path)), "--out", str(tmp_path / "run")],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
-    time.sleep(3.0)
+    _wait_for_staging(proc, tmp_path)
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 143 and err.strip().endswith("dathc: terminated") and "Traceback" not in err

@@ -262,7 +262,7 @@ def test_concurrent_writers_never_fail_obscurely_nor_leave_debris(tmp_path: Path
     for p, (_, err) in zip(procs, outs, strict=True):
         if p.returncode:
             assert err.startswith("dathc: error: --out run: ") and err.count("\n") == 1, err
-            assert "another dathc process" in err or "previous dathc run" in err
+            assert "changed while this command ran" in err or "previous dathc run" in err
     assert (tmp_path / "run" / "timeseries.csv").is_file()
     _no_debris(tmp_path)
 
@@ -279,7 +279,108 @@ def test_the_second_of_two_overlapping_writers_is_told_and_discarded(tmp_path: P
     (b.path / "summary.json").write_text("{}")
     a.commit()
     a_id = json.loads((target / MARKER).read_text())["id"]
-    with pytest.raises(OutputError, match="another dathc process wrote it while this one ran"):
+    with pytest.raises(OutputError, match="changed while this command ran"):
         b.commit()
     assert json.loads((target / MARKER).read_text())["id"] == a_id
     _no_debris(tmp_path)
+
+
+def test_figures_that_are_the_users_or_a_link_make_a_study_foreign(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    st = tmp_path / "st"
+    argv = ["reproduce", "--out", str(st), "--cases", "8", "--loads", "F1", "--t-end", "3", "--quiet", "--jobs", "1"]
+    assert main(argv) == 0
+    (st / "figures" / "annotated_for_thesis.png").write_bytes(b"mine")
+    pics = tmp_path / "pics"
+    pics.mkdir()
+    (pics / "holiday.png").write_bytes(b"mine too")
+    for attempt in ("user file", "link"):
+        if attempt == "link":
+            (st / "figures" / "annotated_for_thesis.png").unlink()
+            for p in (st / "figures").iterdir():
+                p.unlink()
+            (st / "figures").rmdir()
+            (st / "figures").symlink_to(pics)
+        assert main([*argv[:-2], "--t-end", "4", "--force"]) == 2
+        assert "not a dathc study directory" in _error(capsys)
+    assert (pics / "holiday.png").read_bytes() == b"mine too"
+
+
+def test_an_empty_directory_stays_the_users_directory(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    e = tmp_path / "e"
+    e.mkdir()
+    e.chmod(0o2770)
+    ino = e.stat().st_ino
+    monkeypatch.chdir(e)
+    assert main(["simulate", *SHORT, "--out", "."]) == 0
+    assert e.stat().st_ino == ino and stat.S_IMODE(e.stat().st_mode) == 0o2770
+    assert (e / "timeseries.csv").is_file() and not (e / ".dathc-staging").exists()
+    _no_debris(tmp_path)
+
+
+def test_a_study_of_unknown_settings_is_not_resumed_without_force(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from dathc.outputs import JOURNAL
+
+    st = tmp_path / "st"
+    argv = ["reproduce", "--out", str(st), "--cases", "8", "--loads", "F1", "--t-end", "3", "--quiet", "--no-report"]
+    assert main(argv) == 0
+    (st / MARKER).unlink()  # as a study of dathc 0.1 looks
+    (st / JOURNAL).unlink()
+    before = _tree(st)
+    assert main(argv) == 2
+    assert "unknown settings; add --force" in _error(capsys)
+    assert _tree(st) == before
+    assert main([*argv, "--force"]) == 0
+
+
+def test_force_never_swaps_out_a_study_being_resumed(tmp_path: Path) -> None:
+    from dathc.errors import OutputError
+    from dathc.outputs import prepare_dir
+
+    st = tmp_path / "st"
+    argv = ["reproduce", "--out", str(st), "--cases", "8", "--loads", "F1", "--t-end", "3", "--quiet", "--no-report"]
+    assert main(argv) == 0
+    settings = json.loads((st / MARKER).read_text())["settings"]
+    resumer = prepare_dir(st, kind="study", settings=settings, in_place=True)  # holds the study's lock
+    other = prepare_dir(st, kind="study", settings={**settings, "t_end": 60.0}, force=True, in_place=True)
+    with pytest.raises(OutputError, match="changed while this command ran"):
+        other.commit()
+    resumer.commit()
+    assert json.loads((st / MARKER).read_text())["settings"] == settings
+    _no_debris(tmp_path)
+
+
+def test_replacement_without_an_atomic_exchange_and_a_crash_between_its_renames(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import dathc.outputs
+
+    run = tmp_path / "run"
+    assert main(["simulate", *SHORT, "--out", str(run)]) == 0
+    monkeypatch.setattr(dathc.outputs, "_exchange", lambda a, b: False)
+    assert main(["simulate", "--case", "8", "--load", "F1", "--t-end", "4", "--out", str(run), "--force"]) == 0
+    before = _tree(run)
+    _no_debris(tmp_path)
+    run.rename(tmp_path / ".run.old-0badf00d")  # the first rename of a replacement, then a crash
+    assert main(["simulate", *SHORT, "--out", str(run)]) == 2
+    assert "holds a previous dathc run" in _error(capsys)  # put back, and protected as before
+    assert _tree(run) == before
+    _no_debris(tmp_path)
+
+
+def test_plot_writes_its_default_file_only_into_dathcs_own_directory(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    run = tmp_path / "run"
+    assert main(["simulate", *SHORT, "--out", str(run)]) == 0
+    assert main(["plot", str(run)]) == 0 and (run / "plot.png").is_file()
+    (run / "notes.txt").write_text("mine")
+    (run / "plot.png").write_bytes(b"my own figure")
+    assert main(["plot", str(run)]) == 2
+    assert "give --out FILE" in _error(capsys)
+    assert (run / "plot.png").read_bytes() == b"my own figure"

@@ -158,3 +158,18 @@ def test_plot_and_explain_read_one_run_of_a_study(reference: Path, tmp_path: Pat
     r = subprocess.run([sys.executable, "-m", "dathc", "explain", str(reference)], capture_output=True, text=True,
                        timeout=120)
     assert r.returncode == 2 and "is a study directory; name one of its runs" in r.stderr
+
+
+def test_a_torn_or_edited_journal_line_means_that_run_is_run_again_once(tmp_path: Path) -> None:
+    out = tmp_path / "study"
+    assert _reproduce(out, "--jobs", "1") == 0
+    journal = out / JOURNAL
+    lines = journal.read_text().splitlines()
+    bad = json.loads(lines[1])
+    bad["summary"] = {"case": 3}  # edited out of shape: not a finished run
+    journal.write_text("\n".join([lines[0], json.dumps(bad), lines[2], lines[3][:-10]]))  # the last line torn
+    assert sorted(finished(out)) == ["1-F1", "8-F1"]
+    assert _reproduce(out, "--jobs", "1") == 0
+    assert sorted(finished(out)) == ["1-F1", "1-F2", "8-F1", "8-F2"]
+    ok = [json.loads(x)["key"] for x in journal.read_text().splitlines() if x.startswith("{") and x.endswith("}")]
+    assert sorted(ok) == ["1-F1", "1-F2", "1-F2", "8-F1", "8-F2"]  # 1-F2 twice: the edited line and its rerun

@@ -32,6 +32,7 @@ __all__ = [
     "UNITS",
     "atomic_write",
     "load_run",
+    "read_frame",
     "run_summary",
     "save_run",
     "to_json",
@@ -166,7 +167,14 @@ def _read_summary(path: Path, run_key: str | None) -> dict[str, Any]:
     return summary
 
 
-def _read_frame(path: Path) -> pd.DataFrame:
+def read_frame(path: Path) -> pd.DataFrame:
+    """A saved time series (CSV or Parquet) as a frame indexed by ``t`` [s], its columns checked.
+
+    Raises
+    ------
+    ConfigError
+        Unreadable, a missing column, text in a numeric column, fewer than two samples.
+    """
     import pandas as pd
 
     try:
@@ -207,6 +215,6 @@ def load_run(run: str | os.PathLike[str]) -> tuple[pd.DataFrame, dict[str, Any]]
     series, summary_path = _locate(path)
     run_key = None if series.parent == path else series.stem
     summary = validate_summary(_read_summary(summary_path, run_key), str(summary_path))
-    frame = _read_frame(series)
+    frame = read_frame(series)
     frame.attrs["units"] = {k: v for k, v in UNITS.items() if k != "t"}
     return frame, summary

@@ -12,15 +12,14 @@ from __future__ import annotations
 
 import json
 import os
-import re
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
 from .errors import ConfigError
-from .outputs import JOURNAL, MARKER
+from .outputs import JOURNAL, RUN_KEY, inspect, read_marker
 
-_KEY = re.compile(r"^(\d{1,2})-(F\d)$")
+_KEY = RUN_KEY
 
 
 def run_key(case: int, load: str) -> str:
@@ -37,16 +36,12 @@ def parse_key(key: str) -> tuple[int, str]:
 
 
 def is_study(directory: Path) -> bool:
-    """Whether ``directory`` is a study directory (this version's marker or journal, or dathc 0.1's)."""
-    try:
-        marker = json.loads((directory / MARKER).read_text(encoding="utf-8"))
-        if isinstance(marker, dict) and marker.get("kind") == "study":
-            return True
-    except (OSError, ValueError):
-        pass
-    return (directory / JOURNAL).is_file() or (
-        (directory / "summary.json").is_file() and any(_KEY.match(p.stem) for p in directory.glob("*-F*.csv"))
-    )
+    """Whether ``directory`` is a study directory to read runs from (its marker or journal says so, or
+    it holds nothing but the files of a dathc 0.1 study)."""
+    marker = read_marker(directory)
+    if marker is not None:
+        return marker["kind"] == "study"
+    return (directory / JOURNAL).is_file() or inspect(directory).state == "study"
 
 
 def read_journal(directory: Path) -> dict[str, dict[str, Any]]:
@@ -71,7 +66,10 @@ def read_journal(directory: Path) -> dict[str, dict[str, Any]]:
 
 
 def finished(directory: Path) -> dict[str, dict[str, Any]]:
-    """The runs whose journal entry is ``ok`` and whose time-series file is in place: key -> summary."""
+    """The runs whose journal entry is ``ok``, whose summary has the shape of one and whose
+    time-series file is in place: key -> summary. Anything else is run again."""
+    from .summary_schema import is_summary
+
     out = {}
     for key, entry in read_journal(directory).items():
         name = entry.get("file")
@@ -80,7 +78,7 @@ def finished(directory: Path) -> dict[str, dict[str, Any]]:
             and isinstance(name, str)
             and name.startswith(key + ".")
             and (directory / name).is_file()
-            and isinstance(entry.get("summary"), dict)
+            and is_summary(entry.get("summary"))
         ):
             out[key] = entry["summary"]
     return out
@@ -91,8 +89,11 @@ def append_journal(directory: Path, entries: Iterable[dict[str, Any]]) -> None:
     text = "".join(json.dumps(e, separators=(",", ":"), allow_nan=False) + "\n" for e in entries)
     if not text:
         return
-    fd = os.open(directory / JOURNAL, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o666)
+    fd = os.open(directory / JOURNAL, os.O_RDWR | os.O_APPEND | os.O_CREAT, 0o666)
     try:
+        end = os.lseek(fd, 0, os.SEEK_END)
+        if end and os.pread(fd, 1, end - 1) != b"\n":
+            text = "\n" + text  # a line torn by a kill stays apart from the next one
         os.write(fd, text.encode("utf-8"))
         os.fsync(fd)
     finally:

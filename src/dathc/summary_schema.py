@@ -88,6 +88,17 @@ def validate_summary(summary: dict[str, Any], where: str) -> dict[str, Any]:
     return summary
 
 
+def is_summary(value: Any) -> bool:
+    """Whether ``value`` has the shape of a run summary (see :func:`validate_summary`)."""
+    if not isinstance(value, dict):
+        return False
+    try:
+        _Summary.model_validate(value)
+    except _ValidationError:
+        return False
+    return True
+
+
 def _short(value: Any) -> str:
     import json
 

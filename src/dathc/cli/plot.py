@@ -32,8 +32,23 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
 
 
 def default_path(run: Path) -> Path:
-    """``RUN/plot.png`` for a run directory, ``STUDY/3-F1.png`` for a run of a study."""
-    return run / "plot.png" if run.is_dir() else run.with_name(run.name.rsplit(".", 1)[0] + ".png")
+    """``RUN/plot.png`` for a run directory, ``STUDY/3-F1.png`` for a run of a study.
+
+    Raises
+    ------
+    OutputError
+        Where the directory is not wholly dathc's (a file of the same name may be the user's): then
+        the figure goes where ``--out`` says.
+    """
+    from ..errors import OutputError
+    from ..outputs import inspect
+
+    directory, path = (run, run / "plot.png") if run.is_dir() else (run.parent, run.with_name(run.stem + ".png"))
+    if inspect(directory.resolve()).state not in ("run", "study"):
+        raise OutputError(
+            f"{directory}: holds files dathc did not write, so the figure is not written there; give --out FILE"
+        )
+    return path
 
 
 def run(args: argparse.Namespace) -> int:

@@ -123,7 +123,6 @@ def _execute(
     frames_for: set[tuple[int, str]],
 ) -> tuple[dict[str, Any], dict[str, Any], dict[str, str], bool]:
     """Run ``todo``; journal each run as it finishes. Returns (summaries, frames, failures, interrupted)."""
-    from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
     from concurrent.futures.process import BrokenProcessPool
 
     import pyarrow.csv
@@ -140,55 +139,67 @@ def _execute(
     def done(key: str, fn: Any) -> None:
         try:
             summary, frame = fn()
+        except BrokenProcessPool:  # a worker died (killed, out of memory): its runs failed, to be rerun
+            failures[key] = "a worker process died while running it (killed, or out of memory?)"
         except (ValueError, RuntimeError, ArithmeticError, OSError) as exc:
             failures[key] = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-            append_journal(directory, [{"key": key, "status": "failed", "error": failures[key]}])
         else:
             summaries[key] = summary
             if frame is not None:
                 frames[key] = frame
             append_journal(directory, [{"key": key, "status": "ok", "file": f"{key}.{fmt}", "summary": summary}])
+        if key in failures:
+            append_journal(directory, [{"key": key, "status": "failed", "error": failures[key]}])
         progress.update(task, advance=1, failed=len(failures))
 
     interrupted = False
     with progress:
         task = progress.add_task("runs", total=len(todo), failed=0)
-        if jobs <= 1:
-            try:
+        try:
+            if jobs <= 1:
                 for c, ld in todo:
                     want = (c, ld) in frames_for
                     done(run_key(c, ld), lambda c=c, ld=ld, w=want: _job(c, ld, t_end, fmt, str(directory), w))
-            except KeyboardInterrupt:
-                interrupted = True
-            return summaries, frames, failures, interrupted
-        ex = ProcessPoolExecutor(max_workers=jobs, initializer=_worker_init)
-        pending: dict[Future[Any], str] = {}
-        try:
-            for c, ld in todo:
-                job = ex.submit(_job, c, ld, t_end, fmt, str(directory), (c, ld) in frames_for)
-                pending[job] = run_key(c, ld)
-            while pending:
-                finished, _ = wait(pending, return_when=FIRST_COMPLETED)
-                for fut in finished:
-                    done(pending.pop(fut), fut.result)
+            else:
+                _pool(todo, jobs, lambda c, ld: (t_end, fmt, str(directory), (c, ld) in frames_for), done)
         except KeyboardInterrupt:
             interrupted = True
-            for proc in list(getattr(ex, "_processes", {}).values()):
-                proc.kill()  # stop at once: a run a worker finishes now would not be journalled
-        except BrokenProcessPool:
-            for key in pending.values():  # a worker died (killed, out of memory): its runs failed
-                failures[key] = "a worker process died while running it (killed, or out of memory?)"
-        finally:
-            ex.shutdown(wait=True, cancel_futures=True)
     return summaries, frames, failures, interrupted
+
+
+def _pool(todo: list[tuple[int, str]], jobs: int, extra: Any, done: Any) -> None:
+    """Run ``_job`` for ``todo`` over ``jobs`` worker processes; ``done(key, result)`` as each finishes.
+
+    On Ctrl-C or SIGTERM the workers are killed at once (a run a worker finished now would not be
+    journalled, so it is run again next time) and the interrupt is raised again.
+    """
+    from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+
+    from ..studydir import run_key
+
+    ex = ProcessPoolExecutor(max_workers=jobs, initializer=_worker_init)
+    pending: dict[Future[Any], str] = {}
+    try:
+        for c, ld in todo:
+            pending[ex.submit(_job, c, ld, *extra(c, ld))] = run_key(c, ld)
+        while pending:
+            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                done(pending.pop(fut), fut.result)
+    except KeyboardInterrupt:
+        for proc in list(getattr(ex, "_processes", {}).values()):
+            proc.kill()
+        raise
+    finally:
+        ex.shutdown(wait=True, cancel_futures=True)
 
 
 def run(args: argparse.Namespace) -> int:
     from .. import __version__
-    from ..outputs import atomic_write, prepare_dir
-    from ..rundir import to_json
+    from ..outputs import prepare_dir
+    from ..report import FIGURE_RUNS
     from ..solver import DEFAULT_RTOL
-    from ..studydir import finished, parse_key, run_key
+    from ..studydir import finished, run_key
     from ..tables import LOAD_NAMES, cases
 
     if args.jobs is not None and args.jobs < 1:
@@ -197,78 +208,100 @@ def run(args: argparse.Namespace) -> int:
     wanted = [(c, ld) for c in (_cases(args.cases) or sorted(cases())) for ld in (_loads(args.loads) or LOAD_NAMES)]
     settings = {"t_end": t_end, "format": args.format, "rtol": DEFAULT_RTOL, "dathc": __version__}
     out = prepare_dir(args.out, kind="study", force=args.force, settings=settings, in_place=True)
-    directory = out.path
-    kept = finished(directory) if out.mode == "resume" else {}
-    todo = [k for k in wanted if run_key(*k) not in kept]
-    if kept and not args.quiet:
-        print(f"resuming the study in {args.out}: {len(kept)} runs had finished, {len(todo)} to run")
-    cores = max(1, args.jobs or os.cpu_count() or 1)
-    jobs = min(cores, max(1, len(todo)))
     try:
-        from ..report import FIGURE_RUNS
-
+        kept = finished(out.path) if out.mode == "resume" else {}
+        todo = [k for k in wanted if run_key(*k) not in kept]
+        if kept and not args.quiet:
+            print(f"resuming the study in {args.out}: {len(kept)} runs had finished, {len(todo)} to run")
+        cores = max(1, args.jobs or os.cpu_count() or 1)
         frames_for = set() if args.no_report else set(todo) & FIGURE_RUNS
         summaries, frames, failures, interrupted = _execute(
-            todo, jobs, t_end, args.format, directory, args.quiet or not todo, frames_for
+            todo, min(cores, max(1, len(todo))), t_end, args.format, out.path, args.quiet or not todo, frames_for
         )
+        study = _Study(wanted, {**kept, **summaries}, failures)
+        stopped = _write_summary(out.path, study, interrupted)
+        report = None
+        if not stopped and not args.no_report and (todo or not (out.path / "report.html").exists()):
+            report = _report(out.path, study, frames, t_end, args.quiet, cores)
+            if report is None:  # interrupted while building it: no half-built report, and a note
+                stopped = _write_summary(out.path, study, interrupted=True)
+        if out.staged and (stopped or failures):
+            out.abandon()  # a replacement that did not complete: the previous study stays as it was
+        else:
+            out.commit()
     except BaseException:
         out.abandon()
         raise
-    all_runs = {**kept, **summaries}
-    order = {(c, ld): i for i, (c, ld) in enumerate((c, ld) for c in sorted(cases()) for ld in LOAD_NAMES)}
-    keys = sorted(all_runs, key=lambda k: order[parse_key(k)])
-    rows = [{k: v for k, v in all_runs[key].items() if k != "events"} for key in keys]
-    missing = [run_key(*k) for k in wanted if run_key(*k) not in all_runs and run_key(*k) not in failures]
-    report: dict[str, Any] | None = None
-    with _deferred_signals() as pending_signal:
-        atomic_write(directory / "summary.json", lambda p: p.write_text(to_json(rows), encoding="utf-8"))
-        failures_file = directory / "failures.txt"
-        if failures:
-            text = "".join(f"run {k}: {msg}\n" for k, msg in sorted(failures.items()))
-            atomic_write(failures_file, lambda p: p.write_text(text, encoding="utf-8"))
-        elif failures_file.exists():
-            failures_file.unlink()  # from an earlier attempt of this study: dathc's own file
-        stopped = interrupted or pending_signal()
-        note = directory / "INTERRUPTED"
-        if stopped:
-            text = (
-                f"interrupted: {len(all_runs)} of {len(wanted)} runs finished, no report; not run: "
-                f"{', '.join(missing) or 'none'}. Run the same command again to finish the study.\n"
-            )
-            atomic_write(note, lambda p: p.write_text(text, encoding="utf-8"))
-        elif note.exists():
-            note.unlink()  # dathc's own note of an earlier interruption
-    complete = not stopped and not failures
-    if not stopped and not args.no_report and (todo or not (directory / "report.html").exists()):
-        report = _report(directory, keys, all_runs, frames, failures, t_end, args.quiet, cores)
-        if report is None:
-            stopped = True
-    if out.staged:
-        if complete and not stopped:
-            out.commit()
-        else:
-            out.abandon()
-    else:
-        out.commit()
-    if not args.quiet and rows:
-        _print_table(rows)
+    return _tell(args, study, out.staged, stopped, report, not todo)
+
+
+class _Study:
+    """The runs of a study in the paper's order: summaries of the finished ones, the failures."""
+
+    def __init__(self, wanted: list[tuple[int, str]], runs: dict[str, Any], failures: dict[str, str]) -> None:
+        from ..studydir import parse_key, run_key
+        from ..tables import LOAD_NAMES
+
+        self.wanted, self.runs, self.failures = wanted, runs, failures
+        self.keys = sorted(runs, key=lambda k: (parse_key(k)[0], LOAD_NAMES.index(parse_key(k)[1])))
+        self.rows = [{k: v for k, v in runs[key].items() if k != "events"} for key in self.keys]
+        self.missing = [run_key(*k) for k in wanted if run_key(*k) not in runs and run_key(*k) not in failures]
+
+
+def _write_summary(directory: Path, study: _Study, interrupted: bool) -> bool:
+    """``summary.json``, ``failures.txt`` and, when stopped, ``INTERRUPTED``; returns whether stopped.
+
+    Ctrl-C and SIGTERM wait until these files are written, so the finished runs are always listed.
+    """
+    from ..outputs import atomic_write
+    from ..rundir import to_json
+
+    def put(name: str, text: str | None) -> None:
+        p = directory / name
+        if text is not None:
+            atomic_write(p, lambda tmp: tmp.write_text(text, encoding="utf-8"))
+        elif p.is_file() and not p.is_symlink():
+            p.unlink()  # dathc's own file of an earlier attempt of this study
+
+    deferred = _deferred_signals()
+    with deferred:
+        put("summary.json", to_json(study.rows))
+        put("failures.txt", "".join(f"run {k}: {m}\n" for k, m in sorted(study.failures.items())) or None)
+        stopped = interrupted or bool(deferred.got)
+        note = (
+            f"interrupted: {len(study.runs)} of {len(study.wanted)} runs finished, no report; not run: "
+            f"{', '.join(study.missing) or 'none'}. Run the same command again to finish the study.\n"
+        )
+        put("INTERRUPTED", note if stopped else None)
+    if deferred.got and not stopped:  # the signal came after the note was decided: say so now
+        put("INTERRUPTED", note)
+        stopped = True
+    return stopped
+
+
+def _tell(
+    args: argparse.Namespace, study: _Study, staged: bool, stopped: bool, report: dict[str, Any] | None, idle: bool
+) -> int:
+    """Print the table and the outcome; the exit status."""
+    if not args.quiet and study.rows:
+        _print_table(study.rows)
     if stopped:
-        what = "kept" if not out.staged else "discarded (the previous study is unchanged):"
+        what = "kept" if not staged else "discarded (the previous study is unchanged):"
         print(
-            f"dathc: interrupted: {what} {len(all_runs)} finished runs in {args.out}; run again to resume",
+            f"dathc: interrupted: {what} {len(study.runs)} finished runs in {args.out}; run again to resume",
             file=sys.stderr,
         )
         return 130 if interrupted_status() == signal.SIGINT else 143
-    if not todo and not args.quiet:
-        print(f"nothing to run: all {len(wanted)} runs had finished in {args.out}")
-    print(f"{len(all_runs)} runs in {args.out}")
+    if idle and not args.quiet:
+        print(f"nothing to run: all {len(study.wanted)} runs had finished in {args.out}")
+    print(f"{len(study.runs)} runs in {args.out}")
     if report is not None:
         print(f"report: {Path(args.out) / 'report.html'} (and report.md, {len(report['figures'])} figures)")
-    if failures:
-        first = sorted(failures.items())[0]
-        kept_note = "; the previous study is unchanged" if out.staged else ""
+    if study.failures:
+        first = sorted(study.failures.items())[0]
+        kept_note = "; the previous study is unchanged" if staged else ""
         print(
-            f"dathc: error: {len(failures)} of {len(wanted)} runs failed (run {first[0]}: {first[1]}); "
+            f"dathc: error: {len(study.failures)} of {len(study.wanted)} runs failed (run {first[0]}: {first[1]}); "
             f"see {Path(args.out) / 'failures.txt'}{kept_note}",
             file=sys.stderr,
         )
@@ -277,40 +310,28 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _report(
-    directory: Path,
-    keys: list[str],
-    summaries: dict[str, Any],
-    frames: dict[str, Any],
-    failures: dict[str, str],
-    t_end: float | None,
-    quiet: bool,
-    jobs: int,
+    directory: Path, study: _Study, frames: dict[str, Any], t_end: float | None, quiet: bool, cores: int
 ) -> dict[str, Any] | None:
     """Build the report; None when it was interrupted (it is then left out)."""
+    from ..outputs import remove_report
     from ..report import FIGURE_RUNS, RunRecord, build_report
-    from ..rundir import _read_frame
+    from ..rundir import read_frame
     from ..studydir import parse_key
 
     try:
         with _status("building the report", quiet):
             recs = {}
-            for k in keys:
+            for k in study.keys:
                 frame = frames.get(k)
                 if frame is None and parse_key(k) in FIGURE_RUNS:
                     found = [directory / f"{k}{s}" for s in (".parquet", ".csv")]
-                    frame = _read_frame(next(p for p in found if p.is_file()))
-                recs[parse_key(k)] = RunRecord(summary=summaries[k], frame=frame)
+                    frame = read_frame(next(p for p in found if p.is_file()))
+                recs[parse_key(k)] = RunRecord(summary=study.runs[k], frame=frame)
             settings = {"t_end": "end of the command profile" if t_end is None else f"{t_end:g} s"}
-            fails = {parse_key(k): v for k, v in failures.items()}
-            return build_report(directory, recs, failures=fails, settings=settings, jobs=jobs)
+            fails = {parse_key(k): v for k, v in study.failures.items()}
+            return build_report(directory, recs, failures=fails, settings=settings, jobs=cores)
     except KeyboardInterrupt:
-        from ..outputs import remove_output
-
-        for name in ("report.html", "report.md"):
-            (directory / name).unlink(missing_ok=True)
-        figures = directory / "figures"
-        if figures.is_dir():
-            remove_output(figures, "study")
+        remove_report(directory)
         return None
 
 
@@ -334,14 +355,14 @@ class _status:
 
 
 class _deferred_signals:
-    """Hold SIGINT/SIGTERM while the study's files are written; the caller asks whether one came."""
+    """Hold SIGINT/SIGTERM while a study's files are written; ``got`` lists the signals that came."""
 
-    def __enter__(self) -> Any:
+    def __enter__(self) -> _deferred_signals:
         self.got: list[int] = []
         self.previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
         for s in self.previous:
             signal.signal(s, lambda signum, frame: self.got.append(signum))
-        return lambda: bool(self.got)
+        return self
 
     def __exit__(self, *exc: Any) -> None:
         for s, h in self.previous.items():
