@@ -1,4 +1,7 @@
-"""``dathc check``: the overspeed-descent constraint for four diameters."""
+"""``dathc check``: the overspeed-descent constraint for 2N diameters (N = 2..6 stages).
+
+Four diameters give the paper's two-stage check (lambda, Eq. 9; output unchanged); six to twelve the
+N-stage check of ``dathc.nstage`` (docs/constraint.md). No physics here: formatting only."""
 
 from __future__ import annotations
 
@@ -6,24 +9,30 @@ import argparse
 import json
 
 from ..constraint import CheckResult, check
+from ..nstage import STAGES_MAX, STAGES_MIN, NStageResult, check_stages, diameter_names
 from ..units import parse_length
 
 EXAMPLE = """examples:
   dathc check 220 180 140 125          millimetres unless a unit is given
   dathc check 0.22m 200mm 140 80 --json
+  dathc check 250 240 200 185 150 120  three stages: barrel bore, then each stage's outer
+                                       diameter and bore, the last rod (docs/constraint.md)
   dathc check --paper                  the twelve designs of the paper's Table 3"""
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser(
         "check",
-        help="check four diameters against the constraint lambda < -1",
+        help="check a cylinder's diameters against the constraint lambda < -1",
         description="Check a two-stage DATHC's diameters d1 > d2 > d3 > d4 against the overspeed-descent "
-        "constraint lambda < -1 (Eq. 8). Numbers are millimetres unless a unit is given (220mm, 0.22m).",
+        "constraint lambda < -1 (Eq. 8), or an N-stage one's 2N diameters d1 > ... > d2N (N = 2 to 6: "
+        "barrel bore, then each stage's outer diameter and bore, the last stage's rod) against its "
+        "generalisation C1 < C2 < ... < CN (every stage annulus smaller than the next inner one). "
+        "Numbers are millimetres unless a unit is given (220mm, 0.22m).",
         epilog=EXAMPLE,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("diameters", nargs="*", metavar="D", help="d1 d2 d3 d4 (mm by default)")
+    p.add_argument("diameters", nargs="*", metavar="D", help="d1 d2 d3 d4, or d1 .. d2N for N stages (mm by default)")
     p.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
     p.add_argument("--paper", action="store_true", help="check the twelve designs of the paper's Table 3")
     p.set_defaults(func=run)
@@ -48,14 +57,58 @@ def _format(r: CheckResult) -> str:
 def run(args: argparse.Namespace) -> int:
     if args.paper:
         if args.diameters:
-            raise ValueError("check: give either --paper or four diameters, not both")
+            raise ValueError("check: give either --paper or the diameters, not both")
         return _paper(args.json)
-    if len(args.diameters) != 4:
-        raise ValueError(f"check: expected four diameters d1 d2 d3 d4, got {len(args.diameters)}")
-    d = [parse_length(text, field=name) for name, text in zip(("d1", "d2", "d3", "d4"), args.diameters, strict=True)]
-    result = check(*d)
-    print(json.dumps(result.to_dict(), indent=2) if args.json else _format(result))
+    count = len(args.diameters)
+    if count % 2 or not 2 * STAGES_MIN <= count <= 2 * STAGES_MAX:
+        raise ValueError(
+            f"check: expected four diameters d1 d2 d3 d4, or 2N for N = {STAGES_MIN} to {STAGES_MAX} stages "
+            f"(an even number from {2 * STAGES_MIN} to {2 * STAGES_MAX}), got {count}"
+        )
+    names = diameter_names(count // 2)
+    d = [parse_length(text, field=name) for name, text in zip(names, args.diameters, strict=True)]
+    if count == 4:
+        result = check(*d)
+        print(json.dumps(result.to_dict(), indent=2) if args.json else _format(result))
+        return 0
+    nres = check_stages(d)
+    print(json.dumps(nres.to_dict(), indent=2) if args.json else _format_stages(nres))
     return 0
+
+
+def _format_stages(r: NStageResult) -> str:
+    n = r.n_stages
+    a = r.areas
+    names = diameter_names(n)
+    lines = [
+        f"{n} stages: "
+        + ", ".join(f"{name} = {value * 1e3:g} mm" for name, value in zip(names, r.diameters, strict=True))
+    ]
+    for k in range(1, n + 1):
+        bore, od = f"d{2 * k - 1}", f"d{2 * k}"
+        lines.append(
+            f"stage {k}: B{k} = {a.bore[k - 1] * 1e4:8.2f} cm^2 (bore, pi {bore}^2/4)   "
+            f"C{k} = {a.annulus[k - 1] * 1e4:8.2f} cm^2 (annulus, pi ({bore}^2 - {od}^2)/4)"
+        )
+    for t in r.terms:
+        k, j = t.outer, t.inner
+        state = {
+            None: "meets",
+            "compression": "FAILS under compression: a floating state carries F > 0",
+            "tension": "FAILS under tension: a floating state carries F < 0",
+        }.get(t.fails_under, "FAILS: a neutral floating state (F = 0)")
+        lines.append(
+            f"term {t.label}: C{j} - C{k} = {t.margin * 1e4:+8.2f} cm^2, lambda_{k}{j} = {t.lam:5.2f} "
+            f"(Eq. 9 on d{2 * k - 1}-d{2 * k + 2})  {state}"
+        )
+    chain = " < ".join(f"C{k}" for k in range(1, n + 1))
+    lines.append(
+        f"verdict: {'MEETS' if r.meets_constraint else 'VIOLATES'} the {n}-stage constraint {chain} "
+        f"(lambda_k,k+1 < -1 for every term; docs/constraint.md)"
+    )
+    lines.append(f"reason: {r.reason}")
+    lines += [f"warning: {w}" for w in r.warnings]
+    return "\n".join(lines)
 
 
 def _paper(as_json: bool) -> int:
