@@ -27,18 +27,11 @@ Errors raise :class:`dathc.errors.ConfigError` with one line naming the key path
 
 from __future__ import annotations
 
-import difflib
-import json
 import re
-import shlex
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, StrictFloat, StrictInt, StrictStr, ValidationError, create_model
-
-from .components.beam import BeamParameters
-from .components.cylinder import CylinderParameters
 from .config_keys import (
     _CLASSES,
     COMMAND_TIME,
@@ -46,13 +39,8 @@ from .config_keys import (
     DERIVED,
     EXAMPLE_CASE,
     EXAMPLE_LOAD,
-    J_RULE,
-    MAX_POINTS,
-    ORIGIN_KEYS,
     SECTIONS,
     SOLVER,
-    SOLVER_KEYS,
-    TOP_KEYS,
     Spec,
     case_defaults,
     class_defaults,
@@ -60,11 +48,13 @@ from .config_keys import (
     slender_beam_inertia,
 )
 from .config_keys import all_fields_covered as all_fields_covered  # re-exported
+from .config_schema import validate_structure
+from .config_write import example_system_text, resolved_toml  # re-exported: writing system files
 from .errors import ConfigError, DesignError
 from .solver import DEFAULT_DT_OUT, DEFAULT_RTOL, RTOL_MAX, RTOL_MIN
 from .system import CommandProfile, SystemParameters
-from .tomlfile import key_path, one_line, read_toml
-from .units import check_range, format_value, read_value, show
+from .tomlfile import one_line, read_toml
+from .units import check_range, read_value, show
 
 __all__ = [
     "EXAMPLE_CASE",
@@ -123,76 +113,6 @@ class LoadedSystem:
     settings: SolverSettings
     origin: dict[str, Any] = field(default_factory=dict)
     derived: tuple[str, ...] = ()
-
-
-# --------------------------------------------------------------------------- structure (pydantic)
-
-_Scalar = StrictFloat | StrictInt | StrictStr
-_CFG = ConfigDict(extra="forbid")
-
-
-def _section_model(name: str, keys: tuple[str, ...]) -> type[BaseModel]:
-    spec: dict[str, Any] = {k: (_Scalar | None, None) for k in keys}
-    return create_model(f"{name.capitalize()}Table", __config__=_CFG, **spec)
-
-
-_MODELS: dict[str, type[BaseModel]] = {s: _section_model(s, tuple(keys)) for s, keys in SECTIONS.items()}
-_Command = create_model(
-    "CommandTable", __config__=_CFG, points=(list[tuple[_Scalar, _Scalar]] | None, None)
-)  # (time, command) pairs
-_Solver = _section_model("solver", SOLVER_KEYS)
-_Dathc = create_model(
-    "DathcTable",
-    __config__=_CFG,
-    version=(StrictStr | None, None),
-    case=(StrictInt | None, None),
-    load=(StrictStr | None, None),
-)
-_TOP: dict[str, Any] = {
-    "dathc": (_Dathc | None, None),
-    **{s: (m | None, None) for s, m in _MODELS.items()},
-    "command": (_Command | None, None),
-    "solver": (_Solver | None, None),
-}
-_SystemFile = create_model("SystemFile", __config__=_CFG, **_TOP)
-
-_VALID: dict[tuple[str, ...], tuple[str, ...]] = {
-    (): TOP_KEYS,
-    **{(s,): tuple(k) for s, k in SECTIONS.items()},
-    ("command",): ("points",),
-    ("solver",): SOLVER_KEYS,
-    ("dathc",): ORIGIN_KEYS,
-}
-
-
-def _structure_error(exc: ValidationError) -> ConfigError:
-    err = exc.errors()[0]
-    loc = tuple(str(p) for p in err["loc"])
-    # pydantic appends the union member it tried ("float", "tuple[...]"): keep the key path only
-    path: list[str] = []
-    for p in loc:
-        if p in ("float", "int", "str") or p.startswith(("tuple[", "list[", "function")):
-            break
-        path.append(p)
-    key = key_path([int(p) if p.isdigit() and p.isascii() else p for p in path])
-    if err["type"] == "extra_forbidden":
-        parent = tuple(path[:-1])
-        valid = _VALID.get(parent, ())
-        near = difflib.get_close_matches(path[-1][:64], valid, n=1, cutoff=0.5)
-        hint = f"; did you mean {'.'.join((*parent, near[0]))!r}?" if near else f"; valid keys: {', '.join(valid)}"
-        return ConfigError(f"{key}: unknown key{hint}")
-    if len(path) > 1 and path[0] == "command":
-        return ConfigError(
-            f"{key}: expected a list of [time, command] pairs such as [[0, 1.0], [50, -0.2]], "
-            f"got {show(err.get('input'))}"
-        )
-    if path == ["dathc", "case"]:
-        return ConfigError(f"dathc.case: expected a Table 3 case number 1-12, got {show(err.get('input'))}")
-    if len(path) == 2 and path[0] == "dathc":
-        return ConfigError(f'{key}: expected a string such as "F1" or "0.1.0", got {show(err.get("input"))}')
-    if err["type"] in ("model_type", "dict_type"):
-        return ConfigError(f"{key}: expected a table, got {show(err.get('input'))}")
-    return ConfigError(f"{key}: expected a number or a string with a unit, got {show(err.get('input'))}")
 
 
 # --------------------------------------------------------------------------- values
@@ -271,17 +191,6 @@ def _defaults(section: str, origin: dict[str, Any] | None = None) -> dict[str, A
     return {}
 
 
-def _precheck(data: Any) -> None:
-    """Refuse a command profile too long to validate quickly, before pydantic sees it."""
-    command = data.get("command") if isinstance(data, dict) else None
-    points = command.get("points") if isinstance(command, dict) else None
-    if isinstance(points, list) and len(points) > MAX_POINTS:
-        raise ConfigError(
-            f"command.points: {len(points)} points, at most {MAX_POINTS}; the profile is piecewise linear, "
-            "so give only its corners"
-        )
-
-
 def _command(points: list[tuple[Any, Any]] | None) -> CommandProfile:
     if points is None:
         return CommandProfile()
@@ -314,6 +223,56 @@ def _solver(table: Any) -> SolverSettings:
     return SolverSettings(rtol=rtol, dt_out=dt_out, t_end=t_end)
 
 
+def _given_values(doc: Any) -> dict[str, float]:
+    """The values the file gives, SI, by key path (``"cylinder.d1"``), in file-format order."""
+    given: dict[str, float] = {}
+    for section, specs in SECTIONS.items():
+        table = getattr(doc, section)
+        if table is not None:
+            for k, v in table.model_dump().items():
+                if v is not None:
+                    given[f"{section}.{k}"] = quantity(v, specs[k], f"{section}.{k}")
+    return given
+
+
+def _resolved_values(given: dict[str, float], origin: dict[str, Any]) -> tuple[dict[str, float], list[str]]:
+    """Every value, SI, by key path: the defaults (per case and load), the given values over them,
+    then the derived defaults not given; returns the values and the derived keys used."""
+    flat: dict[str, float] = {}
+    for section in SECTIONS:
+        for k, v in {**class_defaults(section), **_defaults(section, origin)}.items():
+            flat[f"{section}.{k}"] = v
+    flat.update(given)
+    derived: list[str] = []
+    for key, d in DERIVED.items():
+        if key not in given:
+            section, name = key.split(".")
+            flat[key] = d.rule(flat)
+            check_range(flat[key], SECTIONS[section][name], f"{key} (derived: {d.text})")
+            derived.append(key)
+    return flat, derived
+
+
+def _components(flat: dict[str, float], derived: list[str]) -> dict[str, Any]:
+    """The parameter object of every component from the values by key path; appends ``"beam.J"``
+    to ``derived`` when the beam's J is the slender-beam value."""
+    parts: dict[str, Any] = {}
+    for section in SECTIONS:
+        prefix = f"{section}."
+        values = {k[len(prefix) :]: v for k, v in flat.items() if k.startswith(prefix)}
+        try:
+            obj = _CLASSES[section](**values)
+            if section == "beam":
+                if obj.J is None:
+                    derived.append("beam.J")
+                elif obj.J == slender_beam_inertia(obj):
+                    obj = replace(obj, J=None)  # the derived value, written out by a resolved file
+        except DesignError as exc:
+            raise ConfigError(_design_message(section, exc)) from None
+        parts[section] = obj
+    return parts
+
+
 def system_file_from_dict(data: dict[str, Any]) -> LoadedSystem:
     """Validate a parsed system file and build the SI parameter objects.
 
@@ -332,45 +291,11 @@ def system_file_from_dict(data: dict[str, Any]) -> LoadedSystem:
     ConfigError
         One line naming the key path and the rule.
     """
-    _precheck(data)
-    try:
-        doc = _SystemFile.model_validate(data)
-    except ValidationError as exc:
-        raise _structure_error(exc) from None
+    doc = validate_structure(data)
     origin = _origin(doc.dathc)
-    given: dict[str, float] = {}
-    for section, specs in SECTIONS.items():
-        table = getattr(doc, section)
-        if table is not None:
-            for k, v in table.model_dump().items():
-                if v is not None:
-                    given[f"{section}.{k}"] = quantity(v, specs[k], f"{section}.{k}")
-    flat: dict[str, float] = {}
-    for section in SECTIONS:
-        for k, v in {**class_defaults(section), **_defaults(section, origin)}.items():
-            flat[f"{section}.{k}"] = v
-    flat.update(given)
-    derived: list[str] = []
-    for key, d in DERIVED.items():
-        if key not in given:
-            section, name = key.split(".")
-            flat[key] = d.rule(flat)
-            check_range(flat[key], SECTIONS[section][name], f"{key} (derived: {d.text})")
-            derived.append(key)
-    parts: dict[str, Any] = {}
-    for section in SECTIONS:
-        prefix = f"{section}."
-        values = {k[len(prefix) :]: v for k, v in flat.items() if k.startswith(prefix)}
-        try:
-            obj = _CLASSES[section](**values)
-            if section == "beam":
-                if obj.J is None:
-                    derived.append("beam.J")
-                elif obj.J == slender_beam_inertia(obj):
-                    obj = replace(obj, J=None)  # the derived value, written out by a resolved file
-        except DesignError as exc:
-            raise ConfigError(_design_message(section, exc)) from None
-        parts[section] = obj
+    given = _given_values(doc)
+    flat, derived = _resolved_values(given, origin)
+    parts = _components(flat, derived)
     command = _command(None if doc.command is None else doc.command.points)
     settings = _solver(doc.solver)
     order = [f"{s}.{k}" for s, specs in SECTIONS.items() for k in specs]
@@ -416,177 +341,3 @@ def load_system(path: str | Path) -> tuple[SystemParameters, SolverSettings]:
     """
     loaded = load_system_file(path)
     return loaded.system, loaded.settings
-
-
-# --------------------------------------------------------------------------- writing
-
-
-def _value(sp: SystemParameters, section: str, key: str) -> float:
-    obj = getattr(sp, section)
-    if section == "beam" and key == "J":
-        return float(obj.inertia)
-    return float(getattr(obj, key))
-
-
-def _derivations(sp: SystemParameters) -> dict[str, str]:
-    """``{"pump.rated_pressure": "= supply.p_k3", ...}``: the keys of ``sp`` whose value is derived."""
-    flat = {f"{s}.{k}": _value(sp, s, k) for s, specs in SECTIONS.items() for k in specs}
-    out = {key: d.text for key, d in DERIVED.items() if flat[key] == d.rule(flat)}
-    if sp.beam.J is None or sp.beam.J == slender_beam_inertia(sp.beam):
-        out["beam.J"] = J_RULE
-    return out
-
-
-def _quoted(text: str) -> str:
-    """``text`` JSON-quoted with every character that is not printable escaped: one line, always."""
-    return one_line(json.dumps(text, ensure_ascii=False))
-
-
-def _checked_origin(origin: dict[str, Any] | None) -> dict[str, Any]:
-    from .tables import canonical_load, cases
-
-    out: dict[str, Any] = {}
-    for k, v in (origin or {}).items():
-        if k == "case":
-            if isinstance(v, bool) or v not in cases():
-                raise ValueError(f"origin: case {v!r} is not a case of Table 3 (1-12)")
-            out["case"] = int(v)
-        elif k == "load":
-            out["load"] = canonical_load(v)
-        else:
-            raise ValueError(f"origin: unknown key {k!r} (only case and load)")
-    return out
-
-
-def resolved_toml(
-    sp: SystemParameters,
-    settings: SolverSettings,
-    *,
-    source: str | None = None,
-    origin: dict[str, Any] | None = None,
-) -> str:
-    """The system as resolved: every value, defaults included, in its display unit.
-
-    Each value is the shortest text that reads back to the identical float (``"45 mL"``), so
-    reading the text back with :func:`system_file_from_dict` gives the same parameters exactly.
-    Derived values are written and marked (``rated_pressure = "21 MPa"  # derived: = supply.p_k3``).
-
-    Parameters
-    ----------
-    sp, settings
-        The system and its solver settings.
-    source : str, optional
-        Where the system came from, for a comment (quoted, so no name can add a line).
-    origin : dict, optional
-        ``{"case": 3, "load": "F1"}``: the paper run, written into ``[dathc]`` so that re-running
-        the file keeps them.
-
-    Raises
-    ------
-    ValueError
-        An origin that is not a Table 3 case or Table 4 load.
-    """
-    from . import __version__
-
-    org = _checked_origin(origin)
-    lines = [
-        f"# dathc {__version__} system file, resolved: every value (defaults included) in its display unit,",
-        "# each reading back to the identical float. A value marked '# derived:' follows from other keys;",
-        "# it is written out so the run repeats exactly: delete its line to derive it again.",
-        "# Re-run with: dathc simulate system.toml",
-    ]
-    if source:
-        lines.append(f"# resolved from: {_quoted(source)}")
-    lines += ["", "[dathc]", f'version = "{__version__}"']
-    if "case" in org:
-        lines.append(f"case = {org['case']}")
-    if "load" in org:
-        lines.append(f'load = "{org["load"]}"')
-    derived = _derivations(sp)
-    for section, specs in SECTIONS.items():
-        lines += ["", f"[{section}]"]
-        for key, spec in specs.items():
-            text = f"{key} = {_toml_value(_value(sp, section, key), spec)}"
-            rule = derived.get(f"{section}.{key}")
-            lines.append(f"{text}  # derived: {rule}" if rule else text)
-    pts = ", ".join(f"[{t!r}, {u!r}]" for t, u in zip(sp.command.times, sp.command.values, strict=True))
-    lines += ["", "[command]", "# (time [s], PDCV command [-]) points, piecewise linear; a repeated time is a step"]
-    lines.append(f"points = [{pts}]")
-    t_end = sp.command.t_end if settings.t_end is None else settings.t_end
-    lines += [
-        "",
-        "[solver]",
-        f"rtol = {settings.rtol!r}",
-        f'dt_out = "{format_value(settings.dt_out, SOLVER["dt_out"])}"',
-        f't_end = "{format_value(t_end, SOLVER["t_end"])}"',
-    ]
-    return "\n".join(lines) + "\n"
-
-
-def _toml_value(v: float, spec: Spec, digits: int = 17) -> str:
-    """A value as TOML: a quoted ``"<number> <unit>"``, or a bare number for a dimensionless key."""
-    text = format_value(v, spec, digits=digits)
-    return text if spec.dimensionless else f'"{text}"'
-
-
-def _shell_name(name: str) -> str:
-    return one_line(shlex.quote(name))
-
-
-def example_system_text(name: str = "system.toml") -> str:
-    """A fully commented system file for the paper's rig: Table 3's case 8 under Table 4's load F1.
-
-    Parameters
-    ----------
-    name : str
-        The file's name, for the "Run it with" line (quoted for the shell where needed).
-    """
-    sp = SystemParameters(
-        cylinder=CylinderParameters(**_defaults("cylinder")), beam=BeamParameters(**_defaults("beam"))
-    )
-    derived = _derivations(sp)
-    out = [
-        "# dathc system file: the paper's erecting system (Fig. 5), Table 3 case 8 under Table 4 load F1.",
-        "#",
-        f"# Run it with:   dathc simulate {_shell_name(name)} --out run",
-        "# Each value is a number and its unit, in any unit of its kind that pint knows:",
-        '#   "220 mm", "0.22 m", "21 MPa", "210 bar", "100 L/min", "1500 rpm", "25 Hz", "45 mL", "90 deg".',
-        "# Use a decimal point (no comma). A bare number is refused for a dimensional value; plain",
-        '# numbers are the dimensionless eps, kappa, volumetric_efficiency (or "95 %") and rtol.',
-        "# Delete a line to take its default (the value shown); the cylinder defaults to case 8,",
-        "# the beam to load F1. A '# derived:' default follows the keys named unless you set it.",
-        "# Ranges and sources: docs/parameters.md (Tables 1-4 of the paper, or 'assumed').",
-    ]
-    heads = {
-        "fluid": "Hydraulic oil.",
-        "pump": "Pump (Eq. 10): geometric flow = displacement x speed.",
-        "supply": "Check valve after the pump and relief valve (Eqs. 11-12).",
-        "pdcv": "Proportional directional control valve (Eqs. 13-14).",
-        "counterbalance": "Counterbalance valves, both alike (Eqs. 15-20).",
-        "cylinder": "Two-stage double-acting telescopic cylinder (Eqs. 1-2, 21-30); d1 > d2 > d3 > d4.",
-        "beam": "Erecting beam and load (Eqs. 31-35); coordinates from the beam hinge o, beam horizontal.",
-    }
-    for section, specs in SECTIONS.items():
-        out += ["", f"# {heads[section]}", f"[{section}]"]
-        for key, spec in specs.items():
-            text = f"{key} = {_toml_value(_value(sp, section, key), spec, digits=6)}"
-            rule = derived.get(f"{section}.{key}")
-            if rule:
-                out.append(f"# {text:<38}# derived: {rule}; {spec.doc}")
-            else:
-                out.append(f"{text:<40}# {spec.doc}")
-    out += [
-        "",
-        "# PDCV command u(t) in [-1, 1] (positive extends): [time in s, command] points, piecewise linear;",
-        '# a repeated time is a step. Times may also carry a unit ("1.5 min"), commands may be "-20 %".',
-        "[command]",
-        "points = [[0, 1.0], [50, 1.0], [50, -0.2], [100, -0.2]]",
-        "",
-        "# Integrator settings.",
-        "[solver]",
-        f"rtol = {DEFAULT_RTOL:g}                             # relative tolerance of the integrator (CVODE), "
-        f"{RTOL_MIN:g} to {RTOL_MAX:g}",
-        f'dt_out = "{DEFAULT_DT_OUT:g} s"                        # output sampling, at most 0.01 s',
-        '# t_end = "100 s"                       # stop time; default: the end of the command profile',
-    ]
-    return "\n".join(out) + "\n"

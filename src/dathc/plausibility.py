@@ -148,6 +148,14 @@ def check(data: Mapping[str, NDArray[np.float64]], lim: PlausibilityLimits) -> l
         above: p_A 62.3 MPa"``.
     """
     t = np.asarray(data["t"], dtype=float)
+    return _pressure_warnings(data, t, lim) + _stroke_warnings(data, t, lim) + _angle_warnings(data, t, lim)
+
+
+def _pressure_warnings(
+    data: Mapping[str, NDArray[np.float64]], t: NDArray[np.float64], lim: PlausibilityLimits
+) -> list[str]:
+    """The highest pressure far above the valve settings and the lowest below vacuum, one line each,
+    naming the other pressures beyond the same limit (``t``: time [s])."""
     out: list[str] = []
     high = lim.pressure_factor * lim.valve_setting
     floor = -STANDARD_ATMOSPHERE - lim.vacuum_tolerance
@@ -179,6 +187,15 @@ def check(data: Mapping[str, NDArray[np.float64]], lim: PlausibilityLimits) -> l
             f"{(-STANDARD_ATMOSPHERE - value) / 1e3:.1f} kPa below vacuum (-0.101 MPa gauge): "
             "an absolute pressure below zero" + (f"; also {also}" if also else "")
         )
+    return out
+
+
+def _stroke_warnings(
+    data: Mapping[str, NDArray[np.float64]], t: NDArray[np.float64], lim: PlausibilityLimits
+) -> list[str]:
+    """Each stage beyond its stroke or below full retraction by more than the end stop allows
+    (stage 2 measured in stage 1, ``x2 - x1`` [m]; ``t``: time [s])."""
+    out: list[str] = []
     x1 = np.asarray(data["x1"], dtype=float)
     xr = np.asarray(data["x2"], dtype=float) - x1
     tol = lim.stroke_tolerance
@@ -195,6 +212,15 @@ def check(data: Mapping[str, NDArray[np.float64]], lim: PlausibilityLimits) -> l
                 f"{label} went {-x[k] * 1e3:.1f} mm below full retraction at {t[k]:.2f} s "
                 f"(its end stop allows {tol * 1e3:.1f} mm)"
             )
+    return out
+
+
+def _angle_warnings(
+    data: Mapping[str, NDArray[np.float64]], t: NDArray[np.float64], lim: PlausibilityLimits
+) -> list[str]:
+    """The beam past its upright stop or below its support by more than the stops allow (``phi``
+    [rad]; ``t``: time [s])."""
+    out: list[str] = []
     phi = np.asarray(data["phi"], dtype=float)
     atol = lim.angle_tolerance
     k = int(np.argmax(phi))

@@ -6,6 +6,7 @@ import argparse
 import json
 import math
 import textwrap
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -225,8 +226,7 @@ def _why(req: Any, texts: list[str], as_json: bool) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..design import load_requirements, screen
-    from ..design.verify import describe, verify
+    from ..design import load_requirements
 
     top = _positive_int(args.top, "--top")
     k_verify = _positive_int(args.verify, "--verify")
@@ -241,7 +241,33 @@ def run(args: argparse.Namespace) -> int:
     if args.why:
         return _why(req, args.why, args.json)
     objective = args.objective or req.objective.rank_by
-    top = top or req.objective.top
+    found = _search(req, objective, top or req.objective.top, k_verify, table_path)
+    if args.json:
+        _print_json(req, objective, found)
+    else:
+        _print_tables(req, objective, found, args.wide)
+        if args.out:
+            print(f"wrote {len(found.screen)} candidates to {args.out}")
+    return 0 if found.best else 1
+
+
+@dataclass
+class _Found:
+    """What a design search found: the screen of every candidate, the best ``top`` feasible designs
+    (or, when none is feasible, the ``top`` closest), and their simulations (None without --verify)."""
+
+    screen: Any
+    best: list[Any]
+    closest: list[Any]
+    checked: list[Any] | None
+
+
+def _search(req: Any, objective: str, top: int, k_verify: int | None, table_path: Path | None) -> _Found:
+    """Screen every standard design, write them all to ``table_path`` if given, rank them by
+    ``objective`` and simulate the first ``k_verify`` of those shown."""
+    from ..design import screen
+    from ..design.verify import verify
+
     s = screen(req)
     if table_path is not None:
         _write_table(table_path, s.to_frame())
@@ -252,49 +278,59 @@ def run(args: argparse.Namespace) -> int:
     if k_verify is not None:
         targets = best[:k_verify] if best else closest[:k_verify]
         checked = verify(targets, req, max_wall_time=VERIFY_WALL_TIME)
+    return _Found(s, best, closest, checked)
+
+
+def _print_json(req: Any, objective: str, found: _Found) -> None:
+    """The search as JSON (SI units)."""
+    from ..design.verify import describe
+
+    s = found.screen
+    out: dict[str, Any] = {
+        "objective": objective,
+        "candidates": len(s),
+        "feasible": int(s.feasible.sum()),
+        "top": [v.to_dict() for v in found.best],
+    }
+    if not found.best:
+        out["message"] = "no feasible design"
+        out["closest"] = [v.to_dict() for v in found.closest]
+    if found.checked is not None:
+        out["verify_rig"] = describe(req)
+        out["verify"] = [c.to_dict() for c in found.checked]
+    print(json.dumps(out, indent=2))
+
+
+def _print_tables(req: Any, objective: str, found: _Found, wide: bool) -> None:
+    """The search as tables: the best designs (or the closest and what they fail), then the simulations."""
+    from ..design.verify import describe
+
+    s = found.screen
     lambda_max = req.constraint.lambda_max
-    if args.json:
-        out: dict[str, Any] = {
-            "objective": objective,
-            "candidates": len(s),
-            "feasible": int(s.feasible.sum()),
-            "top": [v.to_dict() for v in best],
-        }
-        if not best:
-            out["message"] = "no feasible design"
-            out["closest"] = [v.to_dict() for v in closest]
-        if checked is not None:
-            out["verify_rig"] = describe(req)
-            out["verify"] = [c.to_dict() for c in checked]
-        print(json.dumps(out, indent=2))
-    else:
+    if found.best:
         n_ok = int(s.feasible.sum())
-        if best:
-            _table(
-                f"{n_ok} of {len(s)} standard designs pass every check; best {len(best)} by {objective}",
-                best,
-                objective,
-                lambda_max,
-                show_fails=False,
-                wide=args.wide,
-            )
-        else:
-            print(f"no feasible design: none of the {len(s)} standard designs passes every check")
-            _table(
-                "closest designs and the checks they fail",
-                closest,
-                objective,
-                lambda_max,
-                show_fails=True,
-                wide=args.wide,
-            )
-        if checked is not None:
-            print()
-            print(textwrap.fill(describe(req), width=80))
-            _verify_table(checked)
-        if args.out:
-            print(f"wrote {len(s)} candidates to {args.out}")
-    return 0 if best else 1
+        _table(
+            f"{n_ok} of {len(s)} standard designs pass every check; best {len(found.best)} by {objective}",
+            found.best,
+            objective,
+            lambda_max,
+            show_fails=False,
+            wide=wide,
+        )
+    else:
+        print(f"no feasible design: none of the {len(s)} standard designs passes every check")
+        _table(
+            "closest designs and the checks they fail",
+            found.closest,
+            objective,
+            lambda_max,
+            show_fails=True,
+            wide=wide,
+        )
+    if found.checked is not None:
+        print()
+        print(textwrap.fill(describe(req), width=80))
+        _verify_table(found.checked)
 
 
 def _verify_table(rows: list[Any]) -> None:

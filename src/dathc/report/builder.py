@@ -11,8 +11,6 @@ drawn. Holds no physics: it reads columns and summaries; the F-phi curve comes f
 
 from __future__ import annotations
 
-import base64
-import html
 import re
 import time
 from collections.abc import Iterable, Mapping
@@ -23,9 +21,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..constraint import meets_constraint
-from ..explain import headline
 from ..rundir import atomic_write
 from ..tables import LOAD_NAMES
+from .pages import Page, _warnings, html, markdown
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -223,24 +221,6 @@ def _figures(
     return {stem: kw["path"] for stem, _, _, kw in todo}, figure_titles(runs)
 
 
-_HEAD = (
-    "case",
-    "load",
-    "d1 [mm]",
-    "d2 [mm]",
-    "d3 [mm]",
-    "d4 [mm]",
-    "lambda",
-    "constraint",
-    "simulation",
-    "erected",
-    "peak speed [mm/s]",
-    "steady speed [mm/s]",
-    "onset [s]",
-    "warnings",
-)
-
-
 def _rows(runs: Mapping[tuple[int, str], RunRecord], failures: Mapping[tuple[int, str], str]) -> list[dict[str, Any]]:
     from ..tables import case as table_case
 
@@ -254,56 +234,6 @@ def _rows(runs: Mapping[tuple[int, str], RunRecord], failures: Mapping[tuple[int
             row["error"] = failures[key]
         rows.append(row)
     return rows
-
-
-def _warnings(summary: Mapping[str, Any]) -> list[str]:
-    """The simulation's plausibility warnings of a run (one line each)."""
-    return [str(w) for w in summary.get("warnings", []) or []]
-
-
-def _cells(row: dict[str, Any]) -> tuple[list[str], str, str]:
-    """Table cells as text, plus the constraint and simulation verdict classes (ok / bad / fail).
-
-    The simulation cell is the run's headline (:func:`dathc.explain.headline`); a run whose beam
-    never reached the top has no peak speed (empty cell).
-    """
-    from ..constraint import structural_parameter
-
-    d = row["d"]
-    lam = structural_parameter(*d)
-    meets = meets_constraint(lam)
-    base = [str(row["case"]), row["load"], *(f"{v * 1e3:g}" for v in d), f"{lam:.2f}", "meets" if meets else "violates"]
-    if "error" in row:
-        return [*base, "run failed", "", "", "", "", ""], "ok" if meets else "bad", "fail"
-    s = row["summary"]
-    onset = s.get("onset_time")
-    erected = s.get("erected") is not False
-    overspeed = bool(s.get("overspeed_descent")) and erected
-
-    def speed(key: str) -> str:
-        v = s.get(key)
-        return f"{v * 1e3:.0f}" if isinstance(v, int | float) else ""
-
-    n_warn = len(_warnings(s))
-    cells = [
-        *base,
-        headline(s),
-        "yes" if erected else "NO",
-        speed("peak_retraction_speed") if erected else "",
-        speed("steady_retraction_speed"),
-        "" if onset is None or not erected else f"{onset:.2f}",
-        str(n_warn) if n_warn else "",
-    ]
-    sim = "bad" if overspeed else ("ok" if erected else "fail")
-    return cells, "ok" if meets else "bad", sim
-
-
-_CSS = """
-body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}
-table{border-collapse:collapse;font-size:0.9em}td,th{border:1px solid #bbb;padding:3px 7px;text-align:right}
-th{background:#eee}.ok{background:#d9f2d9}.bad{background:#f8c9c9;font-weight:bold}.fail{background:#ffe9a8}
-img{max-width:100%;border:1px solid #ddd}pre{background:#f6f6f6;padding:0.7em;overflow-x:auto}
-"""
 
 
 def build_report(
@@ -334,9 +264,6 @@ def build_report(
     dict
         ``html``, ``md`` (paths), ``figures`` (stem -> PNG path), ``seconds`` (build time).
     """
-    from .. import __version__
-    from ..explain import explain_summary
-
     t0 = time.perf_counter()
     out = Path(out)
     fig_dir = out / "figures"
@@ -346,6 +273,26 @@ def build_report(
     }
     failures = dict(failures or {})
     figs, titles = _figures(recs, fig_dir, jobs)
+    page = _page(recs, failures, settings, figs, titles)
+    md_path, html_path = out / "report.md", out / "report.html"
+    md_text, html_text = markdown(page), html(page)
+    atomic_write(md_path, lambda p: p.write_text(md_text, encoding="utf-8"))
+    atomic_write(html_path, lambda p: p.write_text(html_text, encoding="utf-8"))
+    return {"html": html_path, "md": md_path, "figures": figs, "seconds": time.perf_counter() - t0}
+
+
+def _page(
+    recs: Mapping[tuple[int, str], RunRecord],
+    failures: Mapping[tuple[int, str], str],
+    settings: Mapping[str, Any] | None,
+    figs: Mapping[str, Path],
+    titles: Mapping[str, str],
+) -> Page:
+    """The report's content: the introduction, the verdict rows, the warnings, the agreement of the
+    constraint with the simulation, the figures drawn and not drawn, the failing runs' events."""
+    from .. import __version__
+    from ..explain import explain_summary
+
     rows = _rows(recs, failures)
     stamp = time.strftime("%Y-%m-%d %H:%M")
     setting_text = ", ".join(f"{k} = {v}" for k, v in (settings or {}).items())
@@ -361,92 +308,21 @@ def build_report(
     if warned:
         verb = "carries" if len(warned) == 1 else "carry"
         intro += f" {len(warned)} {_plural('run', len(warned))} {verb} plausibility warnings (see Warnings)."
-    explanations = {(r["case"], r["load"]): explain_summary(r["summary"]) for r in failing}
     agree = [r for r in rows if "summary" in r and r["summary"].get("erected")]  # a run never erected never descends
     n_agree = sum(
         1 for r in agree if meets_constraint(r["summary"]["lambda"]) == (not r["summary"]["overspeed_descent"])
     )
-
-    # Markdown
-    md = ["# Reproduction of the paper's §4.1", "", intro, ""]
-    md += [f"The constraint's verdict and the simulation's agree in {n_agree} of {len(agree)} erected runs.", ""]
-    md += ["## Verdicts", "", "| " + " | ".join(_HEAD) + " |", "|" + "---|" * len(_HEAD)]
-    for r in rows:
-        cells, _, _ = _cells(r)
-        cells[7] = f"**{cells[7]}**" if cells[7] == "violates" else cells[7]
-        cells[8] = f"**{cells[8]}**" if cells[8].startswith(("OVERSPEED", "run failed", "not erected")) else cells[8]
-        md.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
-    md.append("")
-    if warned:
-        md += ["## Warnings", "", "The simulation's plausibility checks flagged these runs:", ""]
-        for r in warned:
-            md += [f"- case {r['case']}, load {r['load']}:"] + [f"  - {w}" for w in _warnings(r["summary"])]
-        md.append("")
-    for f in FIGURES:
-        if f.stem in figs:
-            title = titles.get(f.stem, f.title)
-            md += [f"## {title} (cf. {f.paper})", "", f"![{title}](figures/{f.stem}.png)", ""]
-    missing = [f for f in FIGURES if f.stem not in figs]
-    if missing:
-        md += ["Not drawn (their runs were not in this study): " + "; ".join(f.title for f in missing) + ".", ""]
-    if explanations:
-        md += ["## Why the failing runs fail", ""]
-        for (c, ld), text in explanations.items():
-            md += [f"### Case {c}, load {ld}", "", "```", text, "```", ""]
-    if failures:
-        md += ["## Runs that failed", ""]
-        md += [f"- case {c}, load {ld}: {msg}" for (c, ld), msg in sorted(failures.items())]
-        md.append("")
-
-    # HTML, figures embedded
-    h = html.escape
-    body = [f"<h1>Reproduction of the paper's §4.1</h1><p>{h(intro)}</p>"]
-    body.append(
-        f"<p>The constraint's verdict and the simulation's agree in <b>{n_agree} of {len(agree)}</b> erected runs.</p>"
+    return Page(
+        intro=intro,
+        rows=rows,
+        warned=warned,
+        n_agree=n_agree,
+        n_erected=len(agree),
+        drawn=[(f.stem, titles.get(f.stem, f.title), f.paper, figs[f.stem]) for f in FIGURES if f.stem in figs],
+        missing=[f.title for f in FIGURES if f.stem not in figs],
+        explanations={(r["case"], r["load"]): explain_summary(r["summary"]) for r in failing},
+        failures=failures,
     )
-    body.append("<h2>Verdicts</h2><table><tr>" + "".join(f"<th>{h(c)}</th>" for c in _HEAD) + "</tr>")
-    for r in rows:
-        cells, ccls, scls = _cells(r)
-        tds = []
-        for i, c in enumerate(cells):
-            cls = ccls if i == 7 else scls if i == 8 else ("bad" if c == "NO" else "fail" if i == 13 and c else "")
-            tds.append(f'<td class="{cls}">{h(c)}</td>' if cls else f"<td>{h(c)}</td>")
-        body.append("<tr>" + "".join(tds) + "</tr>")
-    body.append("</table>")
-    if warned:
-        body.append("<h2>Warnings</h2><p>The simulation's plausibility checks flagged these runs:</p><ul>")
-        for r in warned:
-            items = "".join(f"<li>{h(w)}</li>" for w in _warnings(r["summary"]))
-            body.append(f"<li>case {r['case']}, load {h(r['load'])}:<ul>{items}</ul></li>")
-        body.append("</ul>")
-    for f in FIGURES:
-        if f.stem in figs:
-            title = titles.get(f.stem, f.title)
-            data = base64.b64encode(figs[f.stem].read_bytes()).decode("ascii")
-            body.append(
-                f"<h2>{h(title)} (cf. {h(f.paper)})</h2>"
-                f'<img alt="{h(title)}" data-file="figures/{f.stem}.png" src="data:image/png;base64,{data}">'
-            )
-    if missing:
-        body.append(
-            "<p>Not drawn (their runs were not in this study): " + h("; ".join(f.title for f in missing)) + ".</p>"
-        )
-    if explanations:
-        body.append("<h2>Why the failing runs fail</h2>")
-        for (c, ld), text in explanations.items():
-            body.append(f"<h3>Case {c}, load {h(ld)}</h3><pre>{h(text)}</pre>")
-    if failures:
-        body.append("<h2>Runs that failed</h2><ul>")
-        body += [f"<li>case {c}, load {h(ld)}: {h(msg)}</li>" for (c, ld), msg in sorted(failures.items())]
-        body.append("</ul>")
-    page = (
-        '<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>dathc reproduction report</title>'
-        f"<style>{_CSS}</style></head><body>" + "\n".join(body) + "</body></html>\n"
-    )
-    md_path, html_path = out / "report.md", out / "report.html"
-    atomic_write(md_path, lambda p: p.write_text("\n".join(md), encoding="utf-8"))
-    atomic_write(html_path, lambda p: p.write_text(page, encoding="utf-8"))
-    return {"html": html_path, "md": md_path, "figures": figs, "seconds": time.perf_counter() - t0}
 
 
 __all__ = [
