@@ -127,3 +127,15 @@ def _umask() -> int:
     old = os.umask(0)
     os.umask(old)
     return old
+
+
+def test_reading_a_system_file_and_init_do_not_load_the_solver(tmp_path: Path) -> None:
+    code = (
+        "import sys; from dathc.cli.main import main; "
+        f"assert main(['init', {str(tmp_path / 'r.toml')!r}]) == 0; "
+        f"import dathc.config as c; c.load_system({str(tmp_path / 'r.toml')!r}); "
+        "print(sorted(m for m in ('dathc.solver', 'dathc.cvode', 'scipy.integrate') if m in sys.modules))"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip().splitlines()[-1] == "[]"

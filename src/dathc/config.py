@@ -51,8 +51,8 @@ from .config_keys import all_fields_covered as all_fields_covered  # re-exported
 from .config_schema import validate_structure
 from .config_write import example_system_text, resolved_toml  # re-exported: writing system files
 from .errors import ConfigError, DesignError
-from .solver import DEFAULT_DT_OUT, DEFAULT_RTOL, RTOL_MAX, RTOL_MIN
 from .system import CommandProfile, SystemParameters
+from .tolerances import DEFAULT_DT_OUT, DEFAULT_RTOL, RTOL_MAX, RTOL_MIN
 from .tomlfile import one_line, read_toml
 from .units import check_range, read_value, show
 

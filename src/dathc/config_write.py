@@ -27,8 +27,8 @@ from .config_keys import (
     load_defaults,
     slender_beam_inertia,
 )
-from .solver import DEFAULT_DT_OUT, DEFAULT_RTOL, RTOL_MAX, RTOL_MIN
 from .system import SystemParameters
+from .tolerances import DEFAULT_DT_OUT, DEFAULT_RTOL, RTOL_MAX, RTOL_MIN
 from .tomlfile import one_line
 from .units import format_value
 

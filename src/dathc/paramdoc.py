@@ -118,7 +118,7 @@ def _input_keys_markdown() -> list[str]:
     """The ranges of the other system-file keys and of the requirements file's own keys."""
     from .config_keys import COMMAND_TIME, MAX_POINTS, SOLVER
     from .design.requirements import SPECS, TOP_MAX
-    from .solver import DEFAULT_DT_OUT, DEFAULT_RTOL, RTOL_MAX, RTOL_MIN
+    from .tolerances import DEFAULT_DT_OUT, DEFAULT_RTOL, RTOL_MAX, RTOL_MIN
 
     lines = [
         "## Other system-file keys",

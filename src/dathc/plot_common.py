@@ -114,7 +114,7 @@ def save_figure(fig: Figure, path: str | Path) -> Path:
     ValueError
         When the suffix is not ``.png``, ``.svg`` or ``.pdf``.
     """
-    from .rundir import atomic_write
+    from .safefile import atomic_write
 
     p = _check_path(path)
     assert p is not None

@@ -79,7 +79,7 @@ def _loads(text: str | None) -> list[str] | None:
 
 
 def _t_end(value: float | None) -> float | None:
-    from ..solver import DEFAULT_DT_OUT, MAX_SAMPLES
+    from ..tolerances import DEFAULT_DT_OUT, MAX_SAMPLES
 
     if value is None:
         return None
@@ -198,9 +198,9 @@ def run(args: argparse.Namespace) -> int:
     from .. import __version__
     from ..outputs import prepare_dir
     from ..report import FIGURE_RUNS
-    from ..solver import DEFAULT_RTOL
     from ..studydir import finished, run_key
     from ..tables import LOAD_NAMES, cases
+    from ..tolerances import DEFAULT_RTOL
 
     if args.jobs is not None and args.jobs < 1:
         raise ValueError(f"--jobs: {args.jobs} must be at least 1")

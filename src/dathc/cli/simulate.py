@@ -19,7 +19,7 @@ DEFAULT_MAX_TIME = 600.0
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
-    from ..solver import RTOL_MAX, RTOL_MIN
+    from ..tolerances import RTOL_MAX, RTOL_MIN
 
     p = sub.add_parser(
         "simulate",

@@ -12,7 +12,11 @@ from dataclasses import dataclass
 
 from numba import njit
 
+from ..errors import DesignError
 from ._validate import require_finite, require_positive
+
+ATMOSPHERE = 101325.0
+"""Standard atmospheric pressure [Pa]: absolute vacuum is -ATMOSPHERE gauge."""
 
 
 @dataclass(frozen=True)
@@ -44,6 +48,12 @@ class FluidParameters:
     def __post_init__(self) -> None:
         require_finite(self, "fluid")
         require_positive(self, "fluid", ("beta", "dp_low", "eps"))
+        if not self.eps <= 1.0:
+            raise DesignError(f"fluid.eps = {self.eps:g} must not exceed 1 (beta_eff falls to eps beta near vacuum)")
+        if not -ATMOSPHERE < self.p_low < 0.0:
+            raise DesignError(
+                f"fluid.p_low = {self.p_low:g} Pa must lie between absolute vacuum (-{ATMOSPHERE:g} Pa gauge) and 0"
+            )
 
 
 @njit(cache=True, error_model="numpy")
