@@ -6,9 +6,9 @@ Measures, in one run on this machine:
    right-hand side and Jacobian), after compilation, median of repeats; and the same with the
    LSODA fallback (scipy, compiled right-hand side called from Python);
 2. the same model integrated by plain ``scipy.integrate.solve_ivp(method="Radau")`` with a
-   pure-Python right-hand side (the same source run with ``NUMBA_DISABLE_JIT=1`` in a child
-   process, so every component function is plain Python) and scipy's own finite-difference
-   Jacobian;
+   pure-Python right-hand side: dathc's registered ``radau`` backend run with ``NUMBA_DISABLE_JIT=1``
+   in a child process, so every component function is plain Python, and with scipy's own
+   finite-difference Jacobian (``Problem.own_jacobian``); the same restarts and output samples as dathc;
    tolerances are tried from loose to tight and the first within 0.1 mm of the reference is the
    one compared (equal accuracy);
 3. the accuracy of both against a reference at rtol 1e-9: max |dx2| [mm], and dathc again at the
@@ -36,27 +36,20 @@ CASE, LOAD = 1, "F1"
 _BASELINE = r"""
 import json, sys, time
 import numpy as np
-from scipy.integrate import solve_ivp
 from dathc.paper import system
-from dathc.system import pack, initial_state, rhs
-from dathc.state import SCALE, X2
+from dathc.solver import BACKENDS, make_problem
+from dathc.state import X2
 rtol = float(sys.argv[1])
 sp = system(CASE_NUMBER, "LOAD_NAME")
-p = pack(sp); tc, uc = sp.command.arrays()
-t_eval = np.linspace(0, 100, 10001)
+# the backend itself, not solver.integrate: the baseline's tolerances lie outside dathc's converged range
+problem = make_problem(sp, rtol=rtol, t_stop=100.0, n_samples=10001, max_step=0.5, own_jacobian=True)
 times = []
 for _ in range(int(sys.argv[3])):
-    y = initial_state(sp); t0 = 0.0; xs = [np.array([y[X2]])]
     start = time.perf_counter()
-    for t1 in [50.0, 100.0]:
-        sel = t_eval[(t_eval > t0 + 1e-12) & (t_eval <= t1 + 1e-12)]
-        sol = solve_ivp(rhs, (t0, t1), y, method="Radau", t_eval=sel, rtol=rtol, atol=rtol * np.asarray(SCALE),
-                        args=(p, tc, uc), max_step=0.5)
-        assert sol.status == 0, sol.message
-        xs.append(sol.y[X2]); y = sol.y[:, -1]; t0 = t1
+    _, Y, stats = BACKENDS["radau"].integrate(problem)
     times.append(time.perf_counter() - start)
-np.save(sys.argv[2], np.concatenate(xs))
-print(json.dumps({"seconds": sorted(times)[len(times) // 2], "all": times}))
+np.save(sys.argv[2], Y[:, X2])
+print(json.dumps({"seconds": sorted(times)[len(times) // 2], "all": times, "stats": stats}))
 """.replace("CASE_NUMBER", str(CASE)).replace("LOAD_NAME", LOAD)
 
 

@@ -68,13 +68,13 @@ def test_not_erected() -> None:
 
 
 def test_solver_failure_raises_simulation_error(monkeypatch: pytest.MonkeyPatch) -> None:
-    from dathc import SimulationError, solver
+    from dathc import SimulationError, solver, solvers_scipy
     from dathc.paper import system
 
     def broken(t, y, p, tc, uc):  # type: ignore[no-untyped-def]
         return np.full(y.shape, np.nan)
 
-    monkeypatch.setattr(solver, "rhs", broken)
+    monkeypatch.setattr(solvers_scipy, "rhs", broken)
     with pytest.raises(SimulationError, match=r"t = .* state: x1="):
         solver.integrate(system(8, "F1"), t_end=1.0, method="lsoda")
 

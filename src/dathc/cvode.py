@@ -296,7 +296,21 @@ def _cvode_fn() -> Any:
 
 
 LAST_STATS: dict[str, int] = {}
-"""Counters of the last :func:`integrate_cvode` call (steps, right-hand side and Jacobian evaluations)."""
+"""Counters of the last :func:`integrate_cvode` call (steps, right-hand side and Jacobian evaluations),
+summed over its segments (``CVodeReInit`` resets CVODE's own counters at every restart)."""
+
+_STAT_KEYS = ("Steps", "RhsEvals", "JacEvals", "LinSolvSetups", "ErrTestFails", "NonlinSolvConvFails")
+
+
+def _read_stats(api: dict[str, Any], mem: Any) -> dict[str, int]:
+    """CVODE's counters since the last (re)initialisation."""
+    out = {}
+    for key in _STAT_KEYS:
+        value = ctypes.c_long(0)
+        api[f"CVodeGetNum{key}"](mem, ctypes.byref(value))
+        out[key] = value.value
+    return out
+
 
 CHUNK_WALL = (0.01, 0.05)
 """With a ``monitor``, the samples are driven in chunks whose wall time is kept in this range [s]:
@@ -369,6 +383,7 @@ def integrate_cvode(
     addr = ctypes.addressof(tret)
     one = np.empty((1, n))
     chunk = 1
+    totals = dict.fromkeys(_STAT_KEYS, 0)
     try:
         _check(api["CVodeInit"](mem, ctypes.c_void_p(rhs_c.address), float(times[0]), y), "CVodeInit")
         _check(api["CVodeSVtolerances"](mem, rtol, av), "CVodeSVtolerances")
@@ -383,6 +398,8 @@ def integrate_cvode(
         for k in range(cuts.size):
             t_stop, i1 = float(cuts[k]), int(ends[k])
             if k > 0:
+                for key, value in _read_stats(api, mem).items():
+                    totals[key] += value
                 _check(api["CVodeReInit"](mem, t_start, y), "CVodeReInit")
             _check(api["CVodeSetStopTime"](mem, t_stop), "CVodeSetStopTime")
             i = i0
@@ -408,10 +425,8 @@ def integrate_cvode(
                     monitor(t_stop)
             i0, t_start = i1, t_stop
     finally:
-        for key in ("Steps", "RhsEvals", "JacEvals", "LinSolvSetups", "ErrTestFails", "NonlinSolvConvFails"):
-            value = ctypes.c_long(0)
-            api[f"CVodeGetNum{key}"](mem, ctypes.byref(value))
-            LAST_STATS[key] = value.value
+        for key, value in _read_stats(api, mem).items():
+            LAST_STATS[key] = totals[key] + value
         pmem = ctypes.c_void_p(mem)
         api["CVodeFree"](ctypes.byref(pmem))
         api["SUNLinSolFree"](LS)

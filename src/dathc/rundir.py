@@ -85,7 +85,7 @@ def write_timeseries(res: SimulationResult, path: Path, fmt: str = "csv") -> Non
     import pyarrow.parquet as pq
 
     meta = {"dathc.units": json.dumps(UNITS)}
-    meta.update({f"dathc.{k}": str(res.meta[k]) for k in _META_KEYS if k in res.meta})
+    meta.update({f"dathc.{k}": json.dumps(_clean(res.meta[k])) for k in _META_KEYS if k in res.meta})
     table = table.replace_schema_metadata({k.encode(): v.encode() for k, v in meta.items()})
     pq.write_table(table, path)
 

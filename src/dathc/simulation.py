@@ -11,7 +11,7 @@ from . import plausibility
 from .constraint import structural_parameter
 from .detect import DetectorSettings, detect
 from .result import Event, SimulationResult
-from .solver import DEFAULT_DT_OUT, DEFAULT_RTOL, SOLVER_NAMES, ProgressCallback, default_method, integrate
+from .solver import DEFAULT_DT_OUT, DEFAULT_RTOL, ProgressCallback, integrate
 from .state import N_STATES, NAMES, P1, P2, P_A, P_B, P_PUMP, P_S, V1, V2, X1, X2, XS
 from .system import OUTPUT_NAMES, SystemParameters
 
@@ -64,7 +64,10 @@ def simulate(
     SimulationError
         When the integrator fails or the run exceeds ``max_wall_time``.
     """
-    t, Y, D = integrate(sp, rtol=rtol, dt_out=dt_out, t_end=t_end, progress=progress, max_wall_time=max_wall_time)
+    ran: dict[str, Any] = {}
+    t, Y, D = integrate(
+        sp, rtol=rtol, dt_out=dt_out, t_end=t_end, progress=progress, max_wall_time=max_wall_time, run_info=ran
+    )
     out = {name: D[:, N_STATES + i] for i, name in enumerate(OUTPUT_NAMES)}
     data = {
         "t": t,
@@ -111,7 +114,8 @@ def simulate(
     info = {
         "rtol": DEFAULT_RTOL if rtol is None else rtol,
         "dt_out": dt_out,
-        "solver": SOLVER_NAMES[default_method()],
+        "solver": ran["solver"],  # the backend that ran: {"name", "description"}
+        "solver_stats": ran["solver_stats"],
         "states": list(NAMES),
     }
     info.update(meta or {})

@@ -8,6 +8,10 @@ Default method: SUNDIALS CVODE (variable-order BDF, dense Newton) called through
 integrator never calls back into Python. Fallback, and the method of the oil-volume audit:
 LSODA (ODEPACK, through ``scipy.integrate.solve_ivp``) with the same compiled functions.
 See ``docs/solver.md`` for the measurements behind the choice.
+
+The integrators are backends (:class:`dathc.solvers_base.SolverBackend`), registered by name in
+:data:`BACKENDS`: ``cvode`` (:mod:`dathc.solvers_cvode`), ``lsoda`` and ``radau``
+(:mod:`dathc.solvers_scipy`). A new one is a module plus an entry there.
 """
 
 from __future__ import annotations
@@ -22,22 +26,20 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.integrate import solve_ivp
 
 from . import cvode
 from .errors import SimulationError
+from .solvers_base import IntegrationFailure, Problem, SolverBackend
+from .solvers_cvode import CVODE
+from .solvers_scipy import LSODA, RADAU
 from .state import N_STATES, NAMES, SCALE
 from .system import (
-    N_AUDIT,
     N_OUTPUTS,
     OUTPUT_NAMES,
     SystemParameters,
     initial_state,
-    jacobian,
     outputs,
     pack,
-    rhs,
-    rhs_audit,
 )
 from .tolerances import (  # declared where system files and help need no numba
     BYTES_PER_SAMPLE,
@@ -55,16 +57,29 @@ ProgressCallback = Callable[[float, float], None]
 """``progress(t, t_end)``: simulated time reached and the stop time [s]."""
 
 
+BACKENDS: dict[str, SolverBackend] = {b.name: b for b in (CVODE, LSODA, RADAU)}
+"""The registered integrators by name, the values ``method=`` takes (the default first)."""
+
+
 def default_method(audit: bool = False) -> str:
     """The integrator :func:`integrate` uses when none is named: CVODE, or LSODA for the audit or
     where the SUNDIALS libraries do not load."""
-    return "lsoda" if audit or not cvode.available() else "cvode"
+    return "lsoda" if audit or not BACKENDS["cvode"].available() else "cvode"
 
 
-SOLVER_NAMES = {
-    "cvode": "CVODE (SUNDIALS, C interface), compiled RHS and Jacobian",
-    "lsoda": "LSODA (scipy.integrate.solve_ivp), compiled RHS and Jacobian",
-}
+SOLVER_NAMES = {name: b.description for name, b in BACKENDS.items()}
+"""One line per registered integrator: what it is and how the model reaches it."""
+
+
+def backend(method: str) -> SolverBackend:
+    """The registered backend ``method``; ValueError (one line, naming the valid ones) otherwise."""
+    try:
+        return BACKENDS[method]
+    except (KeyError, TypeError):
+        names = list(BACKENDS)
+        raise ValueError(
+            f"method: {method!r} is not a solver (choose {', '.join(names[:-1])} or {names[-1]})"
+        ) from None
 
 
 @lru_cache(maxsize=1)
@@ -190,6 +205,7 @@ def integrate(
     method: str | None = None,
     progress: ProgressCallback | None = None,
     max_wall_time: float | None = None,
+    run_info: dict[str, Any] | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Integrate from rest to ``t_end`` and sample every ``dt_out``.
 
@@ -206,16 +222,20 @@ def integrate(
     max_step : float
         Largest integrator step [s].
     audit : bool
-        Integrate the four audit quadratures of :func:`dathc.system.rhs_audit` alongside (LSODA)
-        and append them to ``Y`` as its last columns.
+        Integrate the four audit quadratures of :func:`dathc.system.rhs_audit` alongside (LSODA
+        by default; also radau) and append them to ``Y`` as its last columns.
     method : str, optional
-        ``"cvode"`` (default where the SUNDIALS libraries load) or ``"lsoda"``.
+        A name in :data:`BACKENDS`: ``"cvode"`` (default where the SUNDIALS libraries load),
+        ``"lsoda"`` (the fallback and the audit's default) or ``"radau"``.
     progress : callable, optional
         ``progress(t, t_end)`` [s], called at most every :data:`PROGRESS_INTERVAL` s of wall time
-        while the integration runs (CVODE: between chunks of output samples; LSODA: from its
-        right-hand-side calls), and once more with ``(t_end, t_end)`` at the end.
+        while the integration runs (CVODE: between chunks of output samples; scipy backends: from
+        their right-hand-side calls), and once more with ``(t_end, t_end)`` at the end.
     max_wall_time : float, optional
         Wall-time budget of the integration [s]; ``None`` (default): no limit.
+    run_info : dict, optional
+        Filled, after a successful run, with ``"solver"`` (``{"name", "description"}`` of the
+        backend that ran) and ``"solver_stats"`` (its counters, :data:`dathc.solvers_base.Stats`).
 
     Returns
     -------
@@ -259,38 +279,76 @@ def integrate(
         method = default_method(audit)
         if method == "lsoda" and not audit:
             _warn_fallback()
-    if method not in ("cvode", "lsoda"):
-        raise ValueError(f"method: {method!r} is not a solver (choose cvode or lsoda)")
-    if method == "cvode":
-        if audit:
-            raise ValueError("method: the oil-volume audit runs with lsoda")
-        if not cvode.available():
-            raise SimulationError(f"method cvode: the SUNDIALS libraries cannot be used: {cvode.unavailable_reason()}")
-    p = pack(sp)
-    tc, uc = sp.command.arrays()
-    scale = np.asarray(SCALE)
-    atol = rtol * scale
-    t_all = np.linspace(0.0, t_stop, n_samples)
-    cuts, ends = _segments(t_all, sp.command.breakpoints(), t_stop)
-    y0 = initial_state(sp)
+    chosen = backend(method)
+    if audit and not chosen.supports_audit:
+        audit_names = [name for name, b in BACKENDS.items() if b.supports_audit]
+        raise ValueError(f"method: the oil-volume audit runs with {' or '.join(audit_names)}, not {method}")
+    if not chosen.available():
+        raise SimulationError(f"method {method}: {chosen.unavailable_reason()}")
     monitor = None if progress is None and max_wall_time is None else _Monitor(t_stop, progress, max_wall_time)
+    problem = make_problem(
+        sp, rtol=rtol, t_stop=t_stop, n_samples=n_samples, max_step=max_step, audit=audit, monitor=monitor
+    )
     try:
-        if method == "cvode":
-            Y = _integrate_cvode(sp, p, tc, uc, y0, t_all, cuts, ends, rtol, atol, scale, max_step, monitor)
-        else:
-            Y = _integrate_lsoda(sp, p, tc, uc, y0, t_all, cuts, ends, rtol, atol, scale, max_step, audit, monitor)
+        t, Y, stats = chosen.integrate(problem)
     except _Overtime as exc:
         raise SimulationError(
             f"run stopped after {_seconds(exc.elapsed)} s of computing at t = {exc.t:.1f} s of {t_stop:g} s "
             f"(max_wall_time = {max_wall_time:g} s): {_stiff_advice(sp)}"
             + ("" if stiffness_suspects(sp) else "; or give it more time")
         ) from None
-    t = t_all[: Y.shape[0]]
+    except IntegrationFailure as exc:
+        state = ", ".join(f"{n}={v:.4g}" for n, v in zip(NAMES, exc.y[:N_STATES], strict=True))
+        raise SimulationError(
+            f"integrator failed at t = {exc.t:.4f} s ({exc.message}); state: {state}; {_failure_advice(sp, rtol)}"
+        ) from None
+    p, tc, uc = problem.p, problem.tc, problem.uc
     D = outputs(t, np.ascontiguousarray(Y[:, :N_STATES]), p, tc, uc)
     assert D.shape[1] == N_STATES + N_OUTPUTS and len(OUTPUT_NAMES) == N_OUTPUTS
     if progress is not None:
         progress(t_stop, t_stop)
+    if run_info is not None:
+        run_info["solver"] = {"name": chosen.name, "description": chosen.description}
+        run_info["solver_stats"] = dict(stats)
     return t, Y, D
+
+
+def make_problem(
+    sp: SystemParameters,
+    *,
+    rtol: float,
+    t_stop: float,
+    n_samples: int,
+    max_step: float = 0.5,
+    audit: bool = False,
+    monitor: Callable[[float], None] | None = None,
+    own_jacobian: bool = False,
+) -> Problem:
+    """The :class:`~dathc.solvers_base.Problem` :func:`integrate` hands to a backend: ``sp`` from rest,
+    ``n_samples`` equally spaced samples on ``[0, t_stop]``, restarts at the command's breakpoints,
+    absolute tolerances ``rtol`` x :data:`dathc.state.SCALE`. Checks nothing (:func:`integrate` does):
+    for running a backend directly, e.g. the benchmark's baseline at tolerances outside the converged range."""
+    p = pack(sp)
+    tc, uc = sp.command.arrays()
+    scale = np.asarray(SCALE)
+    t_all = np.linspace(0.0, t_stop, n_samples)
+    cuts, ends = _segments(t_all, sp.command.breakpoints(), t_stop)
+    return Problem(
+        p=p,
+        tc=tc,
+        uc=uc,
+        y0=initial_state(sp),
+        t_all=t_all,
+        cuts=cuts,
+        ends=ends,
+        rtol=rtol,
+        atol=rtol * scale,
+        scale=scale,
+        max_step=max_step,
+        audit=audit,
+        monitor=monitor,
+        own_jacobian=own_jacobian,
+    )
 
 
 def _segments(
@@ -303,105 +361,3 @@ def _segments(
     cuts = np.append(b[(b > 0.0) & (b < t_stop)], t_stop)
     ends = np.searchsorted(t_all, cuts + 1e-12, side="right")
     return cuts, ends
-
-
-def _integrate_lsoda(
-    sp: SystemParameters,
-    p: NDArray[np.float64],
-    tc: NDArray[np.float64],
-    uc: NDArray[np.float64],
-    y0: NDArray[np.float64],
-    t_all: NDArray[np.float64],
-    cuts: NDArray[np.float64],
-    ends: NDArray[np.intp],
-    rtol: float,
-    atol: NDArray[np.float64],
-    scale: NDArray[np.float64],
-    max_step: float,
-    audit: bool,
-    monitor: _Monitor | None,
-) -> NDArray[np.float64]:
-    fun: Callable[..., Any] = rhs
-    if audit:
-        fun = rhs_audit
-        atol = np.concatenate([atol, np.full(N_AUDIT, rtol * 1e-6)])
-        base_jac = jacobian
-
-        def jacobian_audit(t, yy, p, tc, uc, scale):  # type: ignore[no-untyped-def]
-            # the audit states do not feed back; their Jacobian rows are left to the error control
-            j = np.zeros((N_STATES + N_AUDIT, N_STATES + N_AUDIT))
-            j[:N_STATES, :N_STATES] = base_jac(t, yy[:N_STATES], p, tc, uc, scale)
-            return j
-
-        jac_fn = jacobian_audit
-    else:
-        jac_fn = jacobian
-    if monitor is not None:
-        compiled, watch = fun, monitor
-
-        def watched(t, yy, p, tc, uc):  # type: ignore[no-untyped-def]
-            watch(t)
-            return compiled(t, yy, p, tc, uc)
-
-        fun = watched
-
-    y = y0
-    if audit:
-        y = np.concatenate([y, np.zeros(N_AUDIT)])
-    Ys = [y[None, :]]
-    i0, t0 = 1, 0.0
-    for t1, i1 in zip(cuts.tolist(), ends.tolist(), strict=True):
-        sel = t_all[i0:i1]
-        reach = sel if sel.size and sel[-1] >= t1 else np.append(sel, t1)  # end exactly at the breakpoint
-        sol = solve_ivp(
-            fun,
-            (t0, t1),
-            y,
-            method="LSODA",
-            t_eval=reach,
-            rtol=rtol,
-            atol=atol,
-            jac=lambda t, yy, p, tc, uc: jac_fn(t, yy, p, tc, uc, scale),
-            args=(p, tc, uc),
-            max_step=max_step,
-        )
-        if sol.status != 0 or not np.all(np.isfinite(sol.y)):
-            t_fail = float(sol.t[-1]) if sol.t.size else t0
-            y_fail = sol.y[:, -1] if sol.y.size else y
-            state = ", ".join(f"{n}={v:.4g}" for n, v in zip(NAMES, y_fail[:N_STATES], strict=True))
-            raise SimulationError(
-                f"integrator failed at t = {t_fail:.4f} s ({sol.message}); state: {state}; {_failure_advice(sp, rtol)}"
-            )
-        Ys.append(sol.y[:, : sel.size].T)
-        y = sol.y[:, -1].copy()
-        if monitor is not None:
-            monitor(t1)
-        i0, t0 = i1, t1
-    return np.vstack(Ys)
-
-
-def _integrate_cvode(
-    sp: SystemParameters,
-    p: NDArray[np.float64],
-    tc: NDArray[np.float64],
-    uc: NDArray[np.float64],
-    y0: NDArray[np.float64],
-    t_all: NDArray[np.float64],
-    cuts: NDArray[np.float64],
-    ends: NDArray[np.intp],
-    rtol: float,
-    atol: NDArray[np.float64],
-    scale: NDArray[np.float64],
-    max_step: float,
-    monitor: _Monitor | None,
-) -> NDArray[np.float64]:
-    Y, flag, t_fail, message = cvode.integrate_cvode(
-        p, tc, uc, y0, t_all, cuts, ends, rtol, atol, scale, max_step, monitor=monitor
-    )
-    Y = np.concatenate([y0[None, :], Y])
-    if flag != 0 or not np.all(np.isfinite(Y)):
-        state = ", ".join(f"{n}={v:.4g}" for n, v in zip(NAMES, Y[-1], strict=True))
-        raise SimulationError(
-            f"integrator failed at t = {t_fail:.4f} s ({message}); state: {state}; {_failure_advice(sp, rtol)}"
-        )
-    return Y
