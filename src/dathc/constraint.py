@@ -12,6 +12,7 @@ Pure functions of SI values. Symbols follow the paper (see ``docs/nomenclature.m
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -44,8 +45,20 @@ def validate_diameters(d1: float, d2: float, d3: float, d4: float) -> None:
         ``d4 = 150 mm must be smaller than d3 = 140 mm`` or
         ``d1 = 6.78e+21 mm must lie in [1, 5000] mm``.
     """
-    values = (d1, d2, d3, d4)
-    for name, value in zip(_NAMES, values, strict=True):
+    validate_nested((d1, d2, d3, d4), _NAMES)
+
+
+def validate_nested(values: Sequence[float], names: Sequence[str]) -> None:
+    """Check diameters [m] given outer to inner (barrel bore, stage-1 outer, stage-1 bore, ...):
+    each a finite number in range, each smaller than the one before. Used for two stages and for N.
+
+    Raises
+    ------
+    DesignError
+        Naming the first diameter that breaks a rule; a tube's bore that is not smaller than its
+        outer diameter says so.
+    """
+    for name, value in zip(names, values, strict=True):
         if not isinstance(value, int | float) or isinstance(value, bool):
             raise DesignError(f"{name} must be a number, got {value!r}")
         if not math.isfinite(value):
@@ -54,12 +67,17 @@ def validate_diameters(d1: float, d2: float, d3: float, d4: float) -> None:
             raise DesignError(f"{name} = {_mm(value)} must be greater than zero")
         if not DIAMETER_MIN <= value <= DIAMETER_MAX:
             raise DesignError(f"{name} = {_mm(value)} must lie in [{DIAMETER_MIN * 1e3:g}, {DIAMETER_MAX * 1e3:g}] mm")
-    for i in range(1, 4):
+    for i in range(1, len(values)):
         if not values[i] < values[i - 1]:
+            # index i (0-based) is d(i+1); an odd name d(2k+1) is the bore of stage k's tube
+            tube = (
+                f" (rod {i // 2} is a tube: its bore {names[i]} must be smaller than its outer diameter {names[i - 1]})"
+                if i % 2 == 0
+                else ""
+            )
             raise DesignError(
-                f"{_NAMES[i]} = {values[i] * 1e3:g} mm must be smaller than "
-                f"{_NAMES[i - 1]} = {values[i - 1] * 1e3:g} mm"
-                + (" (rod 1 is a tube: its bore d3 must be smaller than its outer diameter d2)" if i == 2 else "")
+                f"{names[i]} = {values[i] * 1e3:g} mm must be smaller than {names[i - 1]} = {values[i - 1] * 1e3:g} mm"
+                + tube
             )
 
 

@@ -35,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from .constraint import DIAMETER_MAX, DIAMETER_MIN, _mm
+from .constraint import validate_nested
 from .errors import DesignError
 
 STAGES_MIN = 2
@@ -69,29 +69,7 @@ def validate_diameters(diameters: Sequence[float]) -> None:
             f"diameters: expected an even number from {2 * STAGES_MIN} to {2 * STAGES_MAX} "
             f"(2N for N = {STAGES_MIN} to {STAGES_MAX} stages), got {n}"
         )
-    names = diameter_names(n // 2)
-    for name, value in zip(names, diameters, strict=True):
-        if not isinstance(value, int | float) or isinstance(value, bool):
-            raise DesignError(f"{name} must be a number, got {value!r}")
-        if not math.isfinite(value):
-            raise DesignError(f"{name} = {value} must be finite")
-        if value <= 0.0:
-            raise DesignError(f"{name} = {_mm(value)} must be greater than zero")
-        if not DIAMETER_MIN <= value <= DIAMETER_MAX:
-            raise DesignError(f"{name} = {_mm(value)} must lie in [{DIAMETER_MIN * 1e3:g}, {DIAMETER_MAX * 1e3:g}] mm")
-    for i in range(1, n):
-        if not diameters[i] < diameters[i - 1]:
-            # index i (0-based) is d(i+1); an odd name d(2k+1) is the bore of stage k's tube
-            k = i // 2
-            note = (
-                f" (rod {k} is a tube: its bore d{i + 1} must be smaller than its outer diameter d{i})"
-                if i % 2 == 0
-                else ""
-            )
-            raise DesignError(
-                f"{names[i]} = {diameters[i] * 1e3:g} mm must be smaller than "
-                f"{names[i - 1]} = {diameters[i - 1] * 1e3:g} mm" + note
-            )
+    validate_nested(diameters, diameter_names(n // 2))
 
 
 def chamber_areas(diameters: Sequence[Any], pi: Any = math.pi) -> tuple[tuple[Any, ...], tuple[Any, ...]]:
