@@ -1,0 +1,46 @@
+"""The paper's 48 runs do not move: x1(t) and x2(t) within 0.01 mm of the reference data.
+
+``tests/data/paper_runs_x.npz`` holds both stage positions of every run at every 10 ms output
+sample, in micrometres (int32, delta-encoded), recorded with the two-stage core before the
+N-stage rebuild (commit in the file's ``commit`` entry). Regenerating it is a deliberate act:
+it is the record of what the paper's reproduction showed.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dathc import paper
+
+REFERENCE = Path(__file__).parent / "data" / "paper_runs_x.npz"
+TOLERANCE = 1e-5  # [m], the issue's 0.01 mm
+
+
+@pytest.fixture(scope="module")
+def runs() -> dict[str, object]:
+    return {f"c{r.meta['case']}_{r.meta['load']}": r for r in paper.study()}
+
+
+def test_reference_covers_the_48_runs(runs: dict[str, object]) -> None:
+    ref = np.load(REFERENCE)
+    keys = {k.rsplit("_", 1)[0] for k in ref.files if k != "commit"}
+    assert keys == set(runs) and len(keys) == 48
+
+
+def test_stage_positions_match_the_reference(runs: dict[str, object]) -> None:
+    ref = np.load(REFERENCE)
+    worst = 0.0
+    for key, res in runs.items():
+        t0, t1, n = ref[f"{key}_t"]
+        t = res.data["t"]  # type: ignore[attr-defined]
+        assert len(t) == int(n) and t[0] == t0 and t[-1] == t1, key
+        for name in ("x1", "x2"):
+            expected = np.cumsum(ref[f"{key}_{name}"].astype(np.int64)) * 1e-6
+            got = res.data[name]  # type: ignore[attr-defined]
+            dev = float(np.max(np.abs(got - expected)))
+            assert dev < TOLERANCE, f"{key} {name}: {dev * 1e3:.4f} mm off the reference"
+            worst = max(worst, dev)
+    assert worst < TOLERANCE
