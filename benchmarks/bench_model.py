@@ -37,8 +37,8 @@ _BASELINE = r"""
 import json, sys, time
 import numpy as np
 from dathc.paper import system
-from dathc.solver import BACKENDS, make_problem
-from dathc.state import X2
+from dathc.solvers.driver import BACKENDS, make_problem
+from dathc.model.state import X2
 rtol = float(sys.argv[1])
 sp = system(CASE_NUMBER, "LOAD_NAME")
 # the backend itself, not solver.integrate: the baseline's tolerances lie outside dathc's converged range
@@ -63,7 +63,7 @@ def _dathc_run(rtol: float | None = None) -> tuple[float, np.ndarray]:
 
 def _lsoda_median(repeats: int) -> float:
     from dathc.paper import system
-    from dathc.solver import integrate
+    from dathc.solvers.driver import integrate
 
     sp = system(CASE, LOAD)
     integrate(sp, method="lsoda")

@@ -49,8 +49,10 @@ def main() -> int:
                 argv = [py, "-m", "dathc", "reproduce", "--out", out, "--quiet", "--jobs", str(args.jobs), *extra]
                 rows[label].append(_time(argv, tmp))
     base = statistics.median(rows["study()"])
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}; "
-          f"jobs {args.jobs}; medians of {args.repeats} runs, each a new process")
+    print(
+        f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}; "
+        f"jobs {args.jobs}; medians of {args.repeats} runs, each a new process"
+    )
     for label, times in rows.items():
         med = statistics.median(times)
         print(f"  {label:40s} {med:6.2f} s   {med / base:5.2f} x study()")

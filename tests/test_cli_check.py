@@ -95,7 +95,7 @@ def test_two_stage_text_is_unchanged() -> None:
 
 
 def test_two_stage_json_is_the_two_stage_check() -> None:
-    from dathc.constraint import check
+    from dathc.model.constraint import check
 
     r = _run("check", "220", "200", "140", "120", "--json")
     assert json.loads(r.stdout) == check(0.220, 0.200, 0.140, 0.120).to_dict()

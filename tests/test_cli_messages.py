@@ -100,7 +100,9 @@ def _wait_for_staging(proc: subprocess.Popen[str], parent: Path, timeout: float 
 def test_sigterm_stops_like_ctrl_c(tmp_path: Path) -> None:
     proc = subprocess.Popen(
         [sys.executable, "-m", "dathc", "simulate", str(_stiff(tmp_path)), "--out", str(tmp_path / "run")],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
     )
     _wait_for_staging(proc, tmp_path)
     proc.send_signal(signal.SIGTERM)
@@ -133,8 +135,9 @@ def test_reading_a_system_file_and_init_do_not_load_the_solver(tmp_path: Path) -
     code = (
         "import sys; from dathc.cli.main import main; "
         f"assert main(['init', {str(tmp_path / 'r.toml')!r}]) == 0; "
-        f"import dathc.config as c; c.load_system({str(tmp_path / 'r.toml')!r}); "
-        "print(sorted(m for m in ('dathc.solver', 'dathc.cvode', 'scipy.integrate') if m in sys.modules))"
+        f"import dathc.io.config as c; c.load_system({str(tmp_path / 'r.toml')!r}); "
+        "mods = ('dathc.solvers.driver', 'dathc.solvers.cvode', 'scipy.integrate'); "
+        "print(sorted(m for m in mods if m in sys.modules))"
     )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr

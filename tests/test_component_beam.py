@@ -1,4 +1,4 @@
-"""dathc.components.beam: hinge geometry (Eqs. 32-35), cylinder kinematics, the load (Eq. 31, corrected) and
+"""dathc.model.components.beam: hinge geometry (Eqs. 32-35), cylinder kinematics, the load (Eq. 31, corrected) and
 BeamParameters, against the paper's Tables 2 and 4.
 
 The hand computation rotates the rod-end hinge o2 (and og) about o by phi, independently of the module's
@@ -15,7 +15,8 @@ import math
 import numpy as np
 import pytest
 
-from dathc.components.beam import (
+from dathc.errors import DesignError
+from dathc.model.components.beam import (
     STANDARD_GRAVITY,
     BeamParameters,
     angle_from_length,
@@ -28,8 +29,7 @@ from dathc.components.beam import (
     moment_of_inertia,
     stroke_kinematics,
 )
-from dathc.components.cylinder import stop_force
-from dathc.errors import DesignError
+from dathc.model.components.cylinder import stop_force
 
 HALF_PI = math.pi / 2
 

@@ -1,4 +1,4 @@
-"""dathc.components.counterbalance: main-stage opening (Eq. 18), its lag, and the valve flow (Eqs. 15-16, 19).
+"""dathc.model.components.counterbalance: main-stage opening (Eq. 18), its lag, and the valve flow (Eqs. 15-16, 19).
 
 Table 1: p_mk = 21 MPa, pilot ratio kappa = 3, pilot differential for maximum opening 0.7 MPa
 (entering Eq. 18 as p_mmax - p_mk = kappa * 0.7 MPa = 2.1 MPa, docs/model.md), 60 L/min at maximum
@@ -13,8 +13,8 @@ import math
 
 import pytest
 
-from dathc.components.counterbalance import CounterbalanceParameters, opening_rate, static_opening, valve_flow
 from dathc.errors import DesignError
+from dathc.model.components.counterbalance import CounterbalanceParameters, opening_rate, static_opening, valve_flow
 
 # abs=0 in pytest.approx: flow coefficients are ~1e-9 and leakage ~1e-12, where pytest's default absolute
 # tolerance (1e-12) would hide a wrong value.

@@ -1,4 +1,4 @@
-"""dathc.components.cylinder: volumes (Eqs. 21-24), pressure forces (Eqs. 1-2), friction (Eqs. 27-28),
+"""dathc.model.components.cylinder: volumes (Eqs. 21-24), pressure forces (Eqs. 1-2), friction (Eqs. 27-28),
 end stops (Eqs. 29-30) and CylinderParameters.
 
 Worked on Table 3's case 8: d = 220, 200, 140, 80 mm, so
@@ -14,8 +14,15 @@ import math
 
 import pytest
 
-from dathc.components.cylinder import CylinderParameters, friction, hydraulic_forces, stop_force, volume_rates, volumes
 from dathc.errors import DesignError
+from dathc.model.components.cylinder import (
+    CylinderParameters,
+    friction,
+    hydraulic_forces,
+    stop_force,
+    volume_rates,
+    volumes,
+)
 
 Q = math.pi / 4
 S1, S2, S3, S4 = Q * 0.0288, Q * 0.0084, Q * 0.0196, Q * 0.0132

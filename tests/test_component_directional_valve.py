@@ -1,4 +1,4 @@
-"""dathc.components.directional_valve: the PDCV's metering edges (Eqs. 13-14) and spool lag.
+"""dathc.model.components.directional_valve: the PDCV's metering edges (Eqs. 13-14) and spool lag.
 
 Table 1: 100 L/min at full opening; assumed rating 1 MPa per edge, so
 K_v = (100 / 60000) / sqrt(1e6) = 1.6666667e-6 m^3/(s Pa^0.5). Each edge passes |x_s| K_v sqrt(dp),
@@ -13,8 +13,8 @@ import math
 
 import pytest
 
-from dathc.components.directional_valve import DirectionalValveParameters, port_flows, spool_rate
 from dathc.errors import DesignError
+from dathc.model.components.directional_valve import DirectionalValveParameters, port_flows, spool_rate
 
 # abs=0 in pytest.approx: flow coefficients are ~1e-9 and leakage ~1e-12, where pytest's default absolute
 # tolerance (1e-12) would hide a wrong value.

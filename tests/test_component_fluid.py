@@ -1,4 +1,4 @@
-"""dathc.components.fluid: the effective bulk modulus law and FluidParameters.
+"""dathc.model.components.fluid: the effective bulk modulus law and FluidParameters.
 
 beta_eff(p) = beta (eps + (1 - eps) s(x)), x = (p - p_low) / dp_low, s = 3x^2 - 2x^3 on [0, 1]
 (module docstring; docs/model.md "Low pressure"). Defaults: beta = 1.2 GPa, p_low = -0.09 MPa,
@@ -12,8 +12,8 @@ import math
 
 import pytest
 
-from dathc.components.fluid import FluidParameters, effective_bulk_modulus
 from dathc.errors import DesignError
+from dathc.model.components.fluid import FluidParameters, effective_bulk_modulus
 
 BETA, P_LOW, DP_LOW, EPS = 1.2e9, -0.09e6, 1.0e6, 1e-3
 

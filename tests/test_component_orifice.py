@@ -1,4 +1,4 @@
-"""dathc.components.orifice: the regularised turbulent orifice (Eqs. 13, 14, 16).
+"""dathc.model.components.orifice: the regularised turbulent orifice (Eqs. 13, 14, 16).
 
 q = K sign(dp) sqrt(|dp|) for |dp| >= p_tr; below, sqrt is replaced by
 r(dp) = sqrt(p_tr) x (5 - x^2) / 4, x = dp / p_tr (C1 at |dp| = p_tr, linear near 0).
@@ -11,7 +11,7 @@ import math
 
 import pytest
 
-from dathc.components.orifice import coefficient_from_rating, flow, signed_sqrt
+from dathc.model.components.orifice import coefficient_from_rating, flow, signed_sqrt
 
 # abs=0 in pytest.approx: flow coefficients are ~1e-9 and leakage ~1e-12, where pytest's default absolute
 # tolerance (1e-12) would hide a wrong value.

@@ -1,4 +1,4 @@
-"""dathc.components.pump: delivered flow after leakage (Eq. 10) and PumpParameters.
+"""dathc.model.components.pump: delivered flow after leakage (Eq. 10) and PumpParameters.
 
 Table 1: V = 45 mL/r, n = 1500 r/min, so V n = 45e-6 * 1500 / 60 = 1.125e-3 m^3/s = 67.5 L/min.
 Assumed: eta_v = 0.95 at p_rated = 21 MPa, so c_p = (1 - 0.95) V n / 21 MPa = 2.6785714e-12 m^3/(s Pa).
@@ -11,8 +11,8 @@ import math
 
 import pytest
 
-from dathc.components.pump import PumpParameters, delivered_flow
 from dathc.errors import DesignError
+from dathc.model.components.pump import PumpParameters, delivered_flow
 
 # abs=0 in pytest.approx: flow coefficients are ~1e-9 and leakage ~1e-12, where pytest's default absolute
 # tolerance (1e-12) would hide a wrong value.

@@ -1,4 +1,4 @@
-"""dathc.components.supply: pump check valve (Eq. 11), relief valve (Eq. 12), SupplyParameters.
+"""dathc.model.components.supply: pump check valve (Eq. 11), relief valve (Eq. 12), SupplyParameters.
 
 Defaults: p_k4 = 0.05 MPa, k_c4 = 67.5 L/min / 0.5 MPa = 2.25e-9 m^3/(s Pa);
 p_k3 = 21 MPa (Table 1), k_r3 = 67.5 L/min / 1 MPa = 1.125e-9 m^3/(s Pa).
@@ -11,9 +11,9 @@ import math
 
 import pytest
 
-from dathc.components.pump import PumpParameters, delivered_flow
-from dathc.components.supply import SupplyParameters, check_valve_flow, relief_flow
 from dathc.errors import DesignError
+from dathc.model.components.pump import PumpParameters, delivered_flow
+from dathc.model.components.supply import SupplyParameters, check_valve_flow, relief_flow
 
 # abs=0 in pytest.approx: flow coefficients are ~1e-9 and leakage ~1e-12, where pytest's default absolute
 # tolerance (1e-12) would hide a wrong value.

@@ -8,7 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from dathc.config import (
+from dathc.errors import ConfigError
+from dathc.io.config import (
     SECTIONS,
     all_fields_covered,
     example_system_text,
@@ -16,13 +17,12 @@ from dathc.config import (
     resolved_toml,
     system_from_dict,
 )
-from dathc.errors import ConfigError
 from dathc.paper import system as paper_system
-from dathc.solver import DEFAULT_RTOL
+from dathc.solvers.driver import DEFAULT_RTOL
 
 
 def _params(sp):  # type: ignore[no-untyped-def]
-    from dathc.system import pack
+    from dathc.model.system import pack
 
     return pack(sp)
 

@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from dathc import DesignError, areas, check, structural_parameter
-from dathc.constraint import (
+from dathc.model.constraint import (
     annulus_margin,
     coupling_coefficient,
     lambda_plus_one_from_areas,
@@ -17,7 +17,7 @@ from dathc.constraint import (
     margin_inequality5,
     p2_lower_bound,
 )
-from dathc.tables import cases
+from dathc.model.tables import cases
 
 
 def _d(row: dict[str, float]) -> tuple[float, float, float, float]:

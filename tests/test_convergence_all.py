@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from dathc.paper import run
-from dathc.solver import DEFAULT_RTOL
+from dathc.solvers.driver import DEFAULT_RTOL
 
 
 @pytest.mark.parametrize("case_number", range(1, 13))

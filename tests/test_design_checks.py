@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from scipy.linalg import eigh_tridiagonal
 
-from dathc.components.beam import BeamParameters
 from dathc.design import checks as ck
-from dathc.tables import load_geometry
+from dathc.model.components.beam import BeamParameters
+from dathc.model.tables import load_geometry
 
 
 def test_thin_wall_hoop_stress() -> None:

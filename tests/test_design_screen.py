@@ -9,7 +9,6 @@ from typing import Any
 import numpy as np
 import pytest
 
-from dathc import constraint, standards
 from dathc.design import (
     CHECKS,
     candidates,
@@ -20,7 +19,8 @@ from dathc.design import (
     write_example_requirements,
 )
 from dathc.errors import DesignError
-from dathc.tables import cases
+from dathc.model import constraint, standards
+from dathc.model.tables import cases
 
 
 def _req(**changes: dict[str, Any]) -> Any:

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from dathc.detect import detect
+from dathc.simulation.detect import detect
 
 S2, S4 = 66e-4, 104e-4  # [m^2] a healthy design's annuli
 PHI_MAX = math.pi / 2
@@ -68,8 +68,10 @@ def test_not_erected() -> None:
 
 
 def test_solver_failure_raises_simulation_error(monkeypatch: pytest.MonkeyPatch) -> None:
-    from dathc import SimulationError, solver, solvers_scipy
+    from dathc import SimulationError
     from dathc.paper import system
+    from dathc.solvers import backend_scipy as solvers_scipy
+    from dathc.solvers import driver as solver
 
     def broken(t, y, p, tc, uc):  # type: ignore[no-untyped-def]
         return np.full(y.shape, np.nan)
@@ -83,9 +85,10 @@ def test_cvode_failure_raises_simulation_error() -> None:
     """A load so large the forces overflow: CVODE gives up and the error names time and state."""
     import dataclasses
 
-    from dathc import SimulationError, cvode
+    from dathc import SimulationError
     from dathc.paper import system
-    from dathc.solver import integrate
+    from dathc.solvers import cvode
+    from dathc.solvers.driver import integrate
 
     assert cvode.available(), "scikit-sundae is a dependency: its SUNDIALS libraries must load"
     sp = system(8, "F1")
@@ -97,8 +100,8 @@ def test_cvode_failure_raises_simulation_error() -> None:
 def _with_command(times: tuple[float, ...], values: tuple[float, ...], **changes):  # type: ignore[no-untyped-def]
     import dataclasses
 
+    from dathc.model.system import CommandProfile
     from dathc.paper import system
-    from dathc.system import CommandProfile
 
     sp = system(8, "F1")
     return dataclasses.replace(sp, command=CommandProfile(times=times, values=values), **changes)
@@ -106,7 +109,7 @@ def _with_command(times: tuple[float, ...], values: tuple[float, ...], **changes
 
 def test_retract_only_command_is_not_erected_and_says_why() -> None:
     """A command that never extends (it crashed with 'argmax of an empty sequence')."""
-    from dathc.explain import headline
+    from dathc.report.explain import headline
     from dathc.simulation import simulate
 
     s = simulate(_with_command((0.0, 100.0), (-0.2, -0.2)), t_end=5.0).summary
@@ -117,7 +120,7 @@ def test_retract_only_command_is_not_erected_and_says_why() -> None:
 
 def test_not_erected_reason_comes_from_what_limited_the_run() -> None:
     """The relief valve is blamed only when the supply is at its setting and reaches the cylinder."""
-    from dathc.components.pump import PumpParameters
+    from dathc.model.components.pump import PumpParameters
     from dathc.simulation import simulate
 
     tiny_pump = _with_command((0.0, 100.0), (1.0, 1.0), pump=PumpParameters(displacement=1e-9))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from dathc.paramdoc import missing_docs, parameter_table_markdown
+from dathc.report.paramdoc import missing_docs, parameter_table_markdown
 
 DOCS = Path(__file__).resolve().parent.parent / "docs"
 
@@ -22,7 +22,7 @@ def test_parameter_page_is_up_to_date() -> None:
 
 
 def test_nomenclature_names_real_code() -> None:
-    import dathc.state as state
+    import dathc.model.state as state
 
     text = (DOCS / "nomenclature.md").read_text(encoding="utf-8")
     for slot in ("X1", "X2", "P1", "P2", "P_A", "P_B"):

@@ -19,7 +19,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from dathc.cli.main import main
-from dathc.config import (
+from dathc.design import example_requirements_text, requirements_from_dict, write_example_requirements
+from dathc.errors import ConfigError
+from dathc.io.config import (
     SECTIONS,
     LoadedSystem,
     example_system_text,
@@ -29,10 +31,8 @@ from dathc.config import (
     system_file_from_dict,
     system_from_dict,
 )
-from dathc.design import example_requirements_text, requirements_from_dict, write_example_requirements
-from dathc.errors import ConfigError
+from dathc.model.system import pack
 from dathc.paper import system as paper_system
-from dathc.system import pack
 
 
 def _req(section: str, key: str, value: Any) -> Any:
@@ -347,7 +347,7 @@ def test_every_written_value_reads_back_to_the_identical_float(key: tuple[str, s
 
 
 def test_parameter_page_uses_the_init_files_units() -> None:
-    from dathc.paramdoc import parameter_table_markdown
+    from dathc.report.paramdoc import parameter_table_markdown
 
     md = parameter_table_markdown()
     assert "| `displacement` | 45 mL |" in md and "| `speed` | 1500 rpm |" in md
@@ -381,7 +381,7 @@ def test_keys_with_odd_characters_are_quoted_in_one_line() -> None:
 
 
 def test_load_names_are_case_insensitive() -> None:
-    from dathc.tables import canonical_load, load_geometry
+    from dathc.model.tables import canonical_load, load_geometry
 
     assert canonical_load("f1") == canonical_load(" F1 ") == "F1"
     assert load_geometry("f3") == load_geometry("F3")
@@ -445,7 +445,7 @@ def test_origin_is_written_and_read_back(tmp_path: Path) -> None:
 
 
 def test_rtol_is_the_solvers_converged_range() -> None:
-    from dathc.solver import RTOL_MAX, RTOL_MIN
+    from dathc.solvers.driver import RTOL_MAX, RTOL_MIN
 
     for bad in (1e-3, 1e-12):
         msg = _sys_error({"solver": {"rtol": bad}})

@@ -9,12 +9,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from dathc.components.beam import STANDARD_GRAVITY
-from dathc.components.cylinder import volumes
+from dathc.model.components.beam import STANDARD_GRAVITY
+from dathc.model.components.cylinder import volumes
+from dathc.model.state import N_STATES, P1, P2, X1, X2
 from dathc.paper import run, system
-from dathc.result import COLUMNS, SimulationResult
-from dathc.solver import integrate
-from dathc.state import N_STATES, P1, P2, X1, X2
+from dathc.simulation.result import COLUMNS, SimulationResult
+from dathc.solvers.driver import integrate
 
 
 @pytest.fixture(scope="module")
@@ -29,7 +29,7 @@ def case1() -> SimulationResult:
 
 def test_frame_has_the_documented_columns(case8: SimulationResult) -> None:
     df = case8.to_frame()
-    assert df.index.name == "t"  # time is the index (dathc.result.SimulationResult.to_frame)
+    assert df.index.name == "t"  # time is the index (dathc.simulation.result.SimulationResult.to_frame)
     assert list(df.columns) == [c[0] for c in COLUMNS if c[0] != "t"]
     t = df.index.to_numpy()
     assert np.all(np.diff(t) <= 0.01 + 1e-12)
@@ -46,7 +46,7 @@ def test_oil_volume_balance(case_number: int, load: str) -> None:
     integrated by the solver (to 1e-6 of the oil moved) and, independently, from the sampled
     pressures and the fluid law, ``sum V / beta_eff(p) dp`` (to the accuracy of 1 ms sampling).
     """
-    from dathc.components.fluid import effective_bulk_modulus
+    from dathc.model.components.fluid import effective_bulk_modulus
 
     sp = system(case_number, load)
     a, cy, fl = sp.cylinder.areas, sp.cylinder, sp.fluid
@@ -89,7 +89,7 @@ def test_quasi_static_hold_satisfies_eqs_1_and_2(case8: SimulationResult) -> Non
 
 
 def _sin_psi(sp, phi, x2):  # type: ignore[no-untyped-def]
-    from dathc.components.beam import cylinder_inclination, geometry, stroke_kinematics
+    from dathc.model.components.beam import cylinder_inclination, geometry, stroke_kinematics
 
     g, b = geometry(sp.beam), sp.beam
     L0 = float(np.hypot(b.x_o2 - b.x_o1, b.y_o2 - b.y_o1))
@@ -109,7 +109,7 @@ def test_determinism(case8: SimulationResult) -> None:
 @pytest.mark.parametrize("case_number", [1, 8])
 def test_convergence_when_tolerance_tightens(case_number: int) -> None:
     """rtol ten times tighter than the default changes x2(t) by less than 0.1 mm."""
-    from dathc.solver import DEFAULT_RTOL
+    from dathc.solvers.driver import DEFAULT_RTOL
 
     a = run(case_number, "F1")
     b = run(case_number, "F1", rtol=DEFAULT_RTOL / 10)
@@ -161,7 +161,7 @@ def test_summary_keys(case1: SimulationResult) -> None:
 
 def test_cvode_is_the_default_and_agrees_with_lsoda() -> None:
     """The SUNDIALS path is what runs by default, and the LSODA fallback gives the same motion."""
-    from dathc import cvode
+    from dathc.solvers import cvode
 
     assert cvode.available()
     sp = system(8, "F1")
@@ -174,7 +174,7 @@ def test_breakpoints_between_samples_are_honoured() -> None:
     """A command step between two output samples: both solvers restart there and agree."""
     import dataclasses
 
-    from dathc.system import CommandProfile
+    from dathc.model.system import CommandProfile
 
     sp = system(8, "F1")
     sp = dataclasses.replace(sp, command=CommandProfile(times=(0.0, 2.003, 2.003, 4.0), values=(1.0, 1.0, -0.5, -0.5)))

@@ -1,4 +1,4 @@
-"""The N-stage overspeed constraint (dathc.nstage, docs/constraint.md): the N = 2 reduction to the paper's
+"""The N-stage overspeed constraint (dathc.model.nstage, docs/constraint.md): the N = 2 reduction to the paper's
 lambda < -1 (symbolic and over random designs), the closed form against the stage balances solved state by
 state, and properties for N = 3..6 (merging, designs built to meet every term, breaking one term)."""
 
@@ -13,8 +13,8 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from dathc import DesignError
-from dathc import constraint as two
-from dathc import nstage as ns
+from dathc.model import constraint as two
+from dathc.model import nstage as ns
 
 Design = tuple[float, ...]
 

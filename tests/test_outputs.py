@@ -17,7 +17,7 @@ import dathc.paper
 import dathc.simulation
 from dathc.cli.main import main
 from dathc.errors import SimulationError
-from dathc.outputs import MARKER
+from dathc.io.outputs import MARKER
 
 SHORT = ["--case", "8", "--load", "F1", "--t-end", "5"]
 
@@ -232,8 +232,26 @@ def test_outputs_respect_the_umask(tmp_path: Path) -> None:
     old = os.umask(0o027)
     try:
         assert main(["simulate", *SHORT, "--out", str(tmp_path / "run")]) == 0
-        assert main(["reproduce", "--out", str(tmp_path / "st"), "--cases", "8", "--loads", "F1",
-                     "--t-end", "5", "--quiet", "--no-report", "--jobs", "1"]) == 0
+        assert (
+            main(
+                [
+                    "reproduce",
+                    "--out",
+                    str(tmp_path / "st"),
+                    "--cases",
+                    "8",
+                    "--loads",
+                    "F1",
+                    "--t-end",
+                    "5",
+                    "--quiet",
+                    "--no-report",
+                    "--jobs",
+                    "1",
+                ]
+            )
+            == 0
+        )
     finally:
         os.umask(old)
     for d in (tmp_path / "run", tmp_path / "st"):
@@ -269,7 +287,7 @@ def test_concurrent_writers_never_fail_obscurely_nor_leave_debris(tmp_path: Path
 
 def test_the_second_of_two_overlapping_writers_is_told_and_discarded(tmp_path: Path) -> None:
     from dathc.errors import OutputError
-    from dathc.outputs import prepare_dir
+    from dathc.io.outputs import prepare_dir
 
     target = tmp_path / "run"
     assert main(["simulate", *SHORT, "--out", str(target)]) == 0
@@ -307,9 +325,7 @@ def test_figures_that_are_the_users_or_a_link_make_a_study_foreign(
     assert (pics / "holiday.png").read_bytes() == b"mine too"
 
 
-def test_an_empty_directory_stays_the_users_directory(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
+def test_an_empty_directory_stays_the_users_directory(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     e = tmp_path / "e"
     e.mkdir()
     e.chmod(0o2770)
@@ -324,7 +340,7 @@ def test_an_empty_directory_stays_the_users_directory(
 def test_a_study_of_unknown_settings_is_not_resumed_without_force(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    from dathc.outputs import JOURNAL
+    from dathc.io.outputs import JOURNAL
 
     st = tmp_path / "st"
     argv = ["reproduce", "--out", str(st), "--cases", "8", "--loads", "F1", "--t-end", "3", "--quiet", "--no-report"]
@@ -340,7 +356,7 @@ def test_a_study_of_unknown_settings_is_not_resumed_without_force(
 
 def test_force_never_swaps_out_a_study_being_resumed(tmp_path: Path) -> None:
     from dathc.errors import OutputError
-    from dathc.outputs import prepare_dir
+    from dathc.io.outputs import prepare_dir
 
     st = tmp_path / "st"
     argv = ["reproduce", "--out", str(st), "--cases", "8", "--loads", "F1", "--t-end", "3", "--quiet", "--no-report"]
@@ -358,11 +374,11 @@ def test_force_never_swaps_out_a_study_being_resumed(tmp_path: Path) -> None:
 def test_replacement_without_an_atomic_exchange_and_a_crash_between_its_renames(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    import dathc.outputs
+    import dathc.io.outputs
 
     run = tmp_path / "run"
     assert main(["simulate", *SHORT, "--out", str(run)]) == 0
-    monkeypatch.setattr(dathc.outputs, "_exchange", lambda a, b: False)
+    monkeypatch.setattr(dathc.io.outputs, "_exchange", lambda a, b: False)
     assert main(["simulate", "--case", "8", "--load", "F1", "--t-end", "4", "--out", str(run), "--force"]) == 0
     before = _tree(run)
     _no_debris(tmp_path)

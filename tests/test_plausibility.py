@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from dathc.plausibility import PlausibilityLimits, check, limits, peak_pressures
+from dathc.simulation.plausibility import PlausibilityLimits, check, limits, peak_pressures
 
 LIM = PlausibilityLimits(
     valve_setting=21e6,
@@ -131,7 +131,7 @@ def test_a_real_runaway_says_so() -> None:
 
 
 def test_explain_prints_the_warnings() -> None:
-    from dathc.explain import explain_summary
+    from dathc.report.explain import explain_summary
 
     text = explain_summary({"erected": True, "overspeed_descent": False, "warnings": ["p1 peaked at 69.5 MPa"]})
     assert text.splitlines()[-1] == "Warning: p1 peaked at 69.5 MPa"

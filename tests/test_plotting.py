@@ -7,11 +7,11 @@ from typing import Any
 import numpy as np
 import pytest
 
-import dathc.plotting as plotting
+import dathc.report.plotting as plotting
 from dathc.paper import run
-from dathc.plotting import frame_time, plot_family, plot_run, plot_stages
 from dathc.report.builder import cases_title, figure_titles, short_list
-from dathc.result import SimulationResult
+from dathc.report.plotting import frame_time, plot_family, plot_run, plot_stages
+from dathc.simulation.result import SimulationResult
 
 
 @pytest.fixture(scope="module")

@@ -14,7 +14,7 @@ from matplotlib.figure import Figure
 
 import dathc
 from dathc.paper import run
-from dathc.result import COLUMNS, EXTRA_COLUMNS, SimulationResult
+from dathc.simulation.result import COLUMNS, EXTRA_COLUMNS, SimulationResult
 
 
 @pytest.fixture(scope="module")
@@ -53,7 +53,7 @@ def test_import_is_light_and_simulate_is_exported_lazily() -> None:
         heavy = sorted(m for m in ("numba", "pandas", "matplotlib", "pydantic", "pint") if m in sys.modules)
         print("heavy:", ",".join(heavy))
         from dathc.simulation import simulate
-        from dathc.config import load_system
+        from dathc.io.config import load_system
         print(dathc.simulate is simulate, dathc.load_system is load_system)
         """
     )
@@ -71,7 +71,7 @@ def test_check_takes_quantities_as_the_cli_does() -> None:
 
 
 def test_simulate_a_system_file_from_python(tmp_path: Path) -> None:
-    from dathc.config import example_system_text
+    from dathc.io.config import example_system_text
 
     path = tmp_path / "rig.toml"
     path.write_text(example_system_text(), encoding="utf-8")

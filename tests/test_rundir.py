@@ -14,8 +14,8 @@ import pytest
 
 from dathc.cli.main import main
 from dathc.errors import ConfigError
+from dathc.io.rundir import load_run, save_run
 from dathc.paper import run
-from dathc.rundir import load_run, save_run
 
 
 @pytest.fixture(scope="module")
@@ -111,9 +111,27 @@ def test_csv_of_dathc_0_1_still_reads(saved: Path, tmp_path: Path) -> None:
 def test_reproduce_in_parquet(tmp_path: Path) -> None:
     out = tmp_path / "st"
     r = subprocess.run(
-        [sys.executable, "-m", "dathc", "reproduce", "--out", str(out), "--cases", "8", "--loads", "F1",
-         "--t-end", "3", "--format", "parquet", "--quiet", "--no-report"],
-        capture_output=True, text=True, timeout=300,
+        [
+            sys.executable,
+            "-m",
+            "dathc",
+            "reproduce",
+            "--out",
+            str(out),
+            "--cases",
+            "8",
+            "--loads",
+            "F1",
+            "--t-end",
+            "3",
+            "--format",
+            "parquet",
+            "--quiet",
+            "--no-report",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
     )
     assert r.returncode == 0, r.stderr
     assert (out / "8-F1.parquet").is_file() and not (out / "8-F1.csv").exists()

@@ -10,10 +10,12 @@ import warnings
 import numpy as np
 import pytest
 
-from dathc import SimulationError, cvode, solver
+from dathc import SimulationError
+from dathc.model.system import CommandProfile, command
 from dathc.paper import system
 from dathc.simulation import simulate
-from dathc.system import CommandProfile, command
+from dathc.solvers import cvode
+from dathc.solvers import driver as solver
 
 
 def _stiff_contacts():  # type: ignore[no-untyped-def]

@@ -7,12 +7,13 @@ import warnings
 import numpy as np
 import pytest
 
-from dathc import cvode, solver
 from dathc.errors import SimulationError
+from dathc.model.state import X1, X2
 from dathc.paper import system
 from dathc.simulation import simulate
-from dathc.solvers_base import IntegrationFailure, SolverBackend
-from dathc.state import X1, X2
+from dathc.solvers import cvode
+from dathc.solvers import driver as solver
+from dathc.solvers.base import IntegrationFailure, SolverBackend
 
 T_END = 10.0
 

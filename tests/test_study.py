@@ -6,11 +6,11 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from dathc.components.beam import BeamParameters
-from dathc.constraint import structural_parameter
+from dathc.model.components.beam import BeamParameters
+from dathc.model.constraint import structural_parameter
+from dathc.model.tables import load_geometry
 from dathc.paper import simulate_design, study, summary_row
-from dathc.result import SimulationResult
-from dathc.tables import load_geometry
+from dathc.simulation.result import SimulationResult
 
 
 @pytest.fixture(scope="module")
@@ -53,7 +53,7 @@ def test_not_erected_is_a_result_with_a_reason(all48: list[SimulationResult]) ->
 
 
 def _standard_designs() -> list[tuple[float, float, float, float]]:
-    from dathc.standards import bores, rods
+    from dathc.model.standards import bores, rods
 
     b = [x for x in bores() if 0.14 <= x <= 0.25]
     r = [x for x in rods() if 0.05 <= x <= 0.25]

@@ -14,8 +14,8 @@ import pytest
 
 import dathc.paper
 from dathc.cli.main import main
-from dathc.outputs import JOURNAL
-from dathc.studydir import finished, read_journal
+from dathc.io.outputs import JOURNAL
+from dathc.io.studydir import finished, read_journal
 
 SMALL = ["--cases", "1,8", "--loads", "F1,F2", "--t-end", "5"]
 
@@ -65,9 +65,27 @@ def test_interrupted_study_resumes_with_nothing_lost_or_doubled(
 
 def _start(out: Path, *extra: str) -> subprocess.Popen[str]:
     return subprocess.Popen(
-        [sys.executable, "-m", "dathc", "reproduce", "--out", str(out), "--cases", "1,2,3,8", "--loads", "F1,F2,F3",
-         "--t-end", "40", "--quiet", "--no-report", *extra],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+        [
+            sys.executable,
+            "-m",
+            "dathc",
+            "reproduce",
+            "--out",
+            str(out),
+            "--cases",
+            "1,2,3,8",
+            "--loads",
+            "F1,F2,F3",
+            "--t-end",
+            "40",
+            "--quiet",
+            "--no-report",
+            *extra,
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
     )
 
 
@@ -148,15 +166,21 @@ def test_a_finished_study_reruns_as_nothing_to_do(tmp_path: Path, capsys: pytest
 
 
 def test_plot_and_explain_read_one_run_of_a_study(reference: Path, tmp_path: Path) -> None:
-    r = subprocess.run([sys.executable, "-m", "dathc", "explain", str(reference / "8-F1")], capture_output=True,
-                       text=True, timeout=120)
+    r = subprocess.run(
+        [sys.executable, "-m", "dathc", "explain", str(reference / "8-F1")], capture_output=True, text=True, timeout=120
+    )
     assert r.returncode == 0 and "Case 8 under load F1" in r.stdout, r.stderr
-    r = subprocess.run([sys.executable, "-m", "dathc", "plot", str(reference / "1-F2.csv"), "--out",
-                        str(tmp_path / "f.svg")], capture_output=True, text=True, timeout=120)
+    r = subprocess.run(
+        [sys.executable, "-m", "dathc", "plot", str(reference / "1-F2.csv"), "--out", str(tmp_path / "f.svg")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "f.svg").read_text().lstrip().startswith("<?xml")
-    r = subprocess.run([sys.executable, "-m", "dathc", "explain", str(reference)], capture_output=True, text=True,
-                       timeout=120)
+    r = subprocess.run(
+        [sys.executable, "-m", "dathc", "explain", str(reference)], capture_output=True, text=True, timeout=120
+    )
     assert r.returncode == 2 and "is a study directory; name one of its runs" in r.stderr
 
 

@@ -13,16 +13,16 @@ from __future__ import annotations
 from numbers import Real
 from typing import TYPE_CHECKING, Any
 
-from . import constraint as _constraint
-from .constraint import Areas, CheckResult, areas, meets_constraint, structural_parameter
-from .errors import ConfigError, DesignError, SimulationError
+from dathc.errors import ConfigError, DesignError, SimulationError
+from dathc.model import constraint as _constraint
+from dathc.model.constraint import Areas, CheckResult, areas, meets_constraint, structural_parameter
 
 if TYPE_CHECKING:
-    from .config import load_system
-    from .result import SimulationResult
-    from .simulation import simulate
+    from dathc.io.config import load_system
+    from dathc.simulation.result import SimulationResult
+    from dathc.simulation.run import simulate
 
-__version__ = "0.1.0"
+from dathc._version import __version__
 
 __all__ = [
     "Areas",
@@ -42,8 +42,8 @@ __all__ = [
 
 _LAZY = {
     "simulate": ("simulation", "simulate"),
-    "load_system": ("config", "load_system"),
-    "SimulationResult": ("result", "SimulationResult"),
+    "load_system": ("io.config", "load_system"),
+    "SimulationResult": ("simulation.result", "SimulationResult"),
 }
 
 
@@ -67,7 +67,7 @@ def _length(value: str | float, field: str) -> float:
     = mm), or a number in metres."""
     if isinstance(value, Real) and not isinstance(value, bool):
         return float(value)
-    from .units import parse_length
+    from dathc.units import parse_length
 
     return parse_length(value, field)
 

@@ -6,6 +6,8 @@ field, the rule it broke and what to change.
 
 from __future__ import annotations
 
+import json
+
 
 class DesignError(ValueError):
     """An impossible or invalid cylinder design or parameter value."""
@@ -21,3 +23,13 @@ class SimulationError(RuntimeError):
 
 class OutputError(ValueError):
     """An output path dathc must not or cannot write (it names the option and what to change)."""
+
+
+def one_line(text: str) -> str:
+    """``text`` with every character that is not printable escaped (``\\n``, ``\\u2028``).
+
+    For names written into comments of generated files and into messages.
+    """
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else json.dumps(c)[1:-1] for c in text)

@@ -1,6 +1,6 @@
 """Single output files: written whole or not at all, with the user's umask, never over a stranger's file.
 
-Used by :mod:`dathc.outputs` (directories) and by every command that writes one file (``plot --out``,
+Used by :mod:`dathc.io.outputs` (directories) and by every command that writes one file (``plot --out``,
 ``design --out``, ``init``).
 """
 
@@ -12,7 +12,7 @@ import secrets
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from .errors import OutputError
+from dathc.errors import OutputError
 
 
 def temp_name(path: Path) -> Path:

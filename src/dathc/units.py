@@ -26,8 +26,7 @@ from fractions import Fraction
 from functools import lru_cache
 from typing import Any
 
-from .errors import ConfigError
-from .tomlfile import one_line
+from dathc.errors import ConfigError, one_line
 
 MAX_TEXT = 64
 """Longest value text read [characters]; longer text is refused before any parsing."""

@@ -1,16 +1,16 @@
 """``dathc check``: the overspeed-descent constraint for 2N diameters (N = 2..6 stages).
 
 Four diameters give the paper's two-stage check (lambda, Eq. 9; output unchanged); six to twelve the
-N-stage check of ``dathc.nstage`` (docs/constraint.md). No physics here: formatting only."""
+N-stage check of ``dathc.model.nstage`` (docs/constraint.md). No physics here: formatting only."""
 
 from __future__ import annotations
 
 import argparse
 import json
 
-from ..constraint import CheckResult, check
-from ..nstage import STAGES_MAX, STAGES_MIN, NStageResult, check_stages, diameter_names
-from ..units import parse_length
+from dathc.model.constraint import CheckResult, check
+from dathc.model.nstage import STAGES_MAX, STAGES_MIN, NStageResult, check_stages, diameter_names
+from dathc.units import parse_length
 
 EXAMPLE = """examples:
   dathc check 220 180 140 125          millimetres unless a unit is given
@@ -112,7 +112,7 @@ def _format_stages(r: NStageResult) -> str:
 
 
 def _paper(as_json: bool) -> int:
-    from ..tables import cases
+    from dathc.model.tables import cases
 
     rows = []
     for n, c in cases().items():

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..units import parse_length
+from dathc.units import parse_length
 
 _SHORT = {
     "lambda": "lambda",
@@ -74,7 +74,7 @@ exit status: 0 feasible designs found, 1 no feasible design, 2 bad input."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
-    from ..design import OBJECTIVES
+    from dathc.design import OBJECTIVES
 
     p = sub.add_parser(
         "design",
@@ -158,7 +158,7 @@ def _table(
     from rich.markup import escape
     from rich.table import Table
 
-    from ..design import OBJECTIVES
+    from dathc.design import OBJECTIVES
 
     head, scale, fmt = _OBJ_FMT[objective]
     print(title)
@@ -195,7 +195,7 @@ def _table(
 
 def _write_table(path: Path, frame: Any) -> None:
     """Every candidate to ``path`` (.csv or .parquet), through a temporary file."""
-    from ..outputs import atomic_write
+    from dathc.io.outputs import atomic_write
 
     if path.suffix.lower() == ".csv":
         atomic_write(path, lambda p: frame.to_csv(p, index=False))
@@ -204,7 +204,7 @@ def _write_table(path: Path, frame: Any) -> None:
 
 
 def _why(req: Any, texts: list[str], as_json: bool) -> int:
-    from ..design import why
+    from dathc.design import why
 
     d = [parse_length(t, field=n) for n, t in zip(("d1", "d2", "d3", "d4"), texts, strict=True)]
     v = why(req, *d)
@@ -226,7 +226,7 @@ def _why(req: Any, texts: list[str], as_json: bool) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..design import load_requirements
+    from dathc.design import load_requirements
 
     top = _positive_int(args.top, "--top")
     k_verify = _positive_int(args.verify, "--verify")
@@ -234,7 +234,7 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("design: --why explains one design; use it without --verify and --out")
     table_path = None
     if args.out:  # refused before any work: an existing file is replaced only with --force
-        from ..outputs import check_file
+        from dathc.io.outputs import check_file
 
         table_path = check_file(args.out, force=args.force, suffixes=(".csv", ".parquet"))
     req = load_requirements(args.requirements)
@@ -265,8 +265,8 @@ class _Found:
 def _search(req: Any, objective: str, top: int, k_verify: int | None, table_path: Path | None) -> _Found:
     """Screen every standard design, write them all to ``table_path`` if given, rank them by
     ``objective`` and simulate the first ``k_verify`` of those shown."""
-    from ..design import screen
-    from ..design.verify import verify
+    from dathc.design import screen
+    from dathc.design.verify import verify
 
     s = screen(req)
     if table_path is not None:
@@ -283,7 +283,7 @@ def _search(req: Any, objective: str, top: int, k_verify: int | None, table_path
 
 def _print_json(req: Any, objective: str, found: _Found) -> None:
     """The search as JSON (SI units)."""
-    from ..design.verify import describe
+    from dathc.design.verify import describe
 
     s = found.screen
     out: dict[str, Any] = {
@@ -303,7 +303,7 @@ def _print_json(req: Any, objective: str, found: _Found) -> None:
 
 def _print_tables(req: Any, objective: str, found: _Found, wide: bool) -> None:
     """The search as tables: the best designs (or the closest and what they fail), then the simulations."""
-    from ..design.verify import describe
+    from dathc.design.verify import describe
 
     s = found.screen
     lambda_max = req.constraint.lambda_max

@@ -25,7 +25,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..explain import explain_run_dir
+    from dathc.report.explain import explain_run_dir
 
     print(explain_run_dir(args.run_dir))
     return 0

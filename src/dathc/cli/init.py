@@ -27,19 +27,19 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..outputs import atomic_write, check_file
+    from dathc.io.outputs import atomic_write, check_file
 
     if args.design is not None:
         if args.path is not None:
             raise ValueError("init: give either PATH or --design PATH, not both")
-        from ..design import example_requirements_text
+        from dathc.design import example_requirements_text
 
         path = check_file(args.design, force=args.force, option="--design", suffixes=(".toml",))
         text = example_requirements_text(path.name)
         atomic_write(path, lambda p: p.write_text(text, encoding="utf-8"))
         print(f"wrote {path}; run `dathc design {path}`")
         return 0
-    from ..config import example_system_text
+    from dathc.io.config import example_system_text
 
     path = check_file(args.path or Path("system.toml"), force=args.force, option="PATH", suffixes=(".toml",))
     text = example_system_text(path.name)

@@ -10,7 +10,7 @@ import os
 import sys
 from collections.abc import Sequence
 
-from ..errors import ConfigError, DesignError, SimulationError
+from dathc.errors import ConfigError, DesignError, SimulationError
 
 DESCRIPTION = (
     "Check a telescopic cylinder's diameters against the overspeed-descent constraint lambda < -1, "
@@ -37,7 +37,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from . import check, design, explain, init, plot, reproduce, simulate
+    from dathc.cli import check, design, explain, init, plot, reproduce, simulate
 
     parser = _Parser(
         prog="dathc", description=DESCRIPTION, epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -56,7 +56,7 @@ def _one_line(exc: BaseException) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the exit status (0 done, 1 check failed, 2 bad input or failed run)."""
-    from .progress import Terminated, install_signal_handlers, restore_signal_handlers
+    from dathc.cli.progress import Terminated, install_signal_handlers, restore_signal_handlers
 
     args_list = list(sys.argv[1:] if argv is None else argv)
     previous = install_signal_handlers()
@@ -64,7 +64,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser = build_parser()
         args = parser.parse_args(args_list)
         if args.version:
-            from .. import __version__
+            from dathc._version import __version__
 
             print(__version__)
             return 0

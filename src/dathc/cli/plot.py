@@ -24,9 +24,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("run_dir", type=Path, metavar="RUN", help="run directory, or STUDY/<case>-<load>")
-    p.add_argument(
-        "--out", type=str, default=None, help="figure to write: .png, .svg or .pdf (default: RUN/plot.png)"
-    )
+    p.add_argument("--out", type=str, default=None, help="figure to write: .png, .svg or .pdf (default: RUN/plot.png)")
     p.add_argument("--force", action="store_true", help="replace an existing --out file")
     p.set_defaults(func=run)
 
@@ -40,8 +38,8 @@ def default_path(run: Path) -> Path:
         Where the directory is not wholly dathc's (a file of the same name may be the user's): then
         the figure goes where ``--out`` says.
     """
-    from ..errors import OutputError
-    from ..outputs import inspect
+    from dathc.errors import OutputError
+    from dathc.io.outputs import inspect
 
     directory, path = (run, run / "plot.png") if run.is_dir() else (run.parent, run.with_name(run.stem + ".png"))
     if inspect(directory.resolve()).state not in ("run", "study"):
@@ -52,9 +50,9 @@ def default_path(run: Path) -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..outputs import check_file
-    from ..plotting import plot_run
-    from ..rundir import load_run
+    from dathc.io.outputs import check_file
+    from dathc.io.rundir import load_run
+    from dathc.report.plotting import plot_run
 
     frame, summary = load_run(args.run_dir)
     if args.out is None:

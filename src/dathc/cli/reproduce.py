@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from .progress import interrupted_status, make_progress
+from dathc.cli.progress import interrupted_status, make_progress
 
 EXAMPLE = """examples:
   dathc reproduce --out study                      all 48 runs, report in study/report.html
@@ -45,7 +45,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
 
 
 def _cases(text: str | None) -> list[int] | None:
-    from ..tables import case as table_case
+    from dathc.model.tables import case as table_case
 
     if text is None:
         return None
@@ -62,7 +62,7 @@ def _cases(text: str | None) -> list[int] | None:
 
 
 def _loads(text: str | None) -> list[str] | None:
-    from ..tables import LOAD_NAMES
+    from dathc.model.tables import LOAD_NAMES
 
     if text is None:
         return None
@@ -79,7 +79,7 @@ def _loads(text: str | None) -> list[str] | None:
 
 
 def _t_end(value: float | None) -> float | None:
-    from ..tolerances import DEFAULT_DT_OUT, MAX_SAMPLES
+    from dathc.solvers.tolerances import DEFAULT_DT_OUT, MAX_SAMPLES
 
     if value is None:
         return None
@@ -96,10 +96,10 @@ def _job(
 ) -> tuple[dict[str, Any], Any]:
     """One run in a worker: simulate, write its time series into the study, return its summary (and
     its frame, for the report)."""
-    from ..outputs import atomic_write
-    from ..paper import run as run_case
-    from ..rundir import run_summary, write_timeseries
-    from ..studydir import run_key
+    from dathc.io.outputs import atomic_write
+    from dathc.io.rundir import run_summary, write_timeseries
+    from dathc.io.studydir import run_key
+    from dathc.paper import run as run_case
 
     res = run_case(case, load, t_end=t_end)
     name = f"{run_key(case, load)}.{fmt}"
@@ -128,8 +128,8 @@ def _execute(
     import pyarrow.csv
     import pyarrow.parquet  # noqa: F401 - the writers, imported once here and inherited by the workers
 
-    from .. import paper  # noqa: F401
-    from ..studydir import append_journal, run_key
+    from dathc import paper  # noqa: F401
+    from dathc.io.studydir import append_journal, run_key
 
     summaries: dict[str, Any] = {}
     frames: dict[str, Any] = {}
@@ -175,7 +175,7 @@ def _pool(todo: list[tuple[int, str]], jobs: int, extra: Any, done: Any) -> None
     """
     from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 
-    from ..studydir import run_key
+    from dathc.io.studydir import run_key
 
     ex = ProcessPoolExecutor(max_workers=jobs, initializer=_worker_init)
     pending: dict[Future[Any], str] = {}
@@ -195,12 +195,12 @@ def _pool(todo: list[tuple[int, str]], jobs: int, extra: Any, done: Any) -> None
 
 
 def run(args: argparse.Namespace) -> int:
-    from .. import __version__
-    from ..outputs import prepare_dir
-    from ..report import FIGURE_RUNS
-    from ..studydir import finished, run_key
-    from ..tables import LOAD_NAMES, cases
-    from ..tolerances import DEFAULT_RTOL
+    from dathc._version import __version__
+    from dathc.io.outputs import prepare_dir
+    from dathc.io.studydir import finished, run_key
+    from dathc.model.tables import LOAD_NAMES, cases
+    from dathc.report import FIGURE_RUNS
+    from dathc.solvers.tolerances import DEFAULT_RTOL
 
     if args.jobs is not None and args.jobs < 1:
         raise ValueError(f"--jobs: {args.jobs} must be at least 1")
@@ -239,8 +239,8 @@ class _Study:
     """The runs of a study in the paper's order: summaries of the finished ones, the failures."""
 
     def __init__(self, wanted: list[tuple[int, str]], runs: dict[str, Any], failures: dict[str, str]) -> None:
-        from ..studydir import parse_key, run_key
-        from ..tables import LOAD_NAMES
+        from dathc.io.studydir import parse_key, run_key
+        from dathc.model.tables import LOAD_NAMES
 
         self.wanted, self.runs, self.failures = wanted, runs, failures
         self.keys = sorted(runs, key=lambda k: (parse_key(k)[0], LOAD_NAMES.index(parse_key(k)[1])))
@@ -253,8 +253,8 @@ def _write_summary(directory: Path, study: _Study, interrupted: bool) -> bool:
 
     Ctrl-C and SIGTERM wait until these files are written, so the finished runs are always listed.
     """
-    from ..outputs import atomic_write
-    from ..rundir import to_json
+    from dathc.io.outputs import atomic_write
+    from dathc.io.rundir import to_json
 
     def put(name: str, text: str | None) -> None:
         p = directory / name
@@ -313,10 +313,10 @@ def _report(
     directory: Path, study: _Study, frames: dict[str, Any], t_end: float | None, quiet: bool, cores: int
 ) -> dict[str, Any] | None:
     """Build the report; None when it was interrupted (it is then left out)."""
-    from ..outputs import remove_report
-    from ..report import FIGURE_RUNS, RunRecord, build_report
-    from ..rundir import read_frame
-    from ..studydir import parse_key
+    from dathc.io.outputs import remove_report
+    from dathc.io.rundir import read_frame
+    from dathc.io.studydir import parse_key
+    from dathc.report import FIGURE_RUNS, RunRecord, build_report
 
     try:
         with _status("building the report", quiet):
@@ -368,7 +368,7 @@ class _deferred_signals:
         for s, h in self.previous.items():
             signal.signal(s, h)
         if self.got:
-            from .progress import note_signal
+            from dathc.cli.progress import note_signal
 
             note_signal(self.got[0])
 
@@ -377,7 +377,7 @@ def _print_table(rows: list[dict[str, Any]]) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    from ..constraint import meets_constraint
+    from dathc.model.constraint import meets_constraint
 
     t = Table(title="Overspeed descent: the simulation's verdict next to the constraint lambda < -1")
     heads = ("case", "load", "lambda", "constraint", "erected", "max angle", "overspeed", "onset [s]", "peak [mm/s]")

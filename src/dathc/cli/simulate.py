@@ -19,7 +19,7 @@ DEFAULT_MAX_TIME = 600.0
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
-    from ..tolerances import RTOL_MAX, RTOL_MIN
+    from dathc.solvers.tolerances import RTOL_MAX, RTOL_MIN
 
     p = sub.add_parser(
         "simulate",
@@ -37,9 +37,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--load", default=None, help="Table 4 load: F1, F2, F3 or F4 (with --case)")
     p.add_argument("--out", type=str, metavar="DIR", help="run directory to write (default: none)")
     p.add_argument("--force", action="store_true", help="replace a previous dathc run directory at --out")
-    p.add_argument(
-        "--format", choices=("csv", "parquet"), default="csv", help="time-series file format (default: csv)"
-    )
+    p.add_argument("--format", choices=("csv", "parquet"), default="csv", help="time-series file format (default: csv)")
     p.add_argument(
         "--rtol",
         type=float,
@@ -60,9 +58,9 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
 
 def _load(args: argparse.Namespace) -> tuple[Any, Any, dict[str, Any]]:
     """The system, its solver settings and its origin (case and load, where it is one of the paper's)."""
-    from ..config import SolverSettings, load_system_file
-    from ..paper import system as paper_system
-    from ..tables import canonical_load
+    from dathc.io.config import SolverSettings, load_system_file
+    from dathc.model.tables import canonical_load
+    from dathc.paper import system as paper_system
 
     if args.system is not None:
         if args.case is not None or args.load is not None:
@@ -78,10 +76,10 @@ def _load(args: argparse.Namespace) -> tuple[Any, Any, dict[str, Any]]:
 def run(args: argparse.Namespace) -> int:
     import math
 
-    from ..config import SolverSettings, resolved_toml
-    from ..outputs import prepare_dir
-    from ..rundir import to_json, write_run_files
-    from ..simulation import simulate
+    from dathc.io.config import SolverSettings, resolved_toml
+    from dathc.io.outputs import prepare_dir
+    from dathc.io.rundir import to_json, write_run_files
+    from dathc.simulation import simulate
 
     # refuse a bad --out, and find out that it can be written, before reading or simulating anything
     out = None if args.out is None else prepare_dir(args.out, kind="run", force=args.force, inputs=[args.system])
@@ -172,8 +170,8 @@ class _RunProgress:
 
 def _words(s: dict[str, Any]) -> str:
     """The human verdict: the headline of ``explain``, the constraint and the speeds."""
-    from ..constraint import meets_constraint
-    from ..explain import headline
+    from dathc.model.constraint import meets_constraint
+    from dathc.simulation.verdict import headline
 
     who = f"Case {s['case']} under load {s.get('load')}" if s.get("case") is not None else "This rig"
     lines = [f"{who}: {headline(s)}"]

@@ -10,9 +10,9 @@ import shlex
 from importlib import resources
 from pathlib import Path
 
-from ..outputs import atomic_write
-from .requirements import Requirements, load_requirements, requirements_from_dict
-from .screen import CHECKS, OBJECTIVES, CheckOutcome, DesignVerdict, Screen, candidates, screen, why
+from dathc.design.requirements import Requirements, load_requirements, requirements_from_dict
+from dathc.design.screen import CHECKS, OBJECTIVES, CheckOutcome, DesignVerdict, Screen, candidates, screen, why
+from dathc.io.outputs import atomic_write
 
 __all__ = [
     "CHECKS",
@@ -39,7 +39,7 @@ def example_requirements_text(name: str = "req.toml") -> str:
     name : str
         The file's name, for the "Run:" lines of its header (quoted for the shell where needed).
     """
-    from ..tomlfile import one_line
+    from dathc.io.tomlfile import one_line
 
     text = resources.files("dathc").joinpath("data/design_example.toml").read_text(encoding="utf-8")
     return text.replace("dathc design design_example.toml", f"dathc design {one_line(shlex.quote(name))}")

@@ -11,7 +11,14 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..components.beam import BeamParameters, angle_from_length, cylinder_length, geometry, gravity_moment, moment_arm
+from dathc.model.components.beam import (
+    BeamParameters,
+    angle_from_length,
+    cylinder_length,
+    geometry,
+    gravity_moment,
+    moment_arm,
+)
 
 FloatArray = NDArray[np.float64]
 

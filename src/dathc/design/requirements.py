@@ -7,7 +7,7 @@ decimal point, at most 64 characters, inside the key's physical range. A bare nu
 for a dimensional key (the message gives an example with its unit); the dimensionless keys
 (``efficiency`` and ``volumetric_efficiency``, also as ``"95 %"``; the safety factors;
 ``lambda_max``; ``top``) take plain numbers. The keys shared with system files (beam geometry,
-pump, strokes) use the same declaration (:data:`dathc.config_keys.SECTIONS`), ranges included;
+pump, strokes) use the same declaration (:data:`dathc.io.config_keys.SECTIONS`), ranges included;
 the others are declared in :data:`SPECS`. Every error is one line naming the key path and the
 rule, raised as :class:`~dathc.errors.ConfigError`.
 """
@@ -21,11 +21,11 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, ValidationError, ValidationInfo
 
-from ..components.beam import BeamParameters
-from ..config_keys import SECTIONS
-from ..errors import ConfigError, DesignError
-from ..tomlfile import key_path, one_line, read_toml
-from ..units import Spec, read_value, show
+from dathc.errors import ConfigError, DesignError
+from dathc.io.config_keys import SECTIONS
+from dathc.io.tomlfile import key_path, one_line, read_toml
+from dathc.model.components.beam import BeamParameters
+from dathc.units import Spec, read_value, show
 
 MPa = 1e6
 _LPM = 1e-3 / 60.0
@@ -364,7 +364,7 @@ def requirements_from_dict(data: dict[str, Any]) -> Requirements:
     Raises
     ------
     ConfigError
-        One line ``key.path: rule``, as for system files (:mod:`dathc.config`).
+        One line ``key.path: rule``, as for system files (:mod:`dathc.io.config`).
     """
     try:
         req = Requirements.model_validate(data)

@@ -1,7 +1,7 @@
 """The design screen: every nesting of standard diameters against every check, vectorised.
 
 :func:`candidates` enumerates d1, d3 from the bore series and d2, d4 from the rod series
-(GB/T 2348, :mod:`dathc.standards`) with ``d1 > d2 > d3 > d4`` and the minimum stage-1 tube wall;
+(GB/T 2348, :mod:`dathc.model.standards`) with ``d1 > d2 > d3 > d4`` and the minimum stage-1 tube wall;
 :func:`screen` evaluates all checks of :data:`CHECKS` on NumPy arrays at once; :func:`why`
 explains one design. Margins are dimensionless and a check passes when its margin is >= 0
 (> 0 for the two overspeed checks, whose inequalities are strict).
@@ -16,10 +16,10 @@ from typing import Any, cast
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import constraint, standards
-from ..constraint import Areas
-from . import checks as ck
-from .requirements import Requirements
+from dathc.design import checks as ck
+from dathc.design.requirements import Requirements
+from dathc.model import constraint, standards
+from dathc.model.constraint import Areas
 
 FloatArray = NDArray[np.float64]
 
@@ -57,7 +57,7 @@ OBJECTIVES = {"mass": "mass", "outer_diameter": "barrel_outer", "erect_time": "t
 def candidates(tube_min: float = 0.0) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Every nesting ``d1 > d2 > d3 > d4`` of standard diameters [m] with ``(d2 - d3)/2 >= tube_min``.
 
-    ``d1``, ``d3`` from :func:`dathc.standards.bores`, ``d2``, ``d4`` from :func:`dathc.standards.rods`.
+    ``d1``, ``d3`` from :func:`dathc.model.standards.bores`, ``d2``, ``d4`` from :func:`dathc.model.standards.rods`.
     """
     B, R = standards.bores(), standards.rods()
     i1, j2, i3, j4 = np.meshgrid(
@@ -376,7 +376,7 @@ def why(req: Requirements, d1: float, d2: float, d3: float, d4: float) -> Design
     Raises
     ------
     DesignError
-        When the diameters are not nested ``d1 > d2 > d3 > d4`` (see :func:`dathc.constraint.validate_diameters`).
+        When the diameters are not nested ``d1 > d2 > d3 > d4`` (see :func:`dathc.model.constraint.validate_diameters`).
     """
     constraint.validate_diameters(d1, d2, d3, d4)
     return screen(req, [d1], [d2], [d3], [d4]).verdict(0)

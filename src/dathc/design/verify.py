@@ -15,13 +15,13 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
-from ..components.cylinder import CylinderParameters
-from ..components.pump import PumpParameters
-from ..components.supply import SupplyParameters
-from ..simulation import simulate
-from ..system import CommandProfile, SystemParameters
-from .requirements import Requirements
-from .screen import DesignVerdict
+from dathc.design.requirements import Requirements
+from dathc.design.screen import DesignVerdict
+from dathc.model.components.cylinder import CylinderParameters
+from dathc.model.components.pump import PumpParameters
+from dathc.model.components.supply import SupplyParameters
+from dathc.model.system import CommandProfile, SystemParameters
+from dathc.simulation import simulate
 
 PAPER_COMMAND = CommandProfile()
 """The paper's scenario (§4.1): extend at +100 % to 50 s, retract at -20 % to 100 s."""
@@ -105,7 +105,7 @@ class Verification:
     ``ok`` is the simulation's verdict: the beam erected and no overspeed descent occurred.
     ``agrees`` compares it with the screen's ``screen_feasible``; ``error`` is set when the run failed.
     ``reason`` says why the beam was not erected; ``warnings`` are the run's plausibility warnings
-    (:func:`dathc.plausibility.check`).
+    (:func:`dathc.simulation.plausibility.check`).
     """
 
     d1: float

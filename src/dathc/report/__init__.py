@@ -2,6 +2,6 @@
 
 from __future__ import annotations
 
-from .builder import FIGURE_RUNS, FIGURES, RunRecord, build_report, record
+from dathc.report.builder import FIGURE_RUNS, FIGURES, RunRecord, build_report, record
 
 __all__ = ["FIGURES", "FIGURE_RUNS", "RunRecord", "build_report", "record"]

@@ -3,10 +3,10 @@
 Mirrors the paper's §4.1: displacement and velocity of cases 1-6 and 7-12 under load F1
 (cf. Figs. 7, 8, 10, 11), case 3 and case 8 under the four loads (Figs. 12, 13), stage 1 against
 stage 2 in case 3 (Fig. 17), the load F against the beam angle (Fig. 4), a verdict table with each
-run's headline (:func:`dathc.explain.headline`), the plausibility warnings of the simulation and a
+run's headline (:func:`dathc.report.explain.headline`), the plausibility warnings of the simulation and a
 sequence of events for every run that fails. Figure titles name the cases and loads actually
 drawn. Holds no physics: it reads columns and summaries; the F-phi curve comes from
-:func:`dathc.components.beam.load_force`. Never selects a matplotlib backend.
+:func:`dathc.model.components.beam.load_force`. Never selects a matplotlib backend.
 """
 
 from __future__ import annotations
@@ -20,15 +20,15 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..constraint import meets_constraint
-from ..rundir import atomic_write
-from ..tables import LOAD_NAMES
-from .pages import Page, _warnings, html, markdown
+from dathc.io.rundir import atomic_write
+from dathc.model.constraint import meets_constraint
+from dathc.model.tables import LOAD_NAMES
+from dathc.report.pages import Page, _warnings, html, markdown
 
 if TYPE_CHECKING:
     import pandas as pd
 
-    from ..result import SimulationResult
+    from dathc.simulation.result import SimulationResult
 
 
 @dataclass
@@ -71,8 +71,8 @@ def record(res: SimulationResult) -> RunRecord:
 
 
 def _load_curves() -> dict[str, tuple[Any, Any]]:
-    from ..components.beam import BeamParameters, load_force
-    from ..tables import LOAD_NAMES, load_geometry
+    from dathc.model.components.beam import BeamParameters, load_force
+    from dathc.model.tables import LOAD_NAMES, load_geometry
 
     curves = {}
     for ld in LOAD_NAMES:
@@ -117,8 +117,8 @@ def _plural(word: str, n: int) -> str:
 
 
 def _lambda_note(case_numbers: list[int]) -> str:
-    from ..constraint import structural_parameter
-    from ..tables import case as table_case
+    from dathc.model.constraint import structural_parameter
+    from dathc.model.tables import case as table_case
 
     meets = set()
     for n in case_numbers:
@@ -197,7 +197,7 @@ def _figure_jobs(runs: Mapping[tuple[int, str], RunRecord], fig_dir: Path) -> li
 
 
 def _draw(fn: str, args: tuple[Any, ...], kwargs: dict[str, Any]) -> None:
-    from .. import plotting
+    from dathc.report import plotting
 
     getattr(plotting, fn)(*args, **kwargs)
 
@@ -222,7 +222,7 @@ def _figures(
 
 
 def _rows(runs: Mapping[tuple[int, str], RunRecord], failures: Mapping[tuple[int, str], str]) -> list[dict[str, Any]]:
-    from ..tables import case as table_case
+    from dathc.model.tables import case as table_case
 
     rows = []
     for key in sorted(set(runs) | set(failures)):
@@ -290,8 +290,8 @@ def _page(
 ) -> Page:
     """The report's content: the introduction, the verdict rows, the warnings, the agreement of the
     constraint with the simulation, the figures drawn and not drawn, the failing runs' events."""
-    from .. import __version__
-    from ..explain import explain_summary
+    from dathc._version import __version__
+    from dathc.report.explain import explain_summary
 
     rows = _rows(recs, failures)
     stamp = time.strftime("%Y-%m-%d %H:%M")

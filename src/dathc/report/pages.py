@@ -4,7 +4,7 @@ Both pages hold the same sections in the same order: the introduction and the ag
 constraint with the simulation, the verdict table, the plausibility warnings, the figures, the
 figures not drawn, the sequence of events of every failing run and the runs that failed. Holds no
 physics: the table's cells come from the summaries (lambda from
-:func:`dathc.constraint.structural_parameter`, the headline from :func:`dathc.explain.headline`).
+:func:`dathc.model.constraint.structural_parameter`, the headline from :func:`dathc.report.explain.headline`).
 Used by :func:`dathc.report.build_report`.
 """
 
@@ -17,8 +17,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..constraint import meets_constraint
-from ..explain import headline
+from dathc.model.constraint import meets_constraint
+from dathc.simulation.verdict import headline
 
 
 @dataclass(frozen=True)
@@ -83,10 +83,10 @@ def _warnings(summary: Mapping[str, Any]) -> list[str]:
 def _cells(row: dict[str, Any]) -> tuple[list[str], str, str]:
     """Table cells as text, plus the constraint and simulation verdict classes (ok / bad / fail).
 
-    The simulation cell is the run's headline (:func:`dathc.explain.headline`); a run whose beam
+    The simulation cell is the run's headline (:func:`dathc.report.explain.headline`); a run whose beam
     never reached the top has no peak speed (empty cell).
     """
-    from ..constraint import structural_parameter
+    from dathc.model.constraint import structural_parameter
 
     d = row["d"]
     lam = structural_parameter(*d)

@@ -1,0 +1,343 @@
+"""System files: a whole erecting system described in TOML, in engineering units.
+
+A system file has one table per component (``fluid``, ``pump``, ``supply``, ``pdcv``,
+``counterbalance``, ``cylinder``, ``beam``), the PDCV ``command`` profile, the ``solver``
+settings and a ``dathc`` table (the version that wrote the file; for a resolved file, the paper's
+``case`` and ``load`` it came from).
+
+Every value follows one rule (:func:`dathc.units.read_value`, shared with the requirements file):
+exactly ``<number> [<unit>]`` (``d1 = "220 mm"``, ``p_k3 = "21 MPa"``, ``speed = "1500 rpm"``,
+``displacement = "45 mL"``), a decimal point and no comma, at most 64 characters, a unit of the
+key's kind, a value inside the key's physical range (:data:`dathc.io.config_keys.SECTIONS`). A
+dimensional key needs its unit: a bare number is refused with an example. Dimensionless keys
+(``eps``, ``kappa``, ``volumetric_efficiency`` (also ``"95 %"``), ``rtol``) take bare numbers, and
+so do the ``[command] points``, documented as ``[time in s, command]`` pairs (a command may also be
+``"-20 %"``). The file's structure is validated with pydantic (unknown keys are refused, with the
+nearest valid name).
+
+Every field not given takes the documented default of the paper's rig; the cylinder defaults to
+Table 3's case 8 (or the ``[dathc] case``) and the beam to Table 4's load F1 (or the
+``[dathc] load``). Derived defaults (:data:`dathc.io.config_keys.DERIVED`: the pump's rated pressure
+is the relief setting, the counterbalance opening range is kappa x 0.7 MPa, the supply valves'
+gradients follow the pump flow, the beam's J is the slender-beam value) follow their sources
+unless given.
+
+Errors raise :class:`dathc.errors.ConfigError` with one line naming the key path and the rule.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+from dathc.errors import ConfigError, DesignError
+from dathc.io.config_keys import (
+    _CLASSES,
+    COMMAND_TIME,
+    COMMAND_VALUE,
+    DERIVED,
+    EXAMPLE_CASE,
+    EXAMPLE_LOAD,
+    SECTIONS,
+    SOLVER,
+    Spec,
+    case_defaults,
+    class_defaults,
+    load_defaults,
+    slender_beam_inertia,
+)
+from dathc.io.config_keys import all_fields_covered as all_fields_covered  # re-exported
+from dathc.io.config_schema import validate_structure
+from dathc.io.config_write import example_system_text, resolved_toml  # re-exported: writing system files
+from dathc.io.tomlfile import one_line, read_toml
+from dathc.model.system import CommandProfile, SystemParameters
+from dathc.solvers.tolerances import DEFAULT_DT_OUT, DEFAULT_RTOL, RTOL_MAX, RTOL_MIN
+from dathc.units import check_range, read_value, show
+
+__all__ = [
+    "EXAMPLE_CASE",
+    "EXAMPLE_LOAD",
+    "SECTIONS",
+    "LoadedSystem",
+    "SolverSettings",
+    "all_fields_covered",
+    "example_system_text",
+    "load_system",
+    "load_system_file",
+    "quantity",
+    "resolved_toml",
+    "system_file_from_dict",
+    "system_from_dict",
+]
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """Solver settings of a system file.
+
+    Attributes
+    ----------
+    rtol : float
+        Relative tolerance of the integrator [-], in [RTOL_MIN, RTOL_MAX] (the converged range).
+    dt_out : float
+        Output sampling [s], in (0, 0.01].
+    t_end : float or None
+        Stop time [s]; None runs to the end of the command profile.
+    """
+
+    rtol: float = DEFAULT_RTOL
+    dt_out: float = DEFAULT_DT_OUT
+    t_end: float | None = None
+
+
+@dataclass(frozen=True)
+class LoadedSystem:
+    """A system file as read.
+
+    Attributes
+    ----------
+    system : SystemParameters
+        The erecting system, SI.
+    settings : SolverSettings
+        The ``[solver]`` table.
+    origin : dict
+        The paper run the file came from, from its ``[dathc]`` table: ``{"case": 3, "load": "F1"}``
+        (either or both, or empty).
+    derived : tuple of str
+        The derived defaults that followed their sources (``"pump.rated_pressure"``), in file order.
+    """
+
+    system: SystemParameters
+    settings: SolverSettings
+    origin: dict[str, Any] = field(default_factory=dict)
+    derived: tuple[str, ...] = ()
+
+
+# --------------------------------------------------------------------------- values
+
+
+def quantity(value: Any, spec: Spec, key: str) -> float:
+    """One value in SI from a string with a unit (or a bare number for a dimensionless key).
+
+    The rule of every input file (:func:`dathc.units.read_value`), range included.
+
+    Raises
+    ------
+    ConfigError
+        ``cylinder.d4: expected a length, got "21 MPa"``, ``beam.G: give a unit, for example
+        "58.4 kN"``, ``fluid.p_tank: 1000 MPa must lie in [-0.1, 1] MPa (gauge)``.
+    """
+    return read_value(value, spec, key)
+
+
+def _design_message(section: str, exc: DesignError) -> str:
+    """``d4 = 150 mm must be ...`` -> ``cylinder.d4: 150 mm must be ...``."""
+    msg = one_line(str(exc).splitlines()[0])
+    m = re.match(rf"^(?:{section}\.)?(\w+) = (.+)$", msg)
+    if m and m.group(1) in SECTIONS.get(section, {}):
+        return f"{section}.{m.group(1)}: {m.group(2)}"
+    m = re.match(rf"^{section}[.:]\s*(.*)$", msg)
+    return f"{section}: {m.group(1) if m else msg}"
+
+
+def _version_tuple(text: str) -> tuple[int, ...] | None:
+    m = re.fullmatch(r"(\d{1,6}(?:\.\d{1,6}){0,3})(?:[.+-]?[A-Za-z][A-Za-z0-9.+-]{0,20})?", text.strip())
+    if not m:
+        return None
+    parts = tuple(int(p) for p in m.group(1).split("."))
+    return parts + (0,) * (4 - len(parts))
+
+
+def _origin(table: Any) -> dict[str, Any]:
+    """Check the ``[dathc]`` table; return the run's origin ``{"case": n, "load": "F1"}``."""
+    from dathc._version import __version__
+    from dathc.model.tables import canonical_load, cases
+
+    origin: dict[str, Any] = {}
+    if table is None:
+        return origin
+    if table.version is not None:
+        theirs, ours = _version_tuple(table.version), _version_tuple(__version__)
+        if theirs is None:
+            raise ConfigError(f'dathc.version: expected a version such as "{__version__}", got {show(table.version)}')
+        if ours is not None and theirs > ours:
+            raise ConfigError(
+                f"dathc.version: this file was written by dathc {table.version.strip()}, newer than this "
+                f"dathc {__version__}, which cannot read it reliably; upgrade dathc"
+            )
+    if table.case is not None:
+        if table.case not in cases():
+            raise ConfigError(f"dathc.case: {show(table.case)} is not a case of Table 3 (choose 1-12)")
+        origin["case"] = table.case
+    if table.load is not None:
+        try:
+            origin["load"] = canonical_load(table.load)
+        except ValueError:
+            raise ConfigError(
+                f"dathc.load: {show(table.load)} is not a load of Table 4 (choose F1, F2, F3 or F4)"
+            ) from None
+    return origin
+
+
+def _defaults(section: str, origin: dict[str, Any] | None = None) -> dict[str, Any]:
+    """Per-case defaults: the cylinder's diameters (Table 3) and the beam (Table 4)."""
+    origin = origin or {}
+    if section == "cylinder":
+        return case_defaults(origin.get("case", EXAMPLE_CASE))
+    if section == "beam":
+        return load_defaults(origin.get("load", EXAMPLE_LOAD))
+    return {}
+
+
+def _command(points: list[tuple[Any, Any]] | None) -> CommandProfile:
+    if points is None:
+        return CommandProfile()
+    times = tuple(
+        read_value(t, COMMAND_TIME, f"command.points[{i}].time", bare_unit="s") for i, (t, _) in enumerate(points)
+    )
+    vals = tuple(read_value(u, COMMAND_VALUE, f"command.points[{i}].command") for i, (_, u) in enumerate(points))
+    try:
+        return CommandProfile(times=times, values=vals)
+    except DesignError as exc:
+        msg = one_line(str(exc).splitlines()[0])
+        msg = re.sub(r"^command\[(\d+)\]", r"command.points[\1]", msg)
+        raise ConfigError(msg if msg.startswith("command") else f"command.points: {msg}") from None
+
+
+def _solver(table: Any) -> SolverSettings:
+    settings = SolverSettings()
+    if table is None:
+        return settings
+    rtol = settings.rtol
+    if table.rtol is not None:
+        rtol = read_value(table.rtol, SOLVER["rtol"], "solver.rtol")
+        if not RTOL_MIN <= rtol <= RTOL_MAX:
+            raise ConfigError(
+                f"solver.rtol: {rtol:g} must lie in [{RTOL_MIN:g}, {RTOL_MAX:g}], the converged range "
+                "(looser tolerances change verdicts; see docs/solver.md)"
+            )
+    dt_out = settings.dt_out if table.dt_out is None else read_value(table.dt_out, SOLVER["dt_out"], "solver.dt_out")
+    t_end = None if table.t_end is None else read_value(table.t_end, SOLVER["t_end"], "solver.t_end")
+    return SolverSettings(rtol=rtol, dt_out=dt_out, t_end=t_end)
+
+
+def _given_values(doc: Any) -> dict[str, float]:
+    """The values the file gives, SI, by key path (``"cylinder.d1"``), in file-format order."""
+    given: dict[str, float] = {}
+    for section, specs in SECTIONS.items():
+        table = getattr(doc, section)
+        if table is not None:
+            for k, v in table.model_dump().items():
+                if v is not None:
+                    given[f"{section}.{k}"] = quantity(v, specs[k], f"{section}.{k}")
+    return given
+
+
+def _resolved_values(given: dict[str, float], origin: dict[str, Any]) -> tuple[dict[str, float], list[str]]:
+    """Every value, SI, by key path: the defaults (per case and load), the given values over them,
+    then the derived defaults not given; returns the values and the derived keys used."""
+    flat: dict[str, float] = {}
+    for section in SECTIONS:
+        for k, v in {**class_defaults(section), **_defaults(section, origin)}.items():
+            flat[f"{section}.{k}"] = v
+    flat.update(given)
+    derived: list[str] = []
+    for key, d in DERIVED.items():
+        if key not in given:
+            section, name = key.split(".")
+            flat[key] = d.rule(flat)
+            check_range(flat[key], SECTIONS[section][name], f"{key} (derived: {d.text})")
+            derived.append(key)
+    return flat, derived
+
+
+def _components(flat: dict[str, float], derived: list[str]) -> dict[str, Any]:
+    """The parameter object of every component from the values by key path; appends ``"beam.J"``
+    to ``derived`` when the beam's J is the slender-beam value."""
+    parts: dict[str, Any] = {}
+    for section in SECTIONS:
+        prefix = f"{section}."
+        values = {k[len(prefix) :]: v for k, v in flat.items() if k.startswith(prefix)}
+        try:
+            obj = _CLASSES[section](**values)
+            if section == "beam":
+                if obj.J is None:
+                    derived.append("beam.J")
+                elif obj.J == slender_beam_inertia(obj):
+                    obj = replace(obj, J=None)  # the derived value, written out by a resolved file
+        except DesignError as exc:
+            raise ConfigError(_design_message(section, exc)) from None
+        parts[section] = obj
+    return parts
+
+
+def system_file_from_dict(data: dict[str, Any]) -> LoadedSystem:
+    """Validate a parsed system file and build the SI parameter objects.
+
+    Parameters
+    ----------
+    data : dict
+        The parsed TOML document.
+
+    Returns
+    -------
+    LoadedSystem
+        The system, the solver settings, the ``[dathc]`` origin and the derived defaults used.
+
+    Raises
+    ------
+    ConfigError
+        One line naming the key path and the rule.
+    """
+    doc = validate_structure(data)
+    origin = _origin(doc.dathc)
+    given = _given_values(doc)
+    flat, derived = _resolved_values(given, origin)
+    parts = _components(flat, derived)
+    command = _command(None if doc.command is None else doc.command.points)
+    settings = _solver(doc.solver)
+    order = [f"{s}.{k}" for s, specs in SECTIONS.items() for k in specs]
+    return LoadedSystem(
+        system=SystemParameters(command=command, **parts),
+        settings=settings,
+        origin=origin,
+        derived=tuple(sorted(derived, key=order.index)),
+    )
+
+
+def system_from_dict(data: dict[str, Any]) -> tuple[SystemParameters, SolverSettings]:
+    """:func:`system_file_from_dict` as ``(system, settings)``.
+
+    Raises
+    ------
+    ConfigError
+        One line naming the key path and the rule.
+    """
+    loaded = system_file_from_dict(data)
+    return loaded.system, loaded.settings
+
+
+def load_system_file(path: str | Path) -> LoadedSystem:
+    """Read a system file: the system, its solver settings, its origin and its derived defaults.
+
+    Raises
+    ------
+    ConfigError
+        Missing file, malformed TOML (with line and column) or an invalid value (naming the key).
+    """
+    data = read_toml(path, "system file", f"dathc init {path}")
+    return system_file_from_dict(data)
+
+
+def load_system(path: str | Path) -> tuple[SystemParameters, SolverSettings]:
+    """Read a system file as ``(system, settings)`` (see :func:`load_system_file`).
+
+    Raises
+    ------
+    ConfigError
+        Missing file, malformed TOML (with line and column) or an invalid value (naming the key).
+    """
+    loaded = load_system_file(path)
+    return loaded.system, loaded.settings

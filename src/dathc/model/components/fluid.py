@@ -1,0 +1,70 @@
+"""Hydraulic fluid: bulk modulus with an aerated/cavitating low-pressure range.
+
+The pressure-build-up equation ``dp/dt = beta_eff(p) / V (q_in - dV/dt)`` is used by every
+volume node (Eqs. 10, 12, 20, 21, 23). Near and below zero gauge pressure entrained air and
+cavitation make oil very compliant; ``beta_eff`` falls smoothly from ``beta`` at
+``p_low + dp_low`` to ``eps beta`` at ``p_low`` so that no node is driven far below vapour pressure.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from numba import njit
+
+from dathc.errors import DesignError
+from dathc.model.components._validate import require_finite, require_positive
+
+ATMOSPHERE = 101325.0
+"""Standard atmospheric pressure [Pa]: absolute vacuum is -ATMOSPHERE gauge."""
+
+
+@dataclass(frozen=True)
+class FluidParameters:
+    """Hydraulic oil.
+
+    Attributes
+    ----------
+    beta : float
+        Effective bulk modulus beta [Pa]. Assumed: 1.2e9, mineral oil (~1.5e9) with a little
+        entrained air; hose compliance ignored as the paper's assumption (b) states.
+    p_tank : float
+        Tank pressure p_o [Pa]. Assumed: 0 (gauge).
+    p_low : float
+        Gauge pressure where the fluid is fully cavitated [Pa]. Assumed: -0.09e6 (near vacuum).
+    dp_low : float
+        Width of the low-pressure range where beta_eff rises to beta [Pa]. Assumed: 1e6, the
+        range over which entrained air is compressed back into solution.
+    eps : float
+        beta_eff / beta in the cavitated state [-]. Assumed: 1e-3.
+    """
+
+    beta: float = 1.2e9
+    p_tank: float = 0.0
+    p_low: float = -0.09e6
+    dp_low: float = 1.0e6
+    eps: float = 1e-3
+
+    def __post_init__(self) -> None:
+        require_finite(self, "fluid")
+        require_positive(self, "fluid", ("beta", "dp_low", "eps"))
+        if not self.eps <= 1.0:
+            raise DesignError(f"fluid.eps = {self.eps:g} must not exceed 1 (beta_eff falls to eps beta near vacuum)")
+        if not -ATMOSPHERE < self.p_low < 0.0:
+            raise DesignError(
+                f"fluid.p_low = {self.p_low:g} Pa must lie between absolute vacuum (-{ATMOSPHERE:g} Pa gauge) and 0"
+            )
+
+
+@njit(cache=True, error_model="numpy")
+def effective_bulk_modulus(p: float, beta: float, p_low: float, dp_low: float, eps: float) -> float:
+    """``beta_eff(p) = beta (eps + (1 - eps) s(x))``, ``x = (p - p_low)/dp_low`` [Pa].
+
+    ``s`` is the cubic smoothstep ``3x^2 - 2x^3`` clipped to [0, 1], so ``beta_eff`` is C1.
+    """
+    x = (p - p_low) / dp_low
+    if x >= 1.0:
+        return beta
+    if x <= 0.0:
+        return eps * beta
+    return beta * (eps + (1.0 - eps) * x * x * (3.0 - 2.0 * x))

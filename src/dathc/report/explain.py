@@ -1,0 +1,111 @@
+"""The sequence of events of a run, told in words (``dathc explain`` and the report).
+
+Reads the events the simulation records (``command``, ``stage1_full``, ``upright``,
+``first_mover``, ``margin4_sign``, ``stage1_reversal``, ``overspeed_onset``, ``peak_speed``) and the
+summary. No physics: the moment stage 1 moves against the command is the detector's.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from dathc.model.constraint import meets_constraint
+from dathc.simulation.verdict import headline
+
+if TYPE_CHECKING:
+    from dathc.simulation.result import SimulationResult
+
+
+def _first(events: Sequence[Mapping[str, Any]], kind: str) -> Mapping[str, Any] | None:
+    return next((e for e in events if e["kind"] == kind), None)
+
+
+def explain_summary(summary: Mapping[str, Any]) -> str:
+    """Tell a run's sequence of events in words, with times.
+
+    Parameters
+    ----------
+    summary : mapping
+        The run's summary with its ``events`` (as in ``summary.json``).
+
+    Returns
+    -------
+    str
+        Numbered sentences, then the verdict, then one ``Warning: ...`` line for each of the
+        summary's plausibility ``warnings`` (:func:`dathc.simulation.plausibility.check`).
+    """
+    events: list[Mapping[str, Any]] = list(summary.get("events", []))
+    lines: list[str] = []
+    who = ""
+    if summary.get("case") is not None:
+        who = f"Case {summary['case']} under load {summary.get('load', '?')}"
+    lam = summary.get("lambda")
+    head = who or "This run"
+    if lam is not None:
+        verdict = "meets" if meets_constraint(lam) else "violates"
+        head += f" (lambda = {lam:.2f}, {verdict} the constraint lambda < -1)"
+    lines.append(head + ":")
+    items: list[tuple[float, str]] = []
+    rs = summary.get("retract_start")
+    for e in events:
+        if e["kind"] == "command":
+            retract = rs is not None and abs(e["t"] - rs) < 1e-9
+            label = "retract" if retract else ("first" if e["t"] == 0.0 else "next")
+            items.append((e["t"], f"the {label} command came ({e['text']})"))
+    s1 = _first(events, "stage1_full")
+    if s1:
+        items.append((s1["t"], "stage 1 reached full stroke and stage 2 began to extend"))
+    up = _first(events, "upright")
+    if up:
+        items.append((up["t"], "the beam reached the upright stop"))
+    elif summary.get("erected") is False:  # the reason is in the verdict line
+        items.append(
+            (
+                summary.get("retract_start") or 0.0,
+                f"the beam was NOT erected (max {summary.get('max_angle_deg', float('nan')):.1f} deg)",
+            )
+        )
+    for kind in ("first_mover", "margin4_sign", "stage1_reversal", "overspeed_onset", "peak_speed"):
+        found = _first(events, kind)
+        if found:
+            items.append((found["t"], found["text"]))
+    for i, (t, text) in enumerate(sorted(items, key=lambda it: it[0]), 1):
+        lines.append(f"  {i}. at {t:7.2f} s: {text}")
+    if summary.get("overspeed_descent"):
+        kinds = [
+            k
+            for k, flag in (("stage-1 reversal", "stage1_reversal"), ("flow excess", "flow_excess"))
+            if summary.get(flag)
+        ]
+        lines.append(
+            f"Verdict: OVERSPEED DESCENT from {summary['onset_time']:.2f} s ({' and '.join(kinds)}); "
+            f"peak retraction speed {summary.get('peak_retraction_speed', 0.0) * 1e3:.0f} mm/s against a steady "
+            f"{summary.get('steady_retraction_speed', 0.0) * 1e3:.0f} mm/s."
+        )
+    elif summary.get("erected") is False:
+        lines.append(f"Verdict: {headline(summary)} (never lowered from the top, so no overspeed verdict).")
+    else:
+        lines.append(
+            "Verdict: no overspeed descent; peak retraction speed "
+            f"{summary.get('peak_retraction_speed', 0.0) * 1e3:.0f} mm/s, steady "
+            f"{summary.get('steady_retraction_speed', 0.0) * 1e3:.0f} mm/s."
+        )
+    for w in summary.get("warnings") or []:
+        lines.append(f"Warning: {w}")
+    return "\n".join(lines)
+
+
+def explain_result(res: SimulationResult) -> str:
+    """:func:`explain_summary` of an in-memory result."""
+    summary = {**res.summary, "events": [e.to_dict() for e in res.events]}
+    return explain_summary(summary)
+
+
+def explain_run_dir(run_dir: str | Path) -> str:
+    """:func:`explain_summary` of a saved run directory."""
+    from dathc.io.rundir import load_run
+
+    _, summary = load_run(Path(run_dir))
+    return explain_summary(summary)

@@ -1,0 +1,229 @@
+"""The simulation result: time series with named columns, events and a summary."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+    from pathlib import Path
+
+    import pandas as pd
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+COLUMNS: tuple[tuple[str, str, str], ...] = (
+    ("t", "s", "time"),
+    ("x1", "m", "stage-1 displacement from the barrel"),
+    ("x2", "m", "stage-2 displacement from the barrel"),
+    ("v1", "m/s", "stage-1 velocity"),
+    ("v2", "m/s", "stage-2 velocity"),
+    ("phi", "rad", "beam angle"),
+    ("F", "N", "cylinder load (Eq. 31), positive compressing the cylinder"),
+    ("p_pump", "Pa", "pump outlet pressure"),
+    ("p_supply", "Pa", "supply pressure between check valve and PDCV"),
+    ("p_A", "Pa", "PDCV port A pressure"),
+    ("p_B", "Pa", "PDCV port B pressure"),
+    ("p1", "Pa", "cap-side pressure (chambers 1 and 3)"),
+    ("p2", "Pa", "rod-side pressure (chambers 2 and 4)"),
+    ("q_pump", "m^3/s", "pump outlet flow (Eq. 10)"),
+    ("u", "-", "PDCV command"),
+    ("margin4", "N", "margin of inequality (4), = F12 (S1 + S3)/S1 when stage 1 is off its stops"),
+)
+"""The time-series columns: name, unit, meaning."""
+
+EXTRA_COLUMNS: tuple[tuple[str, str, str], ...] = (
+    ("q1", "m^3/s", "flow into cylinder port 1 (left counterbalance valve to cylinder)"),
+    ("q2", "m^3/s", "flow into cylinder port 2 (right counterbalance valve to cylinder)"),
+    ("F01", "N", "barrel-stage 1 end-stop contact force (Eq. 29)"),
+    ("F12", "N", "stage 1-stage 2 end-stop contact force (Eq. 30)"),
+    ("x_spool", "-", "PDCV spool position, fraction of full opening"),
+)
+"""Further diagnostic columns the simulation also records."""
+
+
+@dataclass
+class Event:
+    """A moment in a run worth naming (command step, onset of overspeed, ...)."""
+
+    t: float
+    kind: str
+    text: str
+
+    def to_dict(self) -> dict[str, Any]:
+        """``{"t", "kind", "text"}``, as stored in ``summary.json``."""
+        return {"t": self.t, "kind": self.kind, "text": self.text}
+
+
+@dataclass(repr=False)
+class SimulationResult:
+    """Outcome of one simulation.
+
+    Attributes
+    ----------
+    data : dict of str to ndarray
+        Time series, SI, keyed by the names in :data:`COLUMNS` and :data:`EXTRA_COLUMNS`.
+    summary : dict
+        Verdicts and key numbers (see :func:`dathc.simulation.detect.detect`).
+    events : list of Event
+        Named moments, in time order.
+    meta : dict
+        Case, load, solver settings and anything needed to re-run.
+    """
+
+    data: dict[str, NDArray[np.float64]]
+    summary: dict[str, Any] = field(default_factory=dict)
+    events: list[Event] = field(default_factory=list)
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def __getitem__(self, name: str) -> NDArray[np.float64]:
+        return self.data[name]
+
+    # ------------------------------------------------------------------ identity and display
+
+    def _who(self) -> str:
+        """``case 3, load F1`` (either part only if known), or an empty string."""
+        case = self.meta.get("case", self.summary.get("case"))
+        load = self.meta.get("load", self.summary.get("load"))
+        parts = ([f"case {case}"] if case is not None else []) + ([f"load {load}"] if load is not None else [])
+        return ", ".join(parts)
+
+    def _headline(self) -> str | None:
+        """The one-line verdict, None for a summary without one."""
+        from dathc.simulation.verdict import headline
+
+        if "erected" not in self.summary and "overspeed_descent" not in self.summary:
+            return None
+        return headline(self.summary)
+
+    def _span(self) -> tuple[float, int]:
+        t = self.data.get("t")
+        if t is None or len(t) == 0:
+            return 0.0, 0
+        return float(t[-1] - t[0]), len(t)
+
+    def __repr__(self) -> str:
+        duration, n = self._span()
+        parts = [p for p in (self._who(), f"{duration:.2f} s", f"{n} samples", self._headline()) if p]
+        return f"SimulationResult({', '.join(parts)})"
+
+    def _repr_html_(self) -> str:
+        """A small table of the key numbers (Jupyter)."""
+        import html
+
+        s = self.summary
+        duration, n = self._span()
+        erected = s.get("erected")
+
+        def num(key: str, scale: float, fmt: str) -> str:
+            v = s.get(key)
+            return "" if not isinstance(v, int | float) or isinstance(v, bool) else format(v * scale, fmt)
+
+        rows: list[tuple[str, str]] = []
+        who = self._who()
+        if who:
+            rows.append(("run", who))
+        head = self._headline()
+        if head is not None:
+            rows.append(("verdict", head))
+        if "lambda" in s:
+            rows.append(("lambda (Eq. 9)", num("lambda", 1.0, ".2f")))
+        if erected is not None:
+            rows.append(("erected", "yes" if erected else "no"))
+        if "max_angle_deg" in s:
+            rows.append(("max beam angle [deg]", num("max_angle_deg", 1.0, ".1f")))
+        if "peak_retraction_speed" in s:  # a run never erected never lowers from the top: no peak speed
+            peak = "" if erected is False else num("peak_retraction_speed", 1e3, ".0f")
+            rows.append(("peak retraction speed [mm/s]", peak))
+        if "steady_retraction_speed" in s:
+            rows.append(("steady retraction speed [mm/s]", num("steady_retraction_speed", 1e3, ".0f")))
+        if "onset_time" in s:
+            rows.append(("onset of overspeed [s]", num("onset_time", 1.0, ".2f")))
+        if "relief_pressure" in s:
+            rows.append(("relief setting [MPa]", num("relief_pressure", 1e-6, ".1f")))
+        rows.append(("duration [s]", f"{duration:.2f}"))
+        rows.append(("samples", str(n)))
+        h = html.escape
+        body = "".join(
+            f'<tr><th style="text-align:left">{h(k)}</th><td style="text-align:left">{h(v)}</td></tr>' for k, v in rows
+        )
+        warnings = [str(w) for w in s.get("warnings", []) or []]
+        if warnings:
+            items = "".join(f"<li>{h(w)}</li>" for w in warnings)
+            body += (
+                '<tr><th style="text-align:left">warnings</th>'
+                f'<td style="text-align:left"><ul style="margin:0;padding-left:1.2em">{items}</ul></td></tr>'
+            )
+        return f"<table><caption>SimulationResult</caption>{body}</table>"
+
+    # ------------------------------------------------------------------ data
+
+    def to_frame(self, extra: bool = False) -> pd.DataFrame:
+        """The time series as a pandas DataFrame, SI, time [s] as the index ``"t"``.
+
+        Parameters
+        ----------
+        extra : bool
+            Add the diagnostic columns of :data:`EXTRA_COLUMNS`.
+
+        Returns
+        -------
+        DataFrame
+            One column per quantity of :data:`COLUMNS` (after ``t``), the index ``"t"`` [s];
+            ``df.attrs["units"]`` maps each column to its unit, and ``df.attrs`` holds ``case``
+            and ``load`` when known. The same shape as :func:`dathc.io.rundir.load_run` returns.
+        """
+        import pandas as pd
+
+        spec = COLUMNS + (EXTRA_COLUMNS if extra else ())
+        names = [n for n, _, _ in spec if n != "t" and n in self.data]
+        index = pd.Index(np.asarray(self.data["t"], dtype=float), name="t")
+        df = pd.DataFrame({n: self.data[n] for n in names}, index=index)
+        units = {n: u for n, u, _ in spec if n in names}
+        attrs: dict[str, Any] = {"units": units}
+        for key in ("case", "load"):
+            value = self.meta.get(key, self.summary.get(key))
+            if value is not None:
+                attrs[key] = value
+        df.attrs.update(attrs)
+        return df
+
+    def plot(
+        self,
+        path: str | Path | None = None,
+        *,
+        panels: str | Sequence[str] | None = None,
+        ax: Axes | Sequence[Axes] | None = None,
+        fig: Figure | None = None,
+    ) -> Figure:
+        """Positions, speeds, pressures, beam angle and margin (4), as a pyplot-free Figure.
+
+        Never changes the matplotlib backend: in a notebook the returned figure shows inline; to
+        draw into your own figure pass ``fig=plt.figure()`` or ``ax=``.
+
+        Parameters
+        ----------
+        path : str or Path, optional
+            File to write: PNG, SVG or PDF after its suffix (any other suffix is a ValueError).
+        panels : str or sequence of str, optional
+            Which panels, from ``displacement``, ``velocity``, ``pressure``, ``angle``, ``margin``
+            (default all five).
+        ax : Axes or sequence of Axes, optional
+            Draw into these axes, one per panel: ``res.plot(ax=ax, panels="velocity")``.
+        fig : Figure, optional
+            An empty figure to draw the panels into.
+
+        Returns
+        -------
+        Figure
+            The figure drawn into.
+        """
+        from dathc.simulation.plot_run import plot_run
+
+        summary: dict[str, Any] = {k: self.meta[k] for k in ("case", "load") if k in self.meta}
+        summary.update(self.summary)
+        return plot_run(self.to_frame(), summary, path=path, panels=panels, ax=ax, fig=fig)

@@ -1,0 +1,101 @@
+"""The solver-backend protocol: what an integrator of the system is given and what it returns.
+
+A backend is one module (``solvers_cvode.py``, ``solvers_scipy.py``) plus one entry in
+:data:`dathc.solvers.driver.BACKENDS`. It integrates a :class:`Problem` (the packed system, the output
+times and the restarts at the command's breakpoints, the tolerances) and returns the states at the
+samples with its own counters; :func:`dathc.solvers.driver.integrate` validates the input, chooses the
+backend, turns an :class:`IntegrationFailure` into a :class:`dathc.errors.SimulationError` with
+advice, and computes the outputs. No numba here: this module is cheap to import.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import NDArray
+
+Stats = dict[str, int]
+"""A backend's counters, summed over the segments: any of ``steps``, ``rhs_evals``, ``jac_evals``,
+``lu_decompositions``, ``error_test_failures``, ``nonlinear_convergence_failures`` (what the
+integrator reports), and ``segments`` (restarts + 1)."""
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Problem:
+    """One integration from ``t_all[0]`` to ``cuts[-1]``, restarted at each cut.
+
+    Segment ``k`` runs from ``cuts[k - 1]`` (``t_all[0]`` for the first) to ``cuts[k]`` and its
+    samples are ``t_all[ends[k - 1]:ends[k]]`` (``ends[-1]`` counts as 1; a segment may hold none).
+    """
+
+    p: NDArray[np.float64]
+    """Packed parameters (:func:`dathc.model.system.pack`)."""
+    tc: NDArray[np.float64]
+    """Command profile times [s]."""
+    uc: NDArray[np.float64]
+    """Command profile values."""
+    y0: NDArray[np.float64]
+    """Initial state (``N_STATES``; the audit quadratures, if any, start at zero)."""
+    t_all: NDArray[np.float64]
+    """Sample times [s], ``t_all[0] = 0``."""
+    cuts: NDArray[np.float64]
+    """Segment ends [s] (the command's breakpoints inside the run, then the stop time)."""
+    ends: NDArray[np.intp]
+    """Sample index bounds of the segments (see above)."""
+    rtol: float
+    """Relative tolerance."""
+    atol: NDArray[np.float64]
+    """Absolute tolerances of the ``N_STATES`` states."""
+    scale: NDArray[np.float64]
+    """State scales, for the finite-difference Jacobian."""
+    max_step: float
+    """Largest step [s]."""
+    audit: bool = False
+    """Integrate the audit quadratures of :func:`dathc.model.system.rhs_audit` alongside and return them
+    as the last columns of ``Y`` (backends with :attr:`SolverBackend.supports_audit` only)."""
+    monitor: Callable[[float], None] | None = None
+    """Called with the simulated time reached, often enough for progress reports; may raise to stop."""
+    own_jacobian: bool = False
+    """Let the integrator form the Jacobian by its own finite differences instead of the compiled
+    one (scipy backends only: the benchmark's baseline)."""
+
+
+class IntegrationFailure(Exception):
+    """The integrator failed: where it got to, the state there, and its own words."""
+
+    def __init__(self, t: float, y: NDArray[np.float64], message: str) -> None:
+        super().__init__(t, y, message)
+        self.t, self.y, self.message = t, y, message
+
+    def __str__(self) -> str:
+        return f"integrator failed at t = {self.t:.4f} s: {self.message}"
+
+
+@runtime_checkable
+class SolverBackend(Protocol):
+    """An integrator :func:`dathc.solvers.driver.integrate` can run."""
+
+    name: str
+    """Its name in :data:`dathc.solvers.driver.BACKENDS` and for ``method=``, e.g. ``"cvode"``."""
+    description: str
+    """One line: the integrator and how the model reaches it."""
+    supports_audit: bool
+    """Whether it can integrate the audit quadratures (:attr:`Problem.audit`)."""
+
+    def available(self) -> bool:
+        """Whether it can run in this process."""
+        ...
+
+    def unavailable_reason(self) -> str | None:
+        """Why :meth:`available` is false; ``None`` when it is available."""
+        ...
+
+    def integrate(self, problem: Problem) -> tuple[NDArray[np.float64], NDArray[np.float64], Stats]:
+        """``(t, Y, stats)``: the sample times reached, the states there [n_t x n], the counters.
+
+        Raises :class:`IntegrationFailure` when the integrator fails or the state turns non-finite.
+        """
+        ...

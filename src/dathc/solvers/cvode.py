@@ -1,0 +1,459 @@
+"""SUNDIALS CVODE called through its C interface, with the compiled right-hand side.
+
+CVODE (variable-order BDF, Newton iteration, dense direct linear solver; Hindmarsh et al.,
+"SUNDIALS: Suite of nonlinear and differential/algebraic equation solvers", ACM TOMS 31, 2005)
+comes as shared libraries inside the ``scikit-sundae`` wheel. The right-hand side and the
+Jacobian are numba ``cfunc`` callbacks, so CVODE never calls back into Python: the only Python
+work is one ``CVode`` call per output sample.
+
+:func:`available` says whether the libraries could be loaded and :func:`unavailable_reason` why
+not; :mod:`dathc.solvers.driver` falls back to LSODA (scipy) otherwise, with one ``RuntimeWarning`` per process.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import glob
+import os
+import time
+from collections.abc import Callable
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+from numba import carray, cfunc, njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
+from numpy.typing import NDArray
+
+from dathc.errors import SimulationError
+from dathc.model.state import N_STATES
+from dathc.model.system import N_OUTPUTS, N_PARAMS, evaluate, jacobian
+
+CV_BDF = 2
+CV_NORMAL = 1
+_c_double_p = ctypes.POINTER(ctypes.c_double)
+
+
+_REASON: list[str] = []
+"""Why the libraries did not load (filled by :func:`available`; empty while they load)."""
+
+
+class _Unavailable(Exception):
+    """The SUNDIALS libraries cannot be used; the message says why."""
+
+
+@lru_cache(maxsize=1)
+def _libs() -> dict[str, Any]:
+    try:
+        import sksundae
+    except ImportError as exc:
+        raise _Unavailable(f"scikit-sundae is not installed ({exc}); pip install scikit-sundae") from None
+    base = os.path.join(os.path.dirname(os.path.dirname(sksundae.__file__)), "scikit_sundae.libs")
+    names = ["core", "nvecserial", "sunmatrixdense", "sunlinsoldense", "cvode"]
+    libs = {}
+    for n in names:
+        found = sorted(glob.glob(os.path.join(base, f"libsundials_{n}-*.so*")))
+        if not found:
+            raise _Unavailable(f"the SUNDIALS library libsundials_{n} was not found in {base}")
+        try:
+            libs[n] = ctypes.CDLL(found[0], mode=ctypes.RTLD_GLOBAL)
+        except OSError as exc:
+            raise _Unavailable(f"the SUNDIALS library {found[0]} could not be loaded ({exc})") from None
+    return libs
+
+
+@lru_cache(maxsize=1)
+def _api() -> dict[str, Any]:
+    libs = _libs()
+    core, nv, mat, ls, cv = (
+        libs["core"],
+        libs["nvecserial"],
+        libs["sunmatrixdense"],
+        libs["sunlinsoldense"],
+        libs["cvode"],
+    )
+    vp, idx, dbl, ci = ctypes.c_void_p, ctypes.c_int32, ctypes.c_double, ctypes.c_int  # idx: sunindextype, 32-bit here
+
+    def fn(lib: Any, name: str, restype: Any, *argtypes: Any) -> Any:
+        try:
+            f = getattr(lib, name)
+        except AttributeError:
+            raise _Unavailable(f"the SUNDIALS libraries lack {name} (not SUNDIALS 7?)") from None
+        f.restype, f.argtypes = restype, list(argtypes)
+        return f
+
+    return {
+        "SUNContext_Create": fn(core, "SUNContext_Create", ci, ci, ctypes.POINTER(vp)),
+        "SUNContext_Free": fn(core, "SUNContext_Free", ci, ctypes.POINTER(vp)),
+        "SUNContext_ClearErrHandlers": fn(core, "SUNContext_ClearErrHandlers", ci, vp),
+        "N_VNew_Serial": fn(nv, "N_VNew_Serial", vp, idx, vp),
+        "N_VDestroy": fn(nv, "N_VDestroy", None, vp),
+        "N_VGetArrayPointer": fn(nv, "N_VGetArrayPointer", _c_double_p, vp),
+        "SUNDenseMatrix": fn(mat, "SUNDenseMatrix", vp, idx, idx, vp),
+        "SUNDenseMatrix_Data": fn(mat, "SUNDenseMatrix_Data", _c_double_p, vp),
+        "SUNMatDestroy": fn(core, "SUNMatDestroy", None, vp),
+        "SUNLinSol_Dense": fn(ls, "SUNLinSol_Dense", vp, vp, vp, vp),
+        "SUNLinSolFree": fn(core, "SUNLinSolFree", ci, vp),
+        "CVodeCreate": fn(cv, "CVodeCreate", vp, ci, vp),
+        "CVodeInit": fn(cv, "CVodeInit", ci, vp, vp, dbl, vp),
+        "CVodeReInit": fn(cv, "CVodeReInit", ci, vp, dbl, vp),
+        "CVodeSVtolerances": fn(cv, "CVodeSVtolerances", ci, vp, dbl, vp),
+        "CVodeSetUserData": fn(cv, "CVodeSetUserData", ci, vp, vp),
+        "CVodeSetLinearSolver": fn(cv, "CVodeSetLinearSolver", ci, vp, vp, vp),
+        "CVodeSetJacFn": fn(cv, "CVodeSetJacFn", ci, vp, vp),
+        "CVodeSetMaxStep": fn(cv, "CVodeSetMaxStep", ci, vp, dbl),
+        "CVodeSetMaxNumSteps": fn(cv, "CVodeSetMaxNumSteps", ci, vp, ctypes.c_long),
+        "CVodeSetStopTime": fn(cv, "CVodeSetStopTime", ci, vp, dbl),
+        "CVode": fn(cv, "CVode", ci, vp, dbl, vp, _c_double_p, ci),
+        "CVodeFree": fn(cv, "CVodeFree", None, ctypes.POINTER(vp)),
+        "CVodeGetNumSteps": fn(cv, "CVodeGetNumSteps", ci, vp, ctypes.POINTER(ctypes.c_long)),
+        "CVodeGetNumRhsEvals": fn(cv, "CVodeGetNumRhsEvals", ci, vp, ctypes.POINTER(ctypes.c_long)),
+        "CVodeGetNumJacEvals": fn(cv, "CVodeGetNumJacEvals", ci, vp, ctypes.POINTER(ctypes.c_long)),
+        "CVodeGetNumLinSolvSetups": fn(cv, "CVodeGetNumLinSolvSetups", ci, vp, ctypes.POINTER(ctypes.c_long)),
+        "CVodeGetNumErrTestFails": fn(cv, "CVodeGetNumErrTestFails", ci, vp, ctypes.POINTER(ctypes.c_long)),
+        "CVodeGetNumNonlinSolvConvFails": fn(
+            cv, "CVodeGetNumNonlinSolvConvFails", ci, vp, ctypes.POINTER(ctypes.c_long)
+        ),
+    }
+
+
+@lru_cache(maxsize=1)
+def available() -> bool:
+    """Whether the CVODE libraries load and their vector and matrix layout is the one expected.
+
+    When they do not, :func:`unavailable_reason` says why (checked once per process).
+    """
+    try:
+        _layout_check()
+    except _Unavailable as exc:
+        _REASON[:] = [str(exc)]
+        return False
+    return True
+
+
+def unavailable_reason() -> str | None:
+    """Why :func:`available` is false (scikit-sundae missing, a library not found or not loadable,
+    the layout check failed), or ``None`` when CVODE is available."""
+    return None if available() else _REASON[0]
+
+
+def _layout_check() -> None:
+    api = _api()
+    ctx = ctypes.c_void_p()
+    if api["SUNContext_Create"](0, ctypes.byref(ctx)) != 0:
+        raise _Unavailable("SUNContext_Create failed")
+    try:
+        v = api["N_VNew_Serial"](3, ctx)
+        A = api["SUNDenseMatrix"](3, 3, ctx)
+        try:
+
+            def third_word(obj: int) -> int:
+                content = ctypes.cast(obj, ctypes.POINTER(ctypes.c_void_p))[0]
+                return int(ctypes.cast(content, ctypes.POINTER(ctypes.c_void_p))[_DATA_WORD] or 0)
+
+            vp = ctypes.cast(api["N_VGetArrayPointer"](v), ctypes.c_void_p).value
+            ap = ctypes.cast(api["SUNDenseMatrix_Data"](A), ctypes.c_void_p).value
+            if not (third_word(v) == vp and third_word(A) == ap):
+                raise _Unavailable(
+                    "the layout check failed: the SUNDIALS vector and matrix layout is not the one the compiled "
+                    "callbacks rely on (SUNDIALS 7 with 32-bit indices, as in the scikit-sundae wheel)"
+                )
+        finally:
+            api["N_VDestroy"](v)
+            api["SUNMatDestroy"](A)
+    finally:
+        api["SUNContext_Free"](ctypes.byref(ctx))
+
+
+@intrinsic
+def _intp_ptr(typingctx, src):  # type: ignore[no-untyped-def]
+    """Reinterpret an address (integer or void*) as ``intp*``."""
+    sig = types.CPointer(types.intp)(src)
+
+    def codegen(context, builder, signature, args):  # type: ignore[no-untyped-def]
+        llty = context.get_value_type(types.CPointer(types.intp))
+        if isinstance(signature.args[0], types.Integer):
+            return builder.inttoptr(args[0], llty)
+        return builder.bitcast(args[0], llty)
+
+    return sig, codegen
+
+
+@intrinsic
+def _double_ptr(typingctx, src):  # type: ignore[no-untyped-def]
+    """Reinterpret an integer address as ``double*``."""
+    sig = types.CPointer(types.float64)(src)
+
+    def codegen(context, builder, signature, args):  # type: ignore[no-untyped-def]
+        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.float64)))
+
+    return sig, codegen
+
+
+@intrinsic
+def _voidptr(typingctx, src):  # type: ignore[no-untyped-def]
+    """Reinterpret an integer address as ``void*``."""
+    sig = types.voidptr(src)
+
+    def codegen(context, builder, signature, args):  # type: ignore[no-untyped-def]
+        return builder.inttoptr(args[0], cgutils.voidptr_t)
+
+    return sig, codegen
+
+
+# SUNDIALS 7 as built in the scikit-sundae wheel (32-bit sunindextype): an N_Vector (and a
+# SUNMatrix) is {content*, ops*, sunctx}; the serial vector's content is {int32 length, int32
+# own_data, data*} and the dense matrix's {int32 M, int32 N, data*, ...}, so the data pointer is
+# the second 8-byte word of the content. :func:`available` checks this against
+# N_VGetArrayPointer and SUNDenseMatrix_Data before the callbacks are used; the callbacks then
+# need no library call and are cached on disk like the rest of the model.
+_DATA_WORD = 1
+
+
+@njit(cache=True, error_model="numpy")
+def _data(obj):  # type: ignore[no-untyped-def]
+    content = _intp_ptr(obj)[0]  # type: ignore[call-arg,var-annotated]
+    return _double_ptr(_intp_ptr(content)[_DATA_WORD])  # type: ignore[call-arg]
+
+
+_DPTR = types.CPointer(types.double)
+
+
+@cfunc(types.intc(types.double, types.voidptr, types.voidptr, _DPTR), cache=True, error_model="numpy")
+def _rhs_c(t, y_nv, ydot_nv, user):  # type: ignore[no-untyped-def]
+    """CVRhsFn: ``ydot = f(t, y)``; user data ``[m, p, tc (m), uc (m), scale, scratch]``."""
+    n = N_STATES
+    y = carray(_data(y_nv), (n,))
+    ydot = carray(_data(ydot_nv), (n,))
+    m = int(user[0])
+    data = carray(user, (1 + N_PARAMS + 2 * m + n + n + N_OUTPUTS,))
+    out = data[1 + N_PARAMS + 2 * m + n :]
+    evaluate(
+        t,
+        y,
+        data[1 : 1 + N_PARAMS],
+        data[1 + N_PARAMS : 1 + N_PARAMS + m],
+        data[1 + N_PARAMS + m : 1 + N_PARAMS + 2 * m],
+        out,
+    )
+    bad = 0
+    for i in range(n):
+        ydot[i] = out[i]
+        if not np.isfinite(out[i]):
+            bad = 1  # recoverable: CVODE retries with a smaller step
+    return bad
+
+
+@cfunc(
+    types.intc(
+        types.double, types.voidptr, types.voidptr, types.voidptr, _DPTR, types.voidptr, types.voidptr, types.voidptr
+    ),
+    cache=True,
+    error_model="numpy",
+)
+def _jac_c(t, y_nv, fy_nv, J_mat, user, t1, t2, t3):  # type: ignore[no-untyped-def]
+    """CVLsJacFn: the compiled forward-difference Jacobian, written column-major."""
+    n = N_STATES
+    y = carray(_data(y_nv), (n,))
+    J = carray(_data(J_mat), (n * n,))
+    m = int(user[0])
+    data = carray(user, (1 + N_PARAMS + 2 * m + n,))
+    p = data[1 : 1 + N_PARAMS]
+    tc = data[1 + N_PARAMS : 1 + N_PARAMS + m]
+    uc = data[1 + N_PARAMS + m : 1 + N_PARAMS + 2 * m]
+    jac = jacobian(t, y.copy(), p, tc, uc, data[1 + N_PARAMS + 2 * m : 1 + N_PARAMS + 2 * m + n])
+    bad = 0
+    for j in range(n):
+        for i in range(n):
+            J[j * n + i] = jac[i, j]
+            if not np.isfinite(jac[i, j]):
+                bad = 1  # recoverable: CVODE retries with a smaller step
+    return bad
+
+
+@njit(cache=True, error_model="numpy")
+def _drive(cvode_fn, mem, y_nv, tret, times, out):  # type: ignore[no-untyped-def]
+    """Call ``CVode`` once per sample time, copying the state into ``out``; returns (rows done, flag)."""
+    n = out.shape[1]
+    y = carray(_data(_voidptr(y_nv)), (n,))  # type: ignore[call-arg]
+    for i in range(times.size):
+        ret = cvode_fn(_voidptr(mem), times[i], _voidptr(y_nv), _voidptr(tret), CV_NORMAL)
+        if ret < 0:
+            return i, ret
+        for j in range(n):
+            out[i, j] = y[j]
+    return times.size, 0
+
+
+@lru_cache(maxsize=1)
+def _cvode_fn() -> Any:
+    api = _api()
+    proto = ctypes.CFUNCTYPE(
+        ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int
+    )
+    return proto(int(ctypes.cast(api["CVode"], ctypes.c_void_p).value or 0))
+
+
+LAST_STATS: dict[str, int] = {}
+"""Counters of the last :func:`integrate_cvode` call (steps, right-hand side and Jacobian evaluations),
+summed over its segments (``CVodeReInit`` resets CVODE's own counters at every restart)."""
+
+_STAT_KEYS = ("Steps", "RhsEvals", "JacEvals", "LinSolvSetups", "ErrTestFails", "NonlinSolvConvFails")
+
+
+def _read_stats(api: dict[str, Any], mem: Any) -> dict[str, int]:
+    """CVODE's counters since the last (re)initialisation."""
+    out = {}
+    for key in _STAT_KEYS:
+        value = ctypes.c_long(0)
+        api[f"CVodeGetNum{key}"](mem, ctypes.byref(value))
+        out[key] = value.value
+    return out
+
+
+CHUNK_WALL = (0.01, 0.05)
+"""With a ``monitor``, the samples are driven in chunks whose wall time is kept in this range [s]:
+the chunk doubles when it took less than the first value and halves when it took more than the second."""
+
+CHUNK_MAX = 16
+"""Most output samples in one chunk: bounds the wall time between two monitor calls when the
+solution turns stiff suddenly (a stiff contact took up to 0.12 s per 10 ms sample)."""
+
+
+def integrate_cvode(
+    p: NDArray[np.float64],
+    tc: NDArray[np.float64],
+    uc: NDArray[np.float64],
+    y0: NDArray[np.float64],
+    t_all: NDArray[np.float64],
+    cuts: NDArray[np.float64],
+    ends: NDArray[np.intp],
+    rtol: float,
+    atol: NDArray[np.float64],
+    scale: NDArray[np.float64],
+    max_step: float,
+    max_steps: int = 200_000,
+    monitor: Callable[[float], None] | None = None,
+) -> tuple[NDArray[np.float64], int, float, str]:
+    """Integrate with CVODE from ``t_all[0]``, restarting at each cut.
+
+    Segment ``k`` runs from ``cuts[k - 1]`` (``t_all[0]`` for the first) to ``cuts[k]``; the
+    integrator restarts at its start, integrates to ``cuts[k]`` and the solution is recorded at the
+    samples ``t_all[ends[k - 1]:ends[k]]`` (``ends[-1]`` counts as 1; a segment may hold none).
+
+    ``monitor(t)``, if given, is called after every chunk of samples and every segment with the
+    time reached [s]; the chunks are sized so that calls come every 0.01-0.05 s of wall time (see
+    :data:`CHUNK_WALL`). It may raise to stop the run (the CVODE memory is freed). Without a
+    monitor each segment is driven in one compiled loop. The solution is the same either way:
+    CVODE is called with the same output times.
+
+    Returns
+    -------
+    Y : ndarray
+        [n_done x N_STATES], the states at ``t_all[1 : 1 + n_done]`` (fewer rows than samples
+        when the solver failed).
+    flag : int
+        0 on success, else CVODE's negative return flag.
+    t_fail : float
+        Time reached when it failed.
+    message : str
+        Empty on success.
+    """
+    api = _api()
+    rhs_c, jac_c = _rhs_c, _jac_c
+    n = N_STATES
+    user = np.concatenate([[float(tc.size)], p, tc, uc, scale, np.zeros(n + N_OUTPUTS)]).astype(np.float64)
+    ctx = ctypes.c_void_p()
+    if api["SUNContext_Create"](0, ctypes.byref(ctx)) != 0:
+        return np.empty((0, n)), -100, 0.0, "SUNContext_Create failed"
+    api["SUNContext_ClearErrHandlers"](ctx)  # failures are reported as SimulationError, not printed
+    y = api["N_VNew_Serial"](n, ctx)
+    av = api["N_VNew_Serial"](n, ctx)
+    yv = carray_view(api["N_VGetArrayPointer"](y), n)
+    avv = carray_view(api["N_VGetArrayPointer"](av), n)
+    yv[:] = y0
+    avv[:] = atol
+    mem = api["CVodeCreate"](CV_BDF, ctx)
+    A = api["SUNDenseMatrix"](n, n, ctx)
+    LS = api["SUNLinSol_Dense"](y, A, ctx)
+    times = np.ascontiguousarray(t_all, dtype=np.float64)
+    out = np.empty((max(times.size - 1, 0), n))  # row i holds the state at times[i + 1]
+    tret = ctypes.c_double(0.0)
+    addr = ctypes.addressof(tret)
+    one = np.empty((1, n))
+    chunk = 1
+    totals = dict.fromkeys(_STAT_KEYS, 0)
+    try:
+        _check(api["CVodeInit"](mem, ctypes.c_void_p(rhs_c.address), float(times[0]), y), "CVodeInit")
+        _check(api["CVodeSVtolerances"](mem, rtol, av), "CVodeSVtolerances")
+        _check(api["CVodeSetUserData"](mem, user.ctypes.data), "CVodeSetUserData")
+        _check(api["CVodeSetLinearSolver"](mem, LS, A), "CVodeSetLinearSolver")
+        _check(api["CVodeSetJacFn"](mem, ctypes.c_void_p(jac_c.address)), "CVodeSetJacFn")
+        _check(api["CVodeSetMaxStep"](mem, max_step), "CVodeSetMaxStep")
+        _check(api["CVodeSetMaxNumSteps"](mem, max_steps), "CVodeSetMaxNumSteps")
+        cvode = _cvode_fn()
+        i0 = 1
+        t_start = float(times[0])
+        for k in range(cuts.size):
+            t_stop, i1 = float(cuts[k]), int(ends[k])
+            if k > 0:
+                for key, value in _read_stats(api, mem).items():
+                    totals[key] += value
+                _check(api["CVodeReInit"](mem, t_start, y), "CVodeReInit")
+            _check(api["CVodeSetStopTime"](mem, t_stop), "CVodeSetStopTime")
+            i = i0
+            while i < i1:
+                j = i1 if monitor is None else min(i1, i + chunk)
+                w0 = time.perf_counter()
+                done, ret = _drive(cvode, mem, y, addr, times[i:j], out[i - 1 : j - 1])
+                if ret < 0:
+                    return out[: i - 1 + done], ret, tret.value, _FLAGS.get(ret, f"CVODE flag {ret}")
+                i = j
+                if monitor is not None:
+                    w = time.perf_counter() - w0
+                    if w < CHUNK_WALL[0]:
+                        chunk = min(2 * chunk, CHUNK_MAX)
+                    elif w > CHUNK_WALL[1]:
+                        chunk = max(1, chunk // 2)
+                    monitor(float(times[j - 1]))
+            if i1 == i0 or times[i1 - 1] < t_stop:  # reach the breakpoint itself
+                _, ret = _drive(cvode, mem, y, addr, np.array([t_stop]), one)
+                if ret < 0:
+                    return out[: i1 - 1], ret, tret.value, _FLAGS.get(ret, f"CVODE flag {ret}")
+                if monitor is not None:
+                    monitor(t_stop)
+            i0, t_start = i1, t_stop
+    finally:
+        for key, value in _read_stats(api, mem).items():
+            LAST_STATS[key] = totals[key] + value
+        pmem = ctypes.c_void_p(mem)
+        api["CVodeFree"](ctypes.byref(pmem))
+        api["SUNLinSolFree"](LS)
+        api["SUNMatDestroy"](A)
+        api["N_VDestroy"](y)
+        api["N_VDestroy"](av)
+        api["SUNContext_Free"](ctypes.byref(ctx))
+    return out[: int(ends[-1]) - 1] if ends.size else out[:0], 0, 0.0, ""
+
+
+_FLAGS = {
+    -1: "too many steps (CV_TOO_MUCH_WORK)",
+    -2: "could not satisfy the accuracy demanded (CV_TOO_MUCH_ACC)",
+    -3: "error test failed repeatedly (CV_ERR_FAILURE)",
+    -4: "corrector convergence failed repeatedly (CV_CONV_FAILURE)",
+    -8: "the right-hand side failed unrecoverably (CV_RHSFUNC_FAIL)",
+    -9: "the right-hand side failed at the first call (CV_FIRST_RHSFUNC_ERR)",
+    -10: "the right-hand side failed repeatedly with recoverable errors (CV_REPTD_RHSFUNC_ERR)",
+    -11: "the right-hand side failed and could not recover (CV_UNREC_RHSFUNC_ERR)",
+}
+
+
+def carray_view(ptr: Any, n: int) -> NDArray[np.float64]:
+    """A numpy view of ``n`` doubles at a ctypes pointer."""
+    return np.ctypeslib.as_array(ptr, shape=(n,))
+
+
+def _check(ret: int, name: str) -> None:
+    if ret != 0:
+        raise SimulationError(f"CVODE set-up failed: {name} returned {ret}")

@@ -1,0 +1,89 @@
+"""The package's folders are layers in import order: no module imports one of a higher layer.
+
+Every import counts, also one inside a function (a lazy import still reaches up). The package's
+``__init__`` (the public facade) and ``__main__`` are left out.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import dathc
+
+SRC = Path(dathc.__file__).parent
+LAYERS = {
+    "errors": 0,
+    "units": 0,
+    "safefile": 0,
+    "_version": 0,
+    "model": 1,
+    "solvers": 2,
+    "simulation": 3,
+    "io": 4,
+    "paper": 5,
+    "design": 5,
+    "report": 6,
+    "cli": 7,
+}
+
+
+def _module(path: Path) -> str:
+    parts = list(path.relative_to(SRC).with_suffix("").parts)
+    if parts[-1] == "__init__":
+        parts = parts[:-1]
+    return ".".join(["dathc", *parts])
+
+
+def _imports(path: Path) -> list[str]:
+    mod = _module(path)
+    package = mod if path.name == "__init__.py" else mod.rsplit(".", 1)[0]
+    found: list[str] = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            found += [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")[: len(package.split(".")) - (node.level - 1)]
+                target = ".".join(base + ([node.module] if node.module else []))
+            else:
+                target = node.module or ""
+            found.append(target)
+            found += [f"{target}.{a.name}" for a in node.names]
+    return [f for f in found if f.split(".")[0] == "dathc"]
+
+
+def _layer(module: str) -> int | None:
+    parts = module.split(".")
+    return LAYERS.get(parts[1]) if len(parts) > 1 else None
+
+
+def test_every_module_is_in_a_layer() -> None:
+    for path in SRC.rglob("*.py"):
+        mod = _module(path)
+        if mod in ("dathc", "dathc.__main__"):
+            continue
+        assert _layer(mod) is not None, f"{mod}: not in a layer of tests/test_layers.py"
+
+
+def test_no_module_imports_a_higher_layer() -> None:
+    bad = []
+    for path in SRC.rglob("*.py"):
+        mod = _module(path)
+        if mod in ("dathc", "dathc.__main__"):
+            continue
+        own = _layer(mod)
+        assert own is not None
+        for target in _imports(path):
+            other = _layer(target)
+            if other is not None and other > own:
+                bad.append(f"{mod} imports {target}")
+    assert not bad, "\n".join(sorted(set(bad)))
+
+
+def test_the_layers_see_a_reach_up() -> None:
+    """The check itself can fail: a model module importing the CLI is found."""
+    src = "from dathc.cli import main\n"
+    tree = ast.parse(src)
+    node = tree.body[0]
+    assert isinstance(node, ast.ImportFrom) and _layer(node.module or "") == LAYERS["cli"] > LAYERS["model"]
