@@ -13,7 +13,9 @@ Measures, in one run on this machine:
    one compared (equal accuracy);
 3. the accuracy of both against a reference at rtol 1e-9: max |dx2| [mm], and dathc again at the
    loosest rtol that is at least as accurate as the baseline (the equal-accuracy ratio);
-4. the 48-run study in a fresh process (compilation cached on disk), wall time.
+4. the 48-run study in a fresh process (compilation cached on disk), wall time;
+5. the three-stage verification rig (200 s), median, and its cost per simulated second against the
+   two-stage case 8/F1 run.
 
 Usage: ``python benchmarks/bench_model.py [--baseline-rtol 1e-3 3e-4 1e-4] [--repeats 5]``
 """
@@ -38,7 +40,7 @@ import json, sys, time
 import numpy as np
 from dathc.paper import system
 from dathc.solvers.driver import BACKENDS, make_problem
-from dathc.model.state import X2
+from dathc.model.layout import layout
 rtol = float(sys.argv[1])
 sp = system(CASE_NUMBER, "LOAD_NAME")
 # the backend itself, not solver.integrate: the baseline's tolerances lie outside dathc's converged range
@@ -48,7 +50,7 @@ for _ in range(int(sys.argv[3])):
     start = time.perf_counter()
     _, Y, stats = BACKENDS["radau"].integrate(problem)
     times.append(time.perf_counter() - start)
-np.save(sys.argv[2], Y[:, X2])
+np.save(sys.argv[2], Y[:, layout(2).state("x2")])
 print(json.dumps({"seconds": sorted(times)[len(times) // 2], "all": times, "stats": stats}))
 """.replace("CASE_NUMBER", str(CASE)).replace("LOAD_NAME", LOAD)
 
@@ -73,6 +75,25 @@ def _lsoda_median(repeats: int) -> float:
         integrate(sp, method="lsoda")
         out.append(time.perf_counter() - start)
     return statistics.median(out)
+
+
+def _three_stage_median(repeats: int) -> tuple[float, float]:
+    """Median wall time of the three-stage verification rig's 200 s run [s], and the per-simulated-
+    second cost relative to the two-stage case 8/F1 run measured the same way (ratio)."""
+    from dathc.paper import system, three_stage_system
+    from dathc.simulation import simulate
+
+    def median(sp: object) -> float:
+        simulate(sp)  # type: ignore[arg-type]
+        ts = []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            simulate(sp)  # type: ignore[arg-type]
+            ts.append(time.perf_counter() - start)
+        return statistics.median(ts)
+
+    three, two = median(three_stage_system()), median(system(8, "F1"))
+    return three, (three / 200.0) / (two / 100.0)
 
 
 def main() -> None:
@@ -132,6 +153,7 @@ def main() -> None:
             matched = {"rtol": rtol, "median_s": round(statistics.median(ts), 4), "max_dx2_mm": round(err, 5)}
             break
 
+    three_s, three_ratio = _three_stage_median(args.repeats)
     start = time.perf_counter()
     subprocess.run([sys.executable, "-c", "from dathc.paper import study; study()"], check=True, capture_output=True)
     study_s = time.perf_counter() - start
@@ -149,6 +171,8 @@ def main() -> None:
         "speedup_equal_accuracy": round(base / matched["median_s"], 1) if matched else None,
         "speedup_lsoda_vs_baseline": round(base / lsoda, 1),
         "study_48_runs_new_process_s": round(study_s, 2),
+        "three_stage_rig_200s_median_s": round(three_s, 4),
+        "three_stage_cost_per_simulated_s_vs_case8": round(three_ratio, 2),
     }
     print(json.dumps(report, indent=2))
 

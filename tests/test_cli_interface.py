@@ -90,7 +90,7 @@ def test_reproduce_short_form(tmp_path: Path) -> None:
     assert [row["case"] for row in json.loads((out / "summary.json").read_text())] == [3, 8]
     page = (out / "report.html").read_text()
     pngs = sorted((out / "figures").glob("*.png"))
-    assert len(pngs) == 6
+    assert len(pngs) == 7  # six of the paper's figures and the three-stage runaway
     for p in pngs:
         assert p.read_bytes().startswith(PNG)
         assert f"figures/{p.name}" in page and f"figures/{p.name}" in (out / "report.md").read_text()

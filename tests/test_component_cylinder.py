@@ -12,28 +12,46 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import numpy as np
 import pytest
 
 from dathc.errors import DesignError
 from dathc.model.components.cylinder import (
     CylinderParameters,
+    chamber_volumes,
+    displacement_flows,
     friction,
-    hydraulic_forces,
+    hydraulic_force,
     stop_force,
-    volume_rates,
-    volumes,
 )
 
 Q = math.pi / 4
 S1, S2, S3, S4 = Q * 0.0288, Q * 0.0084, Q * 0.0196, Q * 0.0132
 V10 = 0.5e-3
 V20 = 0.911 * S2 + 0.848 * S4 + 0.5e-3  # 6.010181e-3 + 8.791433e-3 + 5e-4 = 1.5301614e-2 m^3
+
+
+# The paper's two-stage forms (Eqs. 1-2, 21-24) of the array functions: bores B = (S1 + S3, S3),
+# pistons A = (S1, S3), annuli C = (S2, S4).
+def volumes(x1: float, x2: float, S1: float, S2: float, S3: float, S4: float, V10: float, V20: float):  # type: ignore[no-untyped-def]
+    return chamber_volumes(np.array([x1, x2]), np.array([S1 + S3, S3]), np.array([S2, S4]), V10, V20)
+
+
+def volume_rates(v1: float, v2: float, S1: float, S2: float, S3: float, S4: float):  # type: ignore[no-untyped-def]
+    return displacement_flows(np.array([v1, v2]), np.array([S1, S3]), np.array([S2, S4]))
+
+
+def hydraulic_forces(p1: float, p2: float, S1: float, S2: float, S3: float, S4: float):  # type: ignore[no-untyped-def]
+    piston, annulus = np.array([S1, S3]), np.array([S2, S4])
+    return hydraulic_force(0, p1, p2, piston, annulus), hydraulic_force(1, p1, p2, piston, annulus)
+
+
 K, C, DC = 1e9, 2e6, 1e-4  # stop stiffness, damping, damping ramp (defaults)
 
 
 @pytest.fixture(scope="module")
 def case8() -> CylinderParameters:
-    return CylinderParameters(0.220, 0.200, 0.140, 0.080)
+    return CylinderParameters.two_stage(0.220, 0.200, 0.140, 0.080)
 
 
 def test_areas_of_case_8(case8: CylinderParameters) -> None:
@@ -189,10 +207,80 @@ def test_paper_sign_of_eq_29_past_the_ramp() -> None:
 def test_validation_names_the_field(kw: dict[str, float], match: str) -> None:
     args = {"d1": 0.220, "d2": 0.200, "d3": 0.140, "d4": 0.080} | kw
     with pytest.raises(DesignError, match=match) as info:
-        CylinderParameters(**args)
+        CylinderParameters.two_stage(**args)
     assert "\n" not in str(info.value)
 
 
 def test_frozen(case8: CylinderParameters) -> None:
     with pytest.raises(dataclasses.FrozenInstanceError):
         case8.m1 = 1.0  # type: ignore[misc]
+
+
+# Three stages: d = 250, 240, 200, 180, 160, 110 mm (the verification rig of dathc.model.tables).
+# B = pi/4 (0.0625, 0.04, 0.0256) = (4.9087385e-2, 3.1415927e-2, 2.0106193e-2) m^2,
+# A = pi/4 (0.0625 - 0.04, 0.04 - 0.0256, 0.0256) = (1.7671459e-2, 1.1309734e-2, 2.0106193e-2),
+# C = pi/4 (0.0625 - 0.0576, 0.04 - 0.0324, 0.0256 - 0.0121) = (3.8484510e-3, 5.9690260e-3, 1.0602875e-2).
+THREE = CylinderParameters(
+    diameters=(0.250, 0.240, 0.200, 0.180, 0.160, 0.110), strokes=(0.65, 0.65, 0.65), masses=(100.0, 70.0, 60.0)
+)
+
+
+def test_three_stage_arrays() -> None:
+    arr = THREE.stage_arrays()
+    assert arr["bore"] == pytest.approx([4.9087385e-2, 3.1415927e-2, 2.0106193e-2], rel=1e-7)
+    assert arr["piston"] == pytest.approx([1.7671459e-2, 1.1309734e-2, 2.0106193e-2], rel=1e-7)
+    assert arr["annulus"] == pytest.approx([3.8484510e-3, 5.9690260e-3, 1.0602875e-2], rel=1e-7)
+    assert THREE.V20 == pytest.approx(0.65 * (3.8484510e-3 + 5.9690260e-3 + 1.0602875e-2) + 0.5e-3, rel=1e-7)
+    assert THREE.coulomb_friction == (2000.0, 1500.0, 1500.0) and THREE.stop_stiffness == (1e9,) * 3
+
+
+def test_three_stage_volumes_and_forces() -> None:
+    arr = THREE.stage_arrays()
+    x = np.array([0.65, 0.9, 1.0])  # stage 1 out, stage 2 0.25 m in stage 1, stage 3 0.1 m in stage 2
+    V1, V2 = chamber_volumes(x, arr["bore"], arr["annulus"], 0.5e-3, THREE.V20)
+    assert V1 == pytest.approx(0.65 * 4.9087385e-2 + 0.25 * 3.1415927e-2 + 0.1 * 2.0106193e-2 + 0.5e-3, rel=1e-7)
+    assert V2 == pytest.approx(THREE.V20 - 0.65 * 3.8484510e-3 - 0.25 * 5.9690260e-3 - 0.1 * 1.0602875e-2, rel=1e-7)
+    # p1 = 10 MPa, p2 = 1 MPa: stage k gets p1 A_k - p2 C_k + p2 C_(k+1)
+    F = [hydraulic_force(k, 10e6, 1e6, arr["piston"], arr["annulus"]) for k in range(3)]
+    assert F == pytest.approx(
+        [176714.59 - 3848.451 + 5969.026, 113097.34 - 5969.026 + 10602.875, 201061.93 - 10602.875]
+    )
+    # the rates are the derivative of the volumes
+    v = np.array([0.01, 0.03, -0.02])
+    dt = 1e-6
+    a = chamber_volumes(x, arr["bore"], arr["annulus"], 0.5e-3, THREE.V20)
+    b = chamber_volumes(x + v * dt, arr["bore"], arr["annulus"], 0.5e-3, THREE.V20)
+    rates = displacement_flows(v, arr["piston"], arr["annulus"])
+    assert rates == pytest.approx(((b[0] - a[0]) / dt, (b[1] - a[1]) / dt), rel=1e-6)
+
+
+def test_the_stage_forces_balance_a_rigid_cylinder() -> None:
+    """All stages locked together: the net pressure force is p1 B_1 - p2 C_1, the two-stage Eq. 1 + Eq. 2."""
+    arr = THREE.stage_arrays()
+    total = sum(hydraulic_force(k, 7e6, 2e6, arr["piston"], arr["annulus"]) for k in range(3))
+    assert total == pytest.approx(7e6 * arr["bore"][0] - 2e6 * arr["annulus"][0], rel=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [
+        ({"strokes": ()}, r"^cylinder\.strokes: give 3 values, one per stage \(no default for 3 stages\)$"),
+        ({"masses": (1.0, 2.0)}, r"^cylinder\.masses: expected 3 values \(one per stage\), got 2$"),
+        ({"coulomb_friction": (1.0, -2.0, 1.0)}, r"^cylinder\.coulomb_friction\[1\] = -2 must be greater than zero$"),
+        ({"diameters": (0.25, 0.24, 0.2, 0.21, 0.16, 0.11)}, r"^d4 = 210 mm must be smaller than d3 = 200 mm"),
+    ],
+)
+def test_three_stage_validation_names_the_field(kw: dict[str, object], match: str) -> None:
+    args: dict[str, object] = {
+        "diameters": THREE.diameters,
+        "strokes": THREE.strokes,
+        "masses": THREE.masses,
+    } | kw
+    with pytest.raises(DesignError, match=match):
+        CylinderParameters(**args)  # type: ignore[arg-type]
+
+
+def test_two_stage_names_read_the_stage_tuples(case8: CylinderParameters) -> None:
+    assert (case8.d1, case8.d4, case8.x1max, case8.x12max, case8.m1, case8.m2) == (0.22, 0.08, 0.911, 0.848, 120, 60)
+    with pytest.raises(DesignError, match="two stages; this cylinder has 3"):
+        _ = THREE.x1max

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import tomllib
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -27,8 +28,18 @@ def _params(sp):  # type: ignore[no-untyped-def]
     return pack(sp)
 
 
-def test_every_parameter_has_a_key() -> None:
+def test_every_parameter_has_a_key(monkeypatch: pytest.MonkeyPatch) -> None:
     assert all_fields_covered() == []
+    assert "pilot_check" in SECTIONS  # the second kind of load-holding valve (tests/test_system_files_holding.py)
+    # the cylinder's stage tuples are reached by their list keys, each with its two-stage keys
+    from dathc.io import config_keys
+
+    lists = dict(config_keys.STAGE_LISTS)
+    stop = lists.pop("stop_damping")
+    monkeypatch.setattr(config_keys, "STAGE_LISTS", lists)
+    assert all_fields_covered() == ["cylinder.stop_damping"]
+    lists["stop_damping"] = replace(stop, two_stage=("c01", "c23"))
+    assert all_fields_covered() == ["cylinder.c23 (stop_damping)"]
 
 
 def test_empty_file_is_the_paper_rig_case8_F1() -> None:
@@ -71,6 +82,8 @@ def test_resolved_text_reads_back_exactly() -> None:
     sp, s = system_from_dict(tomllib.loads(example_system_text()))
     text = resolved_toml(sp, s)
     assert "version" in text and "rtol" in text and 't_end = "100 s"' in text
+    # the paper's counterbalance rig resolves as before the choice of valve: no [load_holding], no [pilot_check]
+    assert "\n[counterbalance]\n" in text and "[load_holding]" not in text and "[pilot_check]" not in text
     sp2, s2 = system_from_dict(tomllib.loads(text))
     assert (_params(sp2) == _params(sp)).all()
     assert sp2.command == sp.command and s2.rtol == s.rtol and s2.dt_out == s.dt_out
@@ -88,6 +101,18 @@ def test_resolved_text_reads_back_exactly() -> None:
         ({"supply": {"p_k3": "inf MPa"}}, "supply.p_k3"),
         ({"pump": {"speed": "fast"}}, "pump.speed: expected a shaft speed"),
         ({"cylinder": {"d1": True}}, "cylinder.d1: expected a number"),
+        ({"cylinder": {"d1": ["220 mm"]}}, "cylinder.d1: expected a number or a string with a unit"),
+        (
+            {"cylinder": {"diameters": ["220 mm", "200 mm", "140 mm", "21 MPa"]}},
+            "cylinder.diameters[3]: expected a length",
+        ),
+        (
+            {"cylinder": {"diameters": ["220 mm", "200 mm", "140 mm", "150 mm"]}},
+            "cylinder.diameters: d4 = 150 mm must be",
+        ),
+        ({"cylinder": {"strokes": "911 mm"}}, "cylinder.strokes: expected a list, one value per stage"),
+        ({"cylinder": {"masses": ["1 kg"]}}, "cylinder.masses: expected 2 values (one per stage), got 1"),
+        ({"cylinder": {"masses": ["1 kg", "2 kg"], "m2": "2 kg"}}, "cylinder.m2 and cylinder.masses: give the masses"),
         ({"beam": {"G": "-5 kN"}}, "beam.G"),
         ({"command": {"points": [[0, 1.0], [10, 2.0]]}}, "command.points[1]: value 2 must lie in [-1, 1]"),
         ({"solver": {"rtol": 0.5}}, "solver.rtol"),
@@ -98,6 +123,18 @@ def test_bad_values_name_the_key(doc: dict, message: str) -> None:  # type: igno
         system_from_dict(doc)
     text = str(err.value)
     assert message in text and "\n" not in text
+
+
+def test_three_stage_example_resolves_and_reads_back_exactly() -> None:
+    sp, s = system_from_dict(tomllib.loads(example_system_text(stages=3)))
+    assert sp.cylinder.n_stages == 3 and (sp.beam.x_o1, sp.beam.y_o1) == (1.2, -0.6)
+    text = resolved_toml(sp, s)
+    assert 'diameters = ["250 mm", "240 mm", "200 mm", "180 mm", "160 mm", "110 mm"]' in text
+    assert 'x_o1 = "1200 mm"' in text and "\nd1 = " not in text
+    assert 't_end = "200 s"' in text and "points = [[0.0, 1.0], [80.0, 1.0], [80.0, -0.2], [200.0, -0.2]]" in text
+    sp2, s2 = system_from_dict(tomllib.loads(text))
+    assert sp2 == sp and (s2.rtol, s2.dt_out, s2.t_end) == (s.rtol, s.dt_out, sp.command.t_end)
+    assert resolved_toml(sp2, s2) == text
 
 
 def test_missing_and_malformed_files(tmp_path: Path) -> None:

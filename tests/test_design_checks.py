@@ -151,3 +151,55 @@ def test_steel_mass() -> None:
     # = 7850 * 1.6 * 0.785398 * (0.009681 + 0.0204 + 0.0064) = 9864.6 * 0.036481 = 359.87 kg
     m = ck.steel_mass(1.6, 0.241, 0.22, 0.2, 0.14, 0.08, 7850.0)
     assert m == pytest.approx(359.87, abs=0.05)
+
+
+def _finite_difference_buckling_n(EI: list[float], lengths: list[float], n: int = 6000) -> float:
+    # as _finite_difference_buckling, with the stiffness of the segment each node lies in
+    L = sum(lengths)
+    h = L / n
+    x = np.arange(1, n) * h
+    edges = np.cumsum(lengths)[:-1]
+    r = np.sqrt(np.asarray(EI)[np.searchsorted(edges, x, side="right")])
+    diag = 2.0 * r**2 / h**2
+    off = -r[:-1] * r[1:] / h**2
+    return float(eigh_tridiagonal(diag, off, select="i", select_range=(0, 0), eigvals_only=True)[0])
+
+
+@pytest.mark.parametrize(
+    ("EI1", "EI2", "a", "b"), [(5.6e6, 4.1e5, 2.5, 0.85), (1e6, 8e6, 1.0, 3.0), (3e5, 3e4, 0.3, 2.0)]
+)
+def test_n_segment_column_of_two_segments_is_the_two_segment_column(EI1: float, EI2: float, a: float, b: float) -> None:
+    two = ck.stepped_column_critical_load(EI1, EI2, a, b)
+    assert ck.stepped_column_critical_load_n([EI1, EI2], [a, b]) == pytest.approx(two, rel=1e-14)
+    # a zero-length segment changes nothing; a segment split in two changes nothing
+    assert ck.stepped_column_critical_load_n([EI1, 9e9, EI2], [a, 0.0, b]) == pytest.approx(two, rel=1e-12)
+    assert ck.stepped_column_critical_load_n([EI1, EI2, EI2], [a, b / 3, 2 * b / 3]) == pytest.approx(two, rel=1e-12)
+
+
+def test_n_segment_column_uniform_limit_is_euler() -> None:
+    # pi^2 EI / L^2 = 9.8696 * 1e5 / 3^2 = 109662 N for any split
+    P = ck.stepped_column_critical_load_n([1e5, 1e5, 1e5], [0.5, 1.0, 1.5])
+    assert P == pytest.approx(math.pi**2 * 1e5 / 9.0, rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("EI", "lengths"),
+    [
+        ([5.6e6, 1.2e6, 2.4e5], [1.7, 0.65, 0.65]),  # a three-stage cylinder: tube 1, tube 2, rod 3
+        ([2e6, 3e5, 2e6], [1.0, 1.0, 1.0]),  # weak in the middle
+        ([8e6, 4e6, 1e6, 2.5e5], [1.2, 0.5, 0.5, 0.5]),  # four stages
+    ],
+)
+def test_n_segment_column_against_finite_differences(EI: list[float], lengths: list[float]) -> None:
+    P = float(ck.stepped_column_critical_load_n(EI, lengths))
+    assert P == pytest.approx(_finite_difference_buckling_n(EI, lengths), rel=2e-3)
+    assert math.pi**2 * min(EI) / sum(lengths) ** 2 < P < math.pi**2 * max(EI) / sum(lengths) ** 2
+
+
+def test_n_segment_column_vectorised() -> None:
+    EI1 = np.array([1e5, 2e6, 4e6])
+    P = ck.stepped_column_critical_load_n([EI1, EI1 / 4, EI1 / 4], [1.0, 0.5, 0.5])
+    u = math.acos(1.0 / math.sqrt(3.0))  # the closed form of test_stepped_column_closed_form, L = 2
+    np.testing.assert_allclose(P, 4 * u**2 * EI1 / 4.0, rtol=1e-9)
+    with pytest.raises(ValueError, match="as many stiffnesses as lengths"):
+        ck.stepped_column_critical_load_n([1e5, 1e5], [1.0])

@@ -190,3 +190,125 @@ def test_verify_says_what_it_simulated(tmp_path: Path) -> None:
     ) in text
     assert text.index("simulated the requirements' rig") < text.index("screen versus full simulation")
     assert "not erected: the cylinder is fully extended (500 + 848 mm)" in text
+
+
+# N stages (stages = N in the file) ------------------------------------------------------------
+
+
+@pytest.fixture()
+def example3(tmp_path: Path) -> Path:
+    p = tmp_path / "req3.toml"
+    p.write_text(example_requirements_text("req3.toml", 3))
+    return p
+
+
+def _stage_variant(tmp_path: Path, n: int, old: str, new: str) -> Path:
+    text = example_requirements_text("req.toml", n)
+    assert old in text
+    p = tmp_path / f"req{n}.toml"
+    p.write_text(text.replace(old, new, 1))
+    return p
+
+
+def test_three_stage_table(example3: Path) -> None:
+    r = _run(str(example3), "--top", "3")
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    assert lines[0] == "3 of 265 3-stage designs that meet C1 < C2 < C3 pass every check; best 3 by mass"
+    assert "780307 nestings of 6 diameters" in " ".join(r.stdout.split())
+    assert "│ 1 │ 250/220/200/160/140/56 │ 196.6 │  C2-C1 +2.4 │ dC +2% │" in r.stdout
+    assert max(len(line) for line in lines) <= 80
+    legend = " ".join(r.stdout[r.stdout.index("└") :].split())
+    assert "design: d1/d2/.../d6, barrel bore to stage-3 rod" in legend
+    assert "pair margin: the smallest C(k+1) - C(k), must be > 0 for the constraint C1 < C2 < C3" in legend
+
+
+def test_three_stage_wide_table_names_every_stage_check(example3: Path) -> None:
+    r = _run(str(example3), "--top", "1", "--wide")
+    assert r.returncode == 0, r.stderr
+    for short in ("dC", "push3", "closed", "tube2", "t_wall2", "buckl", "t_down"):
+        assert f" {short} " in r.stdout
+    legend = " ".join(r.stdout[r.stdout.index("└") :].split())
+    assert "push3: stage-3 thrust margin" in legend and "t_wall2: stage-2 tube wall margin" in legend
+
+
+def test_three_stage_json_is_si(example3: Path) -> None:
+    r = _run(str(example3), "--json", "--top", "2")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["stages"] == 3 and out["strokes"] == pytest.approx([0.65] * 3) and out["dead_length"] == 0.25
+    assert out["tree"]["nestings"] == 780307 and out["tree"]["meeting_constraint"] == out["candidates"] == 265
+    assert out["load"]["L0"] == pytest.approx(1.05907, abs=1e-5) and len(out["load"]["angles"]) == 4
+    top = out["top"][0]
+    assert [top[f"d{k}"] for k in range(1, 7)] == pytest.approx([0.25, 0.22, 0.2, 0.16, 0.14, 0.056])
+    assert "d7" not in top and {"push3", "tube_wall2", "closed_length"} <= set(top["checks"])
+    assert top["metrics"]["C3"] > top["metrics"]["C2"] > top["metrics"]["C1"] > 0
+
+
+def test_three_stage_why(example3: Path) -> None:
+    r = _run(str(example3), "--why", "250", "220", "200", "160", "140", "63")
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    assert lines[0] == "3 stages: d1 = 250 mm, d2 = 220 mm, d3 = 200 mm, d4 = 160 mm, d5 = 140 mm, d6 = 63 mm"
+    assert "  pass  stroke    closed_length margin    +18%: closed length: largest stage stroke 650" in r.stdout
+    assert "  pass  force     push3         margin   +358%: stage 3 pushes 323.3 kN" in r.stdout
+    assert lines[-1] == "verdict: FEASIBLE, passes every check"
+    msg = _one_line_error(_run(str(example3), "--why", "220", "200", "140", "80"))
+    assert "design: --why takes 6 diameters d1 d2 d3 d4 d5 d6 for stages = 3, got 4" in msg
+    msg = _one_line_error(_run(str(example3), "--why", "250", "220", "200", "160", "170", "63"))
+    assert "d5 = 170 mm" in msg
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "fragment"),
+    [
+        ("stages = 3 ", "stages = 9 ", "stages: expected a whole number from 2 to 6 (the cylinder's stages), got 9"),
+        ('total = "1950 mm"', 'x1max = "650 mm"', "stroke.x1max: for stages = 2; with stages = 3 give stroke.strokes"),
+        ('dead_length = "250 mm"', "", "stroke.dead_length: required key is missing"),
+        ('total = "1950 mm"', 'total = "1950"', "stroke.total: "),
+    ],
+)
+def test_bad_three_stage_file(tmp_path: Path, old: str, new: str, fragment: str) -> None:
+    assert fragment in _one_line_error(_run(str(_stage_variant(tmp_path, 3, old, new))))
+
+
+def test_four_stages_say_no_nesting_meets_the_constraint(tmp_path: Path) -> None:
+    p = tmp_path / "req4.toml"
+    p.write_text(example_requirements_text("req4.toml", 4))
+    r = _run(str(p), "--top", "3")
+    assert r.returncode == 1, r.stderr
+    lines = r.stdout.splitlines()
+    assert lines[0] == "no feasible design: no 4-stage standard nesting meets C1 < C2 < C3 < C4"
+    text = " ".join(r.stdout.split())
+    assert "6302591 nestings of 8 diameters" in text and "smallest relative pair margin of -23.5%" in text
+    assert "closest designs (of the 20002 nearest the constraint) and the checks they fail" in text
+    assert "220/200/180/160/125/100/90/50 │ 206.7 │ C2-C1 -12.6 │ lambda -0.52" in r.stdout
+    assert max(len(line) for line in lines) <= 80
+
+
+def test_three_stage_out_csv(example3: Path, tmp_path: Path) -> None:
+    path = tmp_path / "all3.csv"
+    r = _run(str(example3), "--out", str(path), "--top", "1")
+    assert r.returncode == 0, r.stderr
+    df = pd.read_csv(path)
+    assert len(df) == 265 and {"d6", "margin_push3", "margin_closed_length", "mass3"} <= set(df.columns)
+    assert df["feasible"].sum() == 3
+
+
+def test_three_stage_verify(example3: Path) -> None:
+    r = _run(str(example3), "--verify", "1", "--top", "1", "--json")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["verify_rig"].startswith("simulated the requirements' rig: 3 stages, strokes 650 + 650 + 650 mm")
+    (v,) = out["verify"]
+    assert v["d6"] == pytest.approx(0.056) and len(v["masses"]) == 3
+    assert v["error"] is None, v["error"]
+    assert v["agrees"] == (v["erected"] and not v["overspeed_descent"])
+
+
+def test_three_stage_no_feasible_design_lists_the_closest(tmp_path: Path) -> None:
+    r = _run(str(_stage_variant(tmp_path, 3, 'erect_max = "60 s"', 'erect_max = "20 s"')), "--top", "2")
+    assert r.returncode == 1, r.stderr
+    text = " ".join(r.stdout.split())
+    assert text.startswith("no feasible design: none of the 265 3-stage designs that meet C1 < C2 < C3 passes")
+    assert "closest designs and the checks they fail" in text and "erect_time" in text

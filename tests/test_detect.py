@@ -27,7 +27,7 @@ def test_healthy_stage2_alone_is_not_flagged() -> None:
     n = 1000
     q2 = np.full(n, 1e-3)
     v2 = np.where(np.arange(n) * 0.01 >= 1.0, -q2 / S4, 0.0)
-    out = detect(_series(np.zeros(n), v2, q2), S2, S4, PHI_MAX)
+    out = detect(_series(np.zeros(n), v2, q2), (S2, S4), PHI_MAX)
     assert out["erected"] and not out["overspeed_descent"]
     assert out["peak_retraction_speed"] == pytest.approx(1e-3 / S4)
 
@@ -38,7 +38,7 @@ def test_runaway_faster_than_inflow_is_flagged() -> None:
     q2 = np.full(n, 1e-3)
     v2 = np.where(t >= 1.0, -q2 / S2, 0.0)
     v2[(t >= 5.0) & (t < 5.5)] = -5 * q2[0] / min(S2, S4)
-    out = detect(_series(np.zeros(n), v2, q2), S2, S4, PHI_MAX)
+    out = detect(_series(np.zeros(n), v2, q2), (S2, S4), PHI_MAX)
     assert out["overspeed_descent"] and out["flow_excess"] and not out["stage1_reversal"]
     assert out["onset_time"] == pytest.approx(5.0)
 
@@ -50,10 +50,10 @@ def test_stage1_reversal_is_flagged_and_a_bounce_is_not() -> None:
     v2 = np.where(t >= 1.0, -0.05, 0.0)
     bounce = np.zeros(n)
     bounce[(t >= 3.0) & (t < 3.05)] = 0.01  # 0.5 mm rebound off a stop
-    assert not detect(_series(bounce, v2, q2), S2, S4, PHI_MAX)["overspeed_descent"]
+    assert not detect(_series(bounce, v2, q2), (S2, S4), PHI_MAX)["overspeed_descent"]
     rev = np.zeros(n)
     rev[(t >= 4.0) & (t < 5.0)] = 0.03  # 30 mm outward against the command
-    out = detect(_series(rev, v2, q2), S2, S4, PHI_MAX)
+    out = detect(_series(rev, v2, q2), (S2, S4), PHI_MAX)
     assert out["stage1_reversal"] and out["overspeed_descent"]
     assert out["stage1_reversal_distance"] == pytest.approx(0.03, rel=0.05)
     assert 4.0 < out["onset_time"] < 4.3
@@ -63,7 +63,7 @@ def test_not_erected() -> None:
     n = 300
     d = _series(np.zeros(n), np.zeros(n), np.zeros(n))
     d["phi"] = np.minimum(d["phi"], math.radians(40))
-    out = detect(d, S2, S4, PHI_MAX)
+    out = detect(d, (S2, S4), PHI_MAX)
     assert not out["erected"] and out["max_angle_deg"] == pytest.approx(40, abs=0.5)
 
 

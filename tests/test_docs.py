@@ -21,9 +21,20 @@ def test_parameter_page_is_up_to_date() -> None:
     assert (DOCS / "parameters.md").read_text(encoding="utf-8").strip() == parameter_table_markdown().strip()
 
 
-def test_nomenclature_names_real_code() -> None:
-    import dathc.model.state as state
+def test_nomenclature_states_are_generated_from_the_layout() -> None:
+    from dathc.model.layout import nomenclature_markdown
 
     text = (DOCS / "nomenclature.md").read_text(encoding="utf-8")
-    for slot in ("X1", "X2", "P1", "P2", "P_A", "P_B"):
-        assert f"`{slot}`" in text and hasattr(state, slot)
+    start = text.index("<!-- generated: dathc.model.layout.nomenclature_markdown(2) -->")
+    end = text.index("<!-- end generated -->")
+    assert text[start:end].split("\n", 1)[1].strip() == nomenclature_markdown(2).strip()
+
+
+def test_no_slot_is_numbered_by_hand() -> None:
+    """Slots come from the declarations: no module assigns a bare integer to a slot name."""
+    import re
+
+    src = Path(__file__).resolve().parent.parent / "src" / "dathc"
+    pattern = re.compile(r"^(X\d|V\d|P_?[A-Z0-9]+|CHI\d|XS|K_[A-Z0-9_]+|N_STATES|N_PARAMS)\s*(,.*)?=\s*\d", re.M)
+    bad = [f"{p.name}: {m.group(0)}" for p in src.rglob("*.py") for m in pattern.finditer(p.read_text())]
+    assert not bad, bad

@@ -91,6 +91,11 @@ def test_bare_number_for_a_dimensional_key_needs_a_unit() -> None:
     assert _sys_error({"beam": {"G": 58379.8}}) == 'beam.G: give a unit, for example "58.4 kN"'
     assert _sys_error({"cylinder": {"d1": "220"}}) == 'cylinder.d1: give a unit, for example "220 mm"'
     assert _sys_error({"solver": {"t_end": 60}}) == 'solver.t_end: give a unit, for example "100 s"'
+    assert (
+        _sys_error({"cylinder": {"strokes": [911, "848 mm"]}})
+        == 'cylinder.strokes[0]: give a unit, for example "911 mm"'
+    )
+    assert _sys_error({"cylinder": {"masses": ["1 kg", 60]}}) == 'cylinder.masses[1]: give a unit, for example "120 kg"'
     assert _req_error("stroke", "x1max", 911) == 'stroke.x1max: give a unit, for example "911 mm"'
     assert _req_error("force", "max_pressure", 21) == 'force.max_pressure: give a unit, for example "21 MPa"'
     # dimensionless keys and the [time in s, command] points keep bare numbers
@@ -109,10 +114,16 @@ def test_bare_number_for_a_dimensional_key_needs_a_unit() -> None:
 
 
 def test_shipped_examples_give_every_dimensional_value_a_unit() -> None:
-    system = tomllib.loads(example_system_text())
-    for section, specs in SECTIONS.items():
-        for key, value in system[section].items():
-            assert isinstance(value, str) != specs[key].dimensionless, (section, key, value)
+    from dathc.io.config_keys import STAGE_LISTS
+
+    for stages in (2, 3):
+        system = tomllib.loads(example_system_text(stages=stages))
+        for section, specs in SECTIONS.items():
+            for key, value in system[section].items():
+                if section == "cylinder" and key in STAGE_LISTS:
+                    assert stages == 3 and value and all(isinstance(v, str) for v in value), (key, value)
+                else:
+                    assert isinstance(value, str) != specs[key].dimensionless, (section, key, value)
     req = tomllib.loads(example_requirements_text())
     for section, table in req.items():
         for key, value in table.items():
@@ -157,6 +168,15 @@ def test_cli_diameters_keep_bare_millimetres(capsys: pytest.CaptureFixture[str])
         ({"cylinder": {"d1": "1" * 100_000}}, "cylinder.d1: a text of 100000 characters is too long for a value"),
         ({"cylinder": {"d1": "0" * 61 + "1 mm"}}, "at most 64"),
         ({"supply": {"p_k3": "2,1"}}, 'supply.p_k3: "2,1" contains a comma'),
+        (
+            {"cylinder": {"diameters": ["220,5 mm", "200 mm", "140 mm", "80 mm"]}},
+            'cylinder.diameters[0]: "220,5 mm" contains a comma; use a decimal point ("220.5 mm")',
+        ),
+        ({"cylinder": {"strokes": ["1 m", "0.5 m + 1 m"]}}, 'no arithmetic), got "0.5 m + 1 m"'),
+        (
+            {"cylinder": {"masses": ["1" * 100_000, "1 kg"]}},
+            "cylinder.masses[0]: a text of 100000 characters is too long",
+        ),
     ],
 )
 def test_misreadings_are_refused(doc: dict[str, Any], fragment: str) -> None:
@@ -188,6 +208,7 @@ def test_integers_beyond_float_range(tmp_path: Path) -> None:
     big = 10**400
     assert "cylinder.d1: an integer of 401 digits is too large" in _sys_error({"cylinder": {"d1": big}})
     assert "fluid.eps: an integer of 401 digits is too large" in _sys_error({"fluid": {"eps": big}})
+    assert "cylinder.strokes[1]: an integer of 401 digits" in _sys_error({"cylinder": {"strokes": ["1 m", big]}})
     assert "force.efficiency: an integer of 401 digits is too large" in _req_error("force", "efficiency", big)
     assert "objective.top" in _req_error("objective", "top", big)
     path = tmp_path / "big.toml"
@@ -243,6 +264,14 @@ def test_every_key_has_a_physical_range() -> None:
         ({"fluid": {"eps": 1000}}, "fluid.eps: 1000 must lie in (0, 1]"),
         ({"pump": {"volumetric_efficiency": 95}}, "pump.volumetric_efficiency: 95 must lie in (0, 1]"),
         ({"cylinder": {"d1": "220 parsec"}}, "mm must lie in [1, 5000] mm"),
+        (
+            {"cylinder": {"diameters": ["220 mm", "200 mm", "140 mm", "0.5 mm"]}},
+            "cylinder.diameters[3]: 0.5 mm must lie in [1, 5000] mm",
+        ),
+        (
+            {"cylinder": {"coulomb_friction": ["1 GN", "1 kN"]}},
+            "cylinder.coulomb_friction[0]: 1e9 N must lie in (0, 1e7] N",
+        ),
         ({"pump": {"speed": "1e6 rpm"}}, "pump.speed: 1e6 rpm must lie in [1, 20000] rpm"),
         ({"supply": {"p_k4": "5 MPa", "p_k3": "3 MPa"}}, "supply.p_k4: 5 MPa must be below supply.p_k3 = 3 MPa"),
         ({"beam": {"x_g": "1 km"}}, "beam.x_g: 1e6 mm must lie in [-100000, 100000] mm"),

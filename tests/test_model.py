@@ -10,11 +10,15 @@ import numpy as np
 import pytest
 
 from dathc.model.components.beam import STANDARD_GRAVITY
-from dathc.model.components.cylinder import volumes
-from dathc.model.state import N_STATES, P1, P2, X1, X2
+from dathc.model.components.cylinder import chamber_volumes
+from dathc.model.layout import layout
 from dathc.paper import run, system
 from dathc.simulation.result import COLUMNS, SimulationResult
 from dathc.solvers.driver import integrate
+
+LAY = layout(2)
+N_STATES = LAY.n_states
+P1, P2, X1, X2 = (LAY.state(n) for n in ("p1", "p2", "x1", "x2"))
 
 
 @pytest.fixture(scope="module")
@@ -49,12 +53,14 @@ def test_oil_volume_balance(case_number: int, load: str) -> None:
     from dathc.model.components.fluid import effective_bulk_modulus
 
     sp = system(case_number, load)
-    a, cy, fl = sp.cylinder.areas, sp.cylinder, sp.fluid
+    cy, fl = sp.cylinder, sp.fluid
+    arr = cy.stage_arrays()
     t, Y, D = integrate(sp, audit=True, dt_out=0.001)
-    V1, V2 = volumes(Y[:, X1], Y[:, X2], a.S1, a.S2, a.S3, a.S4, cy.V10, cy.V20)
+    vols = [chamber_volumes(y[0:4:2].copy(), arr["bore"], arr["annulus"], cy.V10, cy.V20) for y in Y]
+    V1, V2 = np.array(vols).T
     Q1, Q2, C1, C2 = Y[:, N_STATES:].T
-    for Q, V, C, p, col in ((Q1, V1, C1, Y[:, P1], 2), (Q2, V2, C2, Y[:, P2], 3)):
-        throughput = np.trapezoid(np.abs(D[:, N_STATES + col]), t)
+    for Q, V, C, p, col in ((Q1, V1, C1, Y[:, P1], "q1"), (Q2, V2, C2, Y[:, P2], "q2")):
+        throughput = np.trapezoid(np.abs(D[:, LAY.output(col)]), t)
         assert throughput > 1e-3  # litres of oil moved, so the check is not vacuous
         assert np.abs(Q - (V - V[0]) - C).max() / throughput < 1e-6
         g = V / np.array([effective_bulk_modulus(x, fl.beta, fl.p_low, fl.dp_low, fl.eps) for x in p])
@@ -182,5 +188,5 @@ def test_breakpoints_between_samples_are_honoured() -> None:
     _, Yl, _ = integrate(sp, method="lsoda")
     assert t[-1] == pytest.approx(4.0) and len(t) == 401
     assert np.max(np.abs(Yc[:, X2] - Yl[:, X2])) < 1e-6
-    u = Dc[:, N_STATES + 9]
+    u = Dc[:, LAY.output("u")]
     assert u[200] == 1.0 and u[201] == -0.5  # 2.00 s before the step, 2.01 s after it

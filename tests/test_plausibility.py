@@ -11,8 +11,7 @@ from dathc.simulation.plausibility import PlausibilityLimits, check, limits, pea
 
 LIM = PlausibilityLimits(
     valve_setting=21e6,
-    x1max=0.911,
-    x12max=0.848,
+    strokes=(0.911, 0.848),
     phi_max=math.pi / 2,
     stroke_tolerance=2e-3,
     angle_tolerance=math.radians(0.3),

@@ -20,7 +20,7 @@ from dathc.solvers import driver as solver
 
 def _stiff_contacts():  # type: ignore[no-untyped-def]
     sp = system(8, "F1")
-    return dataclasses.replace(sp, cylinder=dataclasses.replace(sp.cylinder, K01=1e15))
+    return dataclasses.replace(sp, cylinder=dataclasses.replace(sp.cylinder, stop_stiffness=(1e15, 1e9)))
 
 
 def test_wall_time_budget_stops_a_stiff_run_and_progress_is_reported() -> None:
@@ -143,7 +143,9 @@ def test_failure_advice_names_the_stiff_parameters() -> None:
     assert "tighter" not in solver._failure_advice(sp, solver.RTOL_MIN)
     sp = system(8, "F1")
     sp = dataclasses.replace(
-        sp, pdcv=dataclasses.replace(sp.pdcv, p_tr=0.05), cylinder=dataclasses.replace(sp.cylinder, K12=1e13)
+        sp,
+        pdcv=dataclasses.replace(sp.pdcv, p_tr=0.05),
+        cylinder=dataclasses.replace(sp.cylinder, stop_stiffness=(1e9, 1e13)),
     )
     assert solver.stiffness_suspects(sp) == [
         "pdcv.p_tr = 0.05 Pa (paper's rig: 5e+04 Pa)",

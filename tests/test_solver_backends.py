@@ -8,12 +8,14 @@ import numpy as np
 import pytest
 
 from dathc.errors import SimulationError
-from dathc.model.state import X1, X2
+from dathc.model.layout import layout
 from dathc.paper import system
 from dathc.simulation import simulate
 from dathc.solvers import cvode
 from dathc.solvers import driver as solver
 from dathc.solvers.base import IntegrationFailure, SolverBackend
+
+X1, X2 = layout(2).state("x1"), layout(2).state("x2")
 
 T_END = 10.0
 

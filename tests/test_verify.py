@@ -8,7 +8,8 @@ import pytest
 
 from dathc.design import example_requirements_text, requirements_from_dict, why
 from dathc.design.requirements import Requirements
-from dathc.design.verify import describe, rig, verify
+from dathc.design.verify import Verification, describe, rig, verify
+from dathc.errors import DesignError
 from dathc.simulation import simulate
 
 DESIGN = (0.14, 0.125, 0.11, 0.063)  # the lightest feasible design of the shipped example [m]
@@ -45,7 +46,7 @@ def test_rig_carries_the_requirements_strokes_pump_relief_and_beam() -> None:
 
     paper = system(8, "F1")
     assert sp.counterbalance == paper.counterbalance and sp.pdcv == paper.pdcv and sp.fluid == paper.fluid
-    assert sp.cylinder.m1 == paper.cylinder.m1 and sp.cylinder.K01 == paper.cylinder.K01
+    assert sp.cylinder.m1 == paper.cylinder.m1 and sp.cylinder.stop_stiffness == paper.cylinder.stop_stiffness
 
 
 def test_describe_says_what_was_simulated() -> None:
@@ -81,3 +82,72 @@ def test_verify_runs_the_requirements_rig() -> None:
     assert a.error is None and a.erected is True and a.overspeed_descent is False and a.agrees is True
     assert b.error is None and b.erected is False and b.reason and "fully extended" in b.reason
     assert b.to_dict()["not_erected_reason"] == b.reason and b.to_dict()["warnings"] == list(b.warnings)
+
+
+DESIGN3 = (0.25, 0.22, 0.2, 0.16, 0.14, 0.063)  # a feasible design of the three-stage example [m]
+
+
+def _req3(*changes: tuple[str, str]) -> Requirements:
+    text = example_requirements_text("req3.toml", 3)
+    for old, new in changes:
+        assert old in text
+        text = text.replace(old, new, 1)
+    return requirements_from_dict(tomllib.loads(text))
+
+
+def test_three_stage_rig_carries_strokes_masses_pump_relief_and_beam() -> None:
+    """The N = 3 set-up only: ``simulate`` takes N-stage cylinders once the core rebuild lands."""
+    req = _req3(
+        ('total = "1950 mm"', 'total = "2100 mm"'),
+        ('displacement = "45 mL"', 'displacement = "32 mL"'),
+        ('max_pressure = "21 MPa"', 'max_pressure = "25 MPa"'),
+        ('erect_max = "60 s"', 'erect_max = "45 s"'),
+    )
+    sp = rig(req, *DESIGN3)
+    cyl = sp.cylinder
+    assert cyl.n_stages == 3 and cyl.diameters == DESIGN3
+    assert cyl.strokes == pytest.approx((0.7, 0.7, 0.7))
+    # steel of each stage over the closed length L0 = 1.05907 m: 7850 * 1.05907 * pi/4 = 6529.5 kg/m^2 times
+    # 0.22^2 - 0.2^2 = 0.0084 -> 54.85 kg, 0.16^2 - 0.14^2 = 0.006 -> 39.18 kg, 0.063^2 = 0.003969 -> 25.92 kg
+    assert cyl.masses == pytest.approx((54.85, 39.18, 25.92), abs=0.01)
+    assert cyl.coulomb_friction == (2000.0, 1500.0, 1500.0)  # the class's defaults for the other stage values
+    assert sp.pump.displacement == pytest.approx(32e-6) and sp.pump.rated_pressure == pytest.approx(25e6)
+    assert sp.supply.p_k3 == pytest.approx(25e6)
+    assert sp.beam == req.beam_parameters() and (sp.beam.x_o1, sp.beam.y_o1) == pytest.approx((1.2, -0.6))
+    assert sp.command.times == (0.0, 45.0, 45.0, 95.0) and sp.command.values == (1.0, 1.0, -0.2, -0.2)
+    from dathc.paper import system
+
+    paper = system(8, "F1")
+    assert sp.counterbalance == paper.counterbalance and sp.pdcv == paper.pdcv and sp.fluid == paper.fluid
+    with pytest.raises(DesignError, match=r"diameters: expected 6 \(d1 \.\. d6\) for stages = 3, got 4"):
+        rig(req, *DESIGN)
+
+
+def test_describe_three_stages() -> None:
+    assert describe(_req3()) == (
+        "simulated the requirements' rig: 3 stages, strokes 650 + 650 + 650 mm, stage masses of the screen's "
+        "steel estimate (docs/design.md), pump 45 mL x 1500 rpm, relief 21 MPa, beam G = 58.4 kN, extend command "
+        "60 s (times.erect_max); other values: the paper's rig (docs/parameters.md)"
+    )
+
+
+def test_verification_of_three_stages_reports_every_diameter_and_mass() -> None:
+    v = Verification(DESIGN3, True, True, True, False, 90.0, masses=(54.85, 39.18, 25.92))
+    out = v.to_dict()
+    assert list(out)[:7] == ["d1", "d2", "d3", "d4", "d5", "d6", "masses"]
+    assert out["d6"] == 0.063 and out["simulated_ok"] is True and out["agrees"] is True
+    two = Verification(DESIGN, True, True, False, False, 60.0).to_dict()
+    assert "masses" not in two and list(two)[:5] == ["d1", "d2", "d3", "d4", "screen_feasible"]
+
+
+def test_verify_runs_the_three_stage_rig() -> None:
+    """End to end through the process pool, N = 3: the example's feasible design erects without an
+    overspeed descent, as the screen says; 3 x 500 mm of stroke end short of the 1845 mm to upright."""
+    good, short = _req3(), _req3(('total = "1950 mm"', 'total = "1500 mm"'))
+    (a,) = verify([why(good, *DESIGN3)], good, max_wall_time=120)
+    (b,) = verify([why(short, *DESIGN3)], short, max_wall_time=120)
+    assert a.error is None, a.error
+    assert a.erected is True and a.overspeed_descent is False and a.agrees is True
+    assert a.masses == pytest.approx((54.85, 39.18, 25.92), abs=0.01)
+    assert b.error is None and b.erected is False and not b.screen_feasible and b.agrees is True
+    assert b.reason and "fully extended (500 + 500 + 500 mm)" in b.reason

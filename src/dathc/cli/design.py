@@ -1,4 +1,10 @@
-"""``dathc design``: the standard-diameter cylinders that meet a requirements file, best first."""
+"""``dathc design``: the standard-diameter cylinders that meet a requirements file, best first.
+
+Two stages (the default) print as they always have; a file with ``stages = N`` (3 to 6) gets the
+N-stage screen (:mod:`dathc.design.nscreen`): the table shows the 2N diameters as one column and the
+smallest pair margin of the constraint C1 < ... < CN in place of lambda; ``--json`` holds every
+value in SI units, with the stage ranges and what the candidate tree held.
+"""
 
 from __future__ import annotations
 
@@ -10,47 +16,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from dathc.design.labels import OBJECTIVE_HEADS as _OBJ_FMT
+from dathc.design.labels import OBJECTIVE_LEGEND as _OBJ_LEGEND
+from dathc.design.labels import chain, legend, rule, short, tree_line
 from dathc.units import parse_length
 
-_SHORT = {
-    "lambda": "lambda",
-    "annulus": "S4-S2",
-    "push1": "push1",
-    "push2": "push2",
-    "pull": "pull",
-    "stroke": "stroke",
-    "barrel": "barrel",
-    "envelope": "env",
-    "tube": "tube",
-    "tube_wall": "t_wall",
-    "buckling": "buckl",
-    "erect_time": "t_up",
-    "lower_time": "t_down",
-}
-_LEGEND = {
-    "annulus": "annulus margin (S4 - S2 - min)/S4",
-    "push1": "stage-1 thrust margin",
-    "push2": "stage-2 thrust margin",
-    "pull": "pulling-force margin",
-    "stroke": "stroke margin",
-    "barrel": "barrel hoop-stress margin",
-    "envelope": "barrel outer-diameter margin",
-    "tube": "stage-1 tube hoop-stress margin",
-    "tube_wall": "stage-1 tube wall margin",
-    "buckling": "buckling margin",
-    "erect_time": "erecting-time margin",
-    "lower_time": "lowering-time margin",
-}
-_OBJ_FMT = {
-    "mass": ("mass\n[kg]", 1.0, "{:.1f}"),
-    "outer_diameter": ("D\n[mm]", 1e3, "{:.1f}"),
-    "erect_time": ("t_up\n[s]", 1.0, "{:.1f}"),
-}
-_OBJ_LEGEND = {
-    "mass": "mass: estimated steel mass",
-    "outer_diameter": "D: barrel outer diameter",
-    "erect_time": "t_up: erecting time at the pump flow",
-}
 VERIFY_WALL_TIME = 120.0
 """Wall-time budget of each --verify run [s] (a run of the paper's rig takes about 0.05 s)."""
 
@@ -59,7 +29,8 @@ Screen every nesting of GB/T 2348 diameters d1 > d2 > d3 > d4 against the
 requirements (overspeed constraint, force, stroke, walls, buckling, times) and
 rank the feasible designs. The table shows lambda (Eq. 9) and the smallest
 margin of each design; --wide shows every margin. Margins are the fraction to
-spare (+25% = 25% to spare, negative: fails)."""
+spare (+25% = 25% to spare, negative: fails). With stages = N (3 to 6) in the
+file: nestings d1 > ... > d2N that meet C1 < ... < CN, every check per stage."""
 
 EPILOG = """\
 examples:
@@ -68,6 +39,7 @@ examples:
   dathc design req.toml --why 220 180 140 125    which checks one design passes
   dathc design req.toml --verify 3               simulate the top 3 on the rig
   dathc design req.toml --out all.csv            every candidate, every margin
+  dathc design req3.toml --why 250 220 200 160 140 63   a 3-stage design (stages = 3)
   (write req.toml with: dathc init --design req.toml)
 
 exit status: 0 feasible designs found, 1 no feasible design, 2 bad input."""
@@ -87,7 +59,9 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--objective", choices=sorted(OBJECTIVES), help="rank by this (default: objective.rank_by)")
     p.add_argument("--top", metavar="K", help="how many designs to show (default: objective.top)")
     p.add_argument("--wide", action="store_true", help="show every margin (a table wider than 80 columns)")
-    p.add_argument("--why", nargs=4, metavar=("D1", "D2", "D3", "D4"), help="explain one design (mm by default)")
+    p.add_argument(
+        "--why", nargs="+", metavar="D", help="explain one design: its 2N diameters d1 .. d2N (mm by default)"
+    )
     p.add_argument("--json", action="store_true", help="print JSON (SI units) instead of tables")
     p.add_argument("--out", metavar="PATH", help="write every candidate with every margin to PATH (.csv or .parquet)")
     p.add_argument("--force", action="store_true", help="replace an existing --out file")
@@ -132,13 +106,21 @@ def _least(v: Any) -> str:
     if not margins:
         return "-"
     c = min(margins, key=lambda c: c.margin)
-    return f"{_SHORT.get(c.name, c.name)} {_margin(c.name, c.margin)}"
+    return f"{short(c.name, v.n_stages)} {_margin(c.name, c.margin)}"
 
 
-def _legend(names: list[str], objective: str, lambda_max: float, wide: bool, show_fails: bool) -> str:
-    parts = [_OBJ_LEGEND[objective], f"lambda: structural parameter (Eq. 9), must be < {lambda_max:g}"]
+def _legend(names: list[str], objective: str, req: Any, wide: bool, show_fails: bool) -> str:
+    n, lambda_max = req.n_stages, req.constraint.lambda_max
+    parts = [_OBJ_LEGEND[objective]]
+    if n == 2:
+        parts.append(f"lambda: structural parameter (Eq. 9), must be < {lambda_max:g}")
+    else:
+        parts += [
+            f"design: d1/d2/.../d{2 * n}, barrel bore to stage-{n} rod",
+            f"pair margin: the smallest C(k+1) - C(k), must be > 0 for the constraint {chain(n)} (docs/constraint.md)",
+        ]
     if wide:
-        parts += [f"{_SHORT.get(n, n)}: {_LEGEND[n]}" for n in names if n in _LEGEND]
+        parts += [f"{short(m, n)}: {legend(m, n)}" for m in names if legend(m, n)]
     elif show_fails:
         parts.append("fails: the checks it fails, with their margins")
     else:
@@ -149,48 +131,72 @@ def _legend(names: list[str], objective: str, lambda_max: float, wide: bool, sho
     return textwrap.fill(text + ".", width=100 if wide else 80)
 
 
-def _table(
-    title: str, verdicts: list[Any], objective: str, lambda_max: float, show_fails: bool, wide: bool = False
-) -> None:
-    """The ranked designs: diameters, objective, lambda itself and the margins (fits 80 columns
-    unless ``wide``), then a legend naming every short column."""
+def _pair_cell(v: Any) -> str:
+    """The smallest pair margin ``C(k+1) - C(k)`` of an N-stage design [cm^2], red when it fails."""
+    n = v.n_stages
+    k = min(range(1, n), key=lambda j: v.metrics[f"dC_{j}{j + 1}"])
+    cell = f"C{k + 1}-C{k} {v.metrics[f'dC_{k}{k + 1}'] * 1e4:+.1f}"
+    ok = next(c for c in v.checks if c.name == "annulus").passed
+    return cell if ok else f"[bold red]{cell}[/]"
+
+
+def _lead(v: Any) -> list[str]:
+    """The diameters [mm] and the constraint cell of a table row (lambda for two stages)."""
+    if v.n_stages > 2:
+        return ["/".join(f"{d * 1e3:g}" for d in v.diameters)]
+    return [f"{d * 1e3:g}" for d in v.diameters]
+
+
+def _constraint_cell(v: Any) -> str:
+    if v.n_stages > 2:
+        return _pair_cell(v)
+    lam = next(c for c in v.checks if c.name == "lambda")
+    cell = f"{v.metrics['lambda']:+.2f}"
+    return cell if lam.passed else f"[bold red]{cell}[/]"
+
+
+def _table(title: str, verdicts: list[Any], objective: str, req: Any, show_fails: bool, wide: bool = False) -> None:
+    """The ranked designs: diameters, objective, lambda itself (N >= 3: the smallest pair margin) and
+    the margins (fits 80 columns unless ``wide`` or N >= 5), then a legend naming every short column."""
     from rich.console import Console
     from rich.markup import escape
     from rich.table import Table
 
     from dathc.design import OBJECTIVES
 
+    n = req.n_stages
     head, scale, fmt = _OBJ_FMT[objective]
     print(title)
     t = Table()
-    for col in ("#", "d1\n[mm]", "d2\n[mm]", "d3\n[mm]", "d4\n[mm]", head, "lambda\n[-]"):
-        t.add_column(escape(col), justify="right")
+    if n == 2:
+        heads: tuple[str, ...] = ("#", "d1\n[mm]", "d2\n[mm]", "d3\n[mm]", "d4\n[mm]", head, "lambda\n[-]")
+    else:
+        heads = ("#", f"design d1/../d{2 * n}\n[mm]", head, "pair margin\n[cm^2]")
+    for i, col in enumerate(heads):
+        t.add_column(escape(col), justify="right", no_wrap=n > 2 and i == 1)  # the design stays on one line
     names = [c.name for c in verdicts[0].checks] if verdicts else []
-    margins = [n for n in names if n != "lambda"] if wide else []
-    for n in margins:
-        t.add_column(_SHORT.get(n, n), justify="right")
+    margins = [m for m in names if m != "lambda"] if wide else []
+    for m in margins:
+        t.add_column(short(m, n), justify="right")
     if show_fails:
         t.add_column("fails", justify="left")
     elif not wide:
         t.add_column("least\nmargin", justify="right")
     for k, v in enumerate(verdicts, 1):
-        row = [str(k)] + [f"{d * 1e3:g}" for d in (v.d1, v.d2, v.d3, v.d4)]
-        row.append(fmt.format(v.metrics[OBJECTIVES[objective]] * scale))
-        lam = next(c for c in v.checks if c.name == "lambda")
-        cell = f"{v.metrics['lambda']:+.2f}"
-        row.append(cell if lam.passed else f"[bold red]{cell}[/]")
+        row = [str(k), *_lead(v), fmt.format(v.metrics[OBJECTIVES[objective]] * scale), _constraint_cell(v)]
         for c in v.checks:
             if c.name in margins:
                 cell = _margin(c.name, c.margin)
                 row.append(cell if c.passed else f"[bold red]{cell}[/]")
         if show_fails:
-            row.append(_fails(v, lambda_max))
+            row.append(_fails(v, req.constraint.lambda_max))
         elif not wide:
             row.append(_least(v))
         t.add_row(*row)
-    console = Console(width=200) if wide else Console(width=80)
+    # the one design column of five or six stages is wider than 80 columns allow
+    console = Console(width=200) if wide else Console(width=80 if n <= 4 else 100)
     console.print(t)
-    print(_legend(names, objective, lambda_max, wide, show_fails))
+    print(_legend(names, objective, req, wide, show_fails))
 
 
 def _write_table(path: Path, frame: Any) -> None:
@@ -206,16 +212,22 @@ def _write_table(path: Path, frame: Any) -> None:
 def _why(req: Any, texts: list[str], as_json: bool) -> int:
     from dathc.design import why
 
-    d = [parse_length(t, field=n) for n, t in zip(("d1", "d2", "d3", "d4"), texts, strict=True)]
+    n = req.n_stages
+    if len(texts) != 2 * n:
+        names = " ".join(f"d{i}" for i in range(1, 2 * n + 1))
+        raise ValueError(f"design: --why takes {2 * n} diameters {names} for stages = {n}, got {len(texts)}")
+    d = [parse_length(t, field=f"d{i}") for i, t in enumerate(texts, 1)]
     v = why(req, *d)
     if as_json:
         print(json.dumps(v.to_dict(), indent=2))
         return 0
-    print(f"d1 = {v.d1 * 1e3:g} mm, d2 = {v.d2 * 1e3:g} mm, d3 = {v.d3 * 1e3:g} mm, d4 = {v.d4 * 1e3:g} mm")
+    shown = ", ".join(f"d{i} = {x * 1e3:g} mm" for i, x in enumerate(v.diameters, 1))
+    print(shown if n == 2 else f"{n} stages: {shown}")
+    width = max(11, *(len(c.name) for c in v.checks))
     for c in v.checks:
         state = "pass" if c.passed else "FAIL"
         by = "" if c.passed else f" (fails by {_margin(c.name, -c.margin).lstrip('+')})"
-        print(f"  {state}  {c.concern:9s} {c.name:11s} margin {_margin(c.name, c.margin):>7s}{by}: {c.detail}")
+        print(f"  {state}  {c.concern:9s} {c.name:{width}s} margin {_margin(c.name, c.margin):>7s}{by}: {c.detail}")
     if v.feasible:
         print("verdict: FEASIBLE, passes every check")
     else:
@@ -268,7 +280,7 @@ def _search(req: Any, objective: str, top: int, k_verify: int | None, table_path
     from dathc.design import screen
     from dathc.design.verify import verify
 
-    s = screen(req)
+    s = screen(req, near=top)
     if table_path is not None:
         _write_table(table_path, s.to_frame())
     ranked = s.ranked(objective)
@@ -282,16 +294,16 @@ def _search(req: Any, objective: str, top: int, k_verify: int | None, table_path
 
 
 def _print_json(req: Any, objective: str, found: _Found) -> None:
-    """The search as JSON (SI units)."""
+    """The search as JSON (SI units); for N >= 3 stages also the strokes, the stage ranges and loads,
+    and what the candidate tree held."""
     from dathc.design.verify import describe
 
     s = found.screen
-    out: dict[str, Any] = {
-        "objective": objective,
-        "candidates": len(s),
-        "feasible": int(s.feasible.sum()),
-        "top": [v.to_dict() for v in found.best],
-    }
+    out: dict[str, Any] = {"objective": objective}
+    if req.n_stages > 2:
+        out |= {"stages": req.n_stages, "strokes": list(req.strokes), "dead_length": req.dead_length}
+        out |= {"load": s.load.to_dict(), "tree": s.space.to_dict() if s.space else None}
+    out |= {"candidates": len(s), "feasible": int(s.feasible.sum()), "top": [v.to_dict() for v in found.best]}
     if not found.best:
         out["message"] = "no feasible design"
         out["closest"] = [v.to_dict() for v in found.closest]
@@ -301,39 +313,47 @@ def _print_json(req: Any, objective: str, found: _Found) -> None:
     print(json.dumps(out, indent=2))
 
 
+def _titles(req: Any, s: Any, found: _Found, objective: str) -> tuple[str, str]:
+    """What the search found (the first line) and the title of its table."""
+    n = req.n_stages
+    if n == 2:
+        if found.best:
+            n_ok = int(s.feasible.sum())
+            return "", f"{n_ok} of {len(s)} standard designs pass every check; best {len(found.best)} by {objective}"
+        return f"no feasible design: none of the {len(s)} standard designs passes every check", (
+            "closest designs and the checks they fail"
+        )
+    kept = rule(n, req.constraint.lambda_max, req.constraint.annulus_margin_min)
+    tree = textwrap.fill(f"({tree_line(s.space, req.walls.tube_min, kept)})", width=80) if s.space else ""
+    if found.best:
+        n_ok = int(s.feasible.sum())
+        head = f"{n_ok} of {len(s)} {n}-stage designs that meet {kept} pass every check; best {len(found.best)}"
+        return "", f"{head} by {objective}" + (f"\n{tree}" if tree else "")
+    if s.space is not None and s.space.relaxed:
+        first = textwrap.fill(f"no feasible design: no {n}-stage standard nesting meets {kept}", width=80)
+        return f"{first}\n{tree}", f"closest designs (of the {len(s)} nearest the constraint) and the checks they fail"
+    first = f"no feasible design: none of the {len(s)} {n}-stage designs that meet {kept} passes every check"
+    first = textwrap.fill(first, width=80)
+    return f"{first}\n{tree}" if tree else first, "closest designs and the checks they fail"
+
+
 def _print_tables(req: Any, objective: str, found: _Found, wide: bool) -> None:
     """The search as tables: the best designs (or the closest and what they fail), then the simulations."""
     from dathc.design.verify import describe
 
     s = found.screen
-    lambda_max = req.constraint.lambda_max
-    if found.best:
-        n_ok = int(s.feasible.sum())
-        _table(
-            f"{n_ok} of {len(s)} standard designs pass every check; best {len(found.best)} by {objective}",
-            found.best,
-            objective,
-            lambda_max,
-            show_fails=False,
-            wide=wide,
-        )
-    else:
-        print(f"no feasible design: none of the {len(s)} standard designs passes every check")
-        _table(
-            "closest designs and the checks they fail",
-            found.closest,
-            objective,
-            lambda_max,
-            show_fails=True,
-            wide=wide,
-        )
+    first, title = _titles(req, s, found, objective)
+    if first:
+        print(first)
+    shown = found.best or found.closest
+    _table(title, shown, objective, req, show_fails=not found.best, wide=wide)
     if found.checked is not None:
         print()
         print(textwrap.fill(describe(req), width=80))
-        _verify_table(found.checked)
+        _verify_table(found.checked, req.n_stages)
 
 
-def _verify_table(rows: list[Any]) -> None:
+def _verify_table(rows: list[Any], n_stages: int = 2) -> None:
     """Screen against simulation, one row per design (80 columns), then each run's reason and warnings."""
     from rich.console import Console
     from rich.markup import escape
@@ -351,11 +371,12 @@ def _verify_table(rows: list[Any]) -> None:
 
     print("screen versus full simulation")
     t = Table()
-    for col in ("design [mm]", "screen", "lambda\n< max", "simulated", "max angle\n[deg]", "agrees"):
+    met = "lambda\n< max" if n_stages == 2 else "constraint\nmet"
+    for col in ("design [mm]", "screen", met, "simulated", "max angle\n[deg]", "agrees"):
         t.add_column(escape(col), justify="right")
     notes: list[str] = []
     for r in rows:
-        name = "/".join(f"{d * 1e3:g}" for d in (r.d1, r.d2, r.d3, r.d4))
+        name = "/".join(f"{d * 1e3:g}" for d in r.diameters)
         t.add_row(
             name,
             "feasible" if r.screen_feasible else "infeasible",

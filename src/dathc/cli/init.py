@@ -7,7 +7,9 @@ from pathlib import Path
 
 EXAMPLE = """examples:
   dathc init rig.toml             then edit it and run `dathc simulate rig.toml --out run`
-  dathc init --design req.toml    then `dathc design req.toml`"""
+  dathc init --stages 3 r3.toml   the three-stage verification rig (a cylinder of 3 stages)
+  dathc init --design req.toml    then `dathc design req.toml`
+  dathc init --design req3.toml --stages 3   requirements for a three-stage cylinder"""
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -15,18 +17,30 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         "init",
         help="write an example system file (or requirements file) for the paper's rig",
         description="Write a fully commented system file for the paper's rig (Table 3 case 8, Table 4 load F1) "
-        "in engineering units; edit it and run `dathc simulate PATH`. With --design, write the example "
-        "design requirements file instead. An existing file is replaced only with --force.",
+        "in engineering units; edit it and run `dathc simulate PATH`. Its [load_holding] table chooses the "
+        'load-holding valves: valve = "counterbalance" (the paper\'s, the default) or "pilot_check" (pilot-operated '
+        "check valves, table [pilot_check]). With --stages 3, write the three-stage verification rig instead (the "
+        "paper's beam and pump, the barrel hinge moved so that the cylinder needs three stages) with its own "
+        "command: extend until 80 s, lower until 200 s. With --design, write the example design requirements file "
+        "instead. An existing file is replaced only with --force.",
         epilog=EXAMPLE,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("path", nargs="?", type=Path, default=None, help="file to write (default: system.toml)")
     p.add_argument("--design", type=Path, default=None, metavar="PATH", help="write the design requirements example")
+    p.add_argument(
+        "--stages",
+        type=int,
+        default=None,
+        metavar="N",
+        help="stages of the example cylinder: 2, the paper's rig (default), or 3, the three-stage verification rig",
+    )
     p.add_argument("--force", action="store_true", help="replace an existing file")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    from dathc.io.config_write import check_example_stages
     from dathc.io.outputs import atomic_write, check_file
 
     if args.design is not None:
@@ -34,15 +48,20 @@ def run(args: argparse.Namespace) -> int:
             raise ValueError("init: give either PATH or --design PATH, not both")
         from dathc.design import example_requirements_text
 
+        n = 2 if args.stages is None else args.stages
+        if not 2 <= n <= 6:
+            raise ValueError(f"init: --stages {n} is not supported with --design; choose 2 to 6")
         path = check_file(args.design, force=args.force, option="--design", suffixes=(".toml",))
-        text = example_requirements_text(path.name)
+        text = example_requirements_text(path.name, stages=n)
         atomic_write(path, lambda p: p.write_text(text, encoding="utf-8"))
         print(f"wrote {path}; run `dathc design {path}`")
         return 0
     from dathc.io.config import example_system_text
 
+    stages = check_example_stages(2 if args.stages is None else args.stages)
+
     path = check_file(args.path or Path("system.toml"), force=args.force, option="PATH", suffixes=(".toml",))
-    text = example_system_text(path.name)
+    text = example_system_text(path.name, stages=stages)
     atomic_write(path, lambda p: p.write_text(text, encoding="utf-8"))
     print(f"wrote {path}; run `dathc simulate {path} --out run`")
     return 0

@@ -179,6 +179,17 @@ def _words(s: dict[str, Any]) -> str:
     if lam is not None:
         verdict = "meets" if meets_constraint(lam) else "violates"
         lines.append(f"  lambda = {lam:.2f}: {verdict} the constraint lambda < -1")
+    elif s.get("meets_condition") is not None:
+        terms = s.get("pair_terms", [])
+        annuli = ", ".join(f"C{p['inner']} - C{p['outer']} = {p['margin'] * 1e4:+.1f} cm^2" for p in terms)
+        failing = [f"{p['outer']}-{p['inner']}" for p in terms if not p.get("meets")]
+        verdict = "meets" if s["meets_condition"] else f"violates (pair {', '.join(failing)})"
+        lines.append(f"  {len(terms) + 1} stages, {annuli}: {verdict} the generalised condition")
+    if s.get("reversal_stage"):
+        lines.append(
+            f"  stage {s['reversal_stage']} moved against the retract command "
+            f"({max(s.get('reversal_distances') or [0.0]) * 1e3:.0f} mm)"
+        )
     if s.get("erected"):
         lines.append(
             f"  retraction: peak {s.get('peak_retraction_speed', 0.0) * 1e3:.0f} mm/s, "

@@ -1,7 +1,8 @@
-"""Design synthesis (issue 5): the cylinders that work for an erecting system, best first.
+"""Design synthesis (issues 5 and 9): the cylinders of 2 to 6 stages that work for an erecting system, best first.
 
-``load_requirements`` reads a requirements TOML file, ``screen`` checks every nesting of standard
-diameters at once, ``why`` explains one design. See ``docs/design.md``.
+``load_requirements`` reads a requirements TOML file (``stages = N``, default 2), ``screen`` checks
+every nesting of standard diameters at once (for N >= 3 those the candidate tree keeps), ``why``
+explains one design. See ``docs/design.md``.
 """
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ import shlex
 from importlib import resources
 from pathlib import Path
 
-from dathc.design.requirements import Requirements, load_requirements, requirements_from_dict
+from dathc.design.requirements import Requirements, StageRequirements, load_requirements, requirements_from_dict
 from dathc.design.screen import CHECKS, OBJECTIVES, CheckOutcome, DesignVerdict, Screen, candidates, screen, why
 from dathc.io.outputs import atomic_write
 
@@ -21,6 +22,7 @@ __all__ = [
     "DesignVerdict",
     "Requirements",
     "Screen",
+    "StageRequirements",
     "candidates",
     "example_requirements_text",
     "load_requirements",
@@ -31,22 +33,39 @@ __all__ = [
 ]
 
 
-def example_requirements_text(name: str = "req.toml") -> str:
+def example_requirements_text(name: str = "req.toml", stages: int = 2) -> str:
     """The commented example requirements file for the paper's rig (load F1, 21 MPa).
 
     Parameters
     ----------
     name : str
         The file's name, for the "Run:" lines of its header (quoted for the shell where needed).
-    """
-    from dathc.io.tomlfile import one_line
+    stages : int
+        2 (default): the paper's rig, ``data/design_example.toml``; 3 to 6: the three-stage rig
+        (:data:`dathc.model.tables.THREE_STAGE`) with ``stages`` stages (:mod:`dathc.design.examples`).
 
-    text = resources.files("dathc").joinpath("data/design_example.toml").read_text(encoding="utf-8")
+    Raises
+    ------
+    ValueError
+        When ``stages`` is not a whole number from 2 to 6.
+    """
+    from dathc.design.examples import stage_example_text
+    from dathc.io.tomlfile import one_line
+    from dathc.model.nstage import STAGES_MAX, STAGES_MIN
+
+    if isinstance(stages, bool) or not isinstance(stages, int) or not STAGES_MIN <= stages <= STAGES_MAX:
+        raise ValueError(f"stages: expected a whole number from {STAGES_MIN} to {STAGES_MAX}, got {stages!r}")
+    if stages == 2:
+        text = resources.files("dathc").joinpath("data/design_example.toml").read_text(encoding="utf-8")
+    else:
+        text = stage_example_text(stages)
     return text.replace("dathc design design_example.toml", f"dathc design {one_line(shlex.quote(name))}")
 
 
-def write_example_requirements(path: str | Path, overwrite: bool = False) -> Path:
+def write_example_requirements(path: str | Path, overwrite: bool = False, stages: int = 2) -> Path:
     """Write the example requirements file to ``path`` (for ``dathc init --design PATH``).
+
+    ``stages``: as :func:`example_requirements_text`.
 
     Raises
     ------
@@ -56,6 +75,6 @@ def write_example_requirements(path: str | Path, overwrite: bool = False) -> Pat
     p = Path(path)
     if p.exists() and not overwrite:
         raise FileExistsError(f"{p}: already exists (not overwritten)")
-    text = example_requirements_text(p.name)
+    text = example_requirements_text(p.name, stages)
     atomic_write(p, lambda tmp: tmp.write_text(text, encoding="utf-8"))
     return p

@@ -6,6 +6,7 @@ Sources are named in each docstring; ``docs/design.md`` gives the derivations.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -145,6 +146,65 @@ def stepped_column_critical_load(
     return np.asarray(np.sqrt(lo * hi), dtype=float)
 
 
+def _below_first_eigenvalue_n(P: FloatArray, EI: list[FloatArray], lengths: list[float]) -> NDArray[np.bool_]:
+    """Whether ``P`` lies below the first buckling load of the pinned-pinned N-segment column.
+
+    The Sturm test of :func:`_below_first_eigenvalue`, segment by segment in Prüfer form: in segment
+    i the solution of ``EI_i y'' + P y = 0`` with ``y(0) = 0, y'(0) = 1`` is ``y = R sin(theta)``,
+    ``y' = R k_i cos(theta)``, ``theta`` growing by ``k_i l_i``; at a step, continuous ``y`` and
+    ``y'`` give ``theta' = atan2(k_(i+1) sin(theta), k_i cos(theta))`` (same quadrant). ``y`` has a
+    zero in ``(0, L]`` exactly when ``theta`` reaches ``pi`` in some segment.
+    """
+    k = [np.sqrt(P / e) for e in EI]
+    theta = np.zeros_like(P)
+    below = np.ones(P.shape, dtype=bool)
+    for i, length in enumerate(lengths):
+        if i > 0:
+            theta = np.arctan2(k[i] * np.sin(theta), k[i - 1] * np.cos(theta))
+        theta = theta + k[i] * length
+        below &= theta < np.pi
+    return np.asarray(below, dtype=bool)
+
+
+def stepped_column_critical_load_n(
+    EI: Sequence[ArrayLike], lengths: Sequence[float], iterations: int = 60
+) -> FloatArray:
+    """First Euler buckling load [N] of a pinned-pinned column of N segments (N >= 1).
+
+    Segment i (length ``lengths[i]`` [m], bending stiffness ``EI[i]`` [N m^2], from one pin to the
+    other) satisfies ``EI_i y'' + P y = 0`` with ``y`` and ``y'`` continuous at every step
+    (Timoshenko & Gere, Theory of Elastic Stability, 2nd ed. 1961, ch. 2, bars with changes in
+    cross section); for two segments the root of the equation of
+    :func:`stepped_column_critical_load`. The first root is found by vectorised geometric bisection
+    of the Sturm test (:func:`_below_first_eigenvalue_n`) between the Euler loads of uniform columns
+    of the smallest and the largest stiffness, which bracket it. Segments of zero length are allowed.
+
+    Parameters
+    ----------
+    EI : sequence of array_like
+        Bending stiffness of each segment [N m^2], each broadcasting to the candidates' shape.
+    lengths : sequence of float
+        Segment lengths [m], same order, non-negative, with a positive sum.
+    iterations : int
+        Bisection steps (60 halve the bracket's logarithm to below 1e-15 of itself).
+    """
+    e = [np.asarray(x, dtype=float) for x in np.broadcast_arrays(*[np.asarray(x, dtype=float) for x in EI])]
+    if len(e) != len(lengths):
+        raise ValueError(f"EI, lengths: expected as many stiffnesses as lengths, got {len(e)} and {len(lengths)}")
+    L = float(sum(lengths))
+    used = [i for i, length in enumerate(lengths) if length > 0.0]
+    e = [e[i] for i in used]
+    segs = [float(lengths[i]) for i in used]
+    lo = np.pi**2 * np.minimum.reduce(e) / L**2 * (1.0 - 1e-12)
+    hi = np.pi**2 * np.maximum.reduce(e) / L**2 * (1.0 + 1e-12)
+    for _ in range(iterations):
+        mid = np.sqrt(lo * hi)
+        below = _below_first_eigenvalue_n(mid, e, segs)
+        lo = np.where(below, mid, lo)
+        hi = np.where(below, hi, mid)
+    return np.asarray(np.sqrt(lo * hi), dtype=float)
+
+
 @dataclass(frozen=True)
 class LoadCase:
     """Quasi-static load over the erecting motion, independent of the diameters.
@@ -205,17 +265,23 @@ def load_case(beam: BeamParameters, x1max: float, samples: int = 4001) -> LoadCa
     phi_sw = float(angle_from_length(L0 + s1, g.l1, g.l2, g.alpha)) if s2 > 0 else beam.phi_max
 
     def extreme(lo: float, hi: float, sign: float) -> tuple[float, float]:
-        if hi <= lo:
-            return 0.0, lo
-        ph = np.linspace(lo, hi, samples)
-        f = sign * quasi_static_load(ph, beam)
-        i = int(np.argmax(f))
-        return max(float(f[i]), 0.0), float(ph[i])
+        return load_extreme(beam, lo, hi, sign, samples)
 
     push1, a1 = extreme(0.0, phi_sw, 1.0)
     push2, a2 = extreme(phi_sw, beam.phi_max, 1.0)
     pull, a3 = extreme(0.0, beam.phi_max, -1.0)
     return LoadCase(L0, L_top, stroke, s1, s2, phi_sw, push1, push2, pull, max(push1, push2), a1, a2, a3)
+
+
+def load_extreme(beam: BeamParameters, lo: float, hi: float, sign: float, samples: int) -> tuple[float, float]:
+    """``max(sign F)`` over the angles ``[lo, hi]`` [N] (at least 0) and where [rad]; ``(0, lo)`` for an
+    empty range (F the quasi-static load, :func:`quasi_static_load`)."""
+    if hi <= lo:
+        return 0.0, lo
+    ph = np.linspace(lo, hi, samples)
+    f = sign * quasi_static_load(ph, beam)
+    i = int(np.argmax(f))
+    return max(float(f[i]), 0.0), float(ph[i])
 
 
 def erecting_time(s1: float, s2: float, d1: ArrayLike, d3: ArrayLike, Q: float) -> FloatArray:

@@ -8,149 +8,34 @@ for a dimensional key (the message gives an example with its unit); the dimensio
 (``efficiency`` and ``volumetric_efficiency``, also as ``"95 %"``; the safety factors;
 ``lambda_max``; ``top``) take plain numbers. The keys shared with system files (beam geometry,
 pump, strokes) use the same declaration (:data:`dathc.io.config_keys.SECTIONS`), ranges included;
-the others are declared in :data:`SPECS`. Every error is one line naming the key path and the
-rule, raised as :class:`~dathc.errors.ConfigError`.
+the others are declared in :data:`~dathc.design.specs.SPECS`. Every error is one line naming the key
+path and the rule, raised as :class:`~dathc.errors.ConfigError`.
+
+The top-level key ``stages`` (2 to 6, default 2) sets the number of stages N. With N = 2 the file is
+read as before into :class:`Requirements` (``[stroke]`` holds ``x1max`` and ``x12max``). With N >= 3
+it is read into :class:`StageRequirements`, whose ``[stroke]`` holds either ``strokes`` (one length per
+stage, outer to inner) or ``total`` (split equally), and ``dead_length`` (the closed length that is not
+stroke), declared in :data:`~dathc.design.specs.STAGE_SPECS`; ``docs/design.md`` gives the model.
 """
 
 from __future__ import annotations
 
-import difflib
 import math
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, ValidationError, ValidationInfo
 
+from dathc.design.messages import validation_message
+from dathc.design.specs import SPECS, STAGE_SPECS, STAGES_DEFAULT
 from dathc.errors import ConfigError, DesignError
 from dathc.io.config_keys import SECTIONS
-from dathc.io.tomlfile import key_path, one_line, read_toml
+from dathc.io.tomlfile import one_line, read_toml
 from dathc.model.components.beam import BeamParameters
+from dathc.model.nstage import STAGES_MAX, STAGES_MIN
 from dathc.units import Spec, read_value, show
 
-MPa = 1e6
-_LPM = 1e-3 / 60.0
-_P = "[mass] / [length] / [time] ** 2"
-
-SPECS: dict[str, Spec] = {
-    # the keys of a requirements file that a system file does not have; range [SI] and example
-    "force.max_pressure": Spec(
-        "a pressure",
-        _P,
-        "MPa",
-        "Pa",
-        "relief-valve setting p_k3, the largest cylinder pressure [Pa]; up to 1000 bar",
-        0.1 * MPa,
-        100 * MPa,
-        example=21e6,
-    ),
-    "force.efficiency": Spec(
-        "a plain number",
-        "",
-        "",
-        "",
-        "cylinder force efficiency (seal friction) [-]",
-        0.0,
-        1.0,
-        "(]",
-        percent=True,
-        example=1.0,
-    ),
-    "times.erect_max": Spec(
-        "a time", "[time]", "s", "s", "required time to erect from 0 to phi_max [s]", 0.0, 1e5, "(]", example=60.0
-    ),
-    "times.lower_max": Spec(
-        "a time", "[time]", "s", "s", "required time to lower from phi_max to 0 [s]", 0.0, 1e5, "(]", example=40.0
-    ),
-    "times.lowering_flow": Spec(
-        "a flow",
-        "[length] ** 3 / [time]",
-        "L/min",
-        "m^3/s",
-        "commanded rod-side flow while lowering [m^3/s]; default: the pump flow",
-        0.0,
-        10000 * _LPM,
-        "(]",
-        example=30 * _LPM,
-    ),
-    "material.yield_strength": Spec(
-        "a pressure",
-        _P,
-        "MPa",
-        "Pa",
-        "yield strength of barrel, tube and rod steel [Pa]; above any steel made",
-        1 * MPa,
-        10000 * MPa,
-        example=355e6,
-    ),
-    "material.elastic_modulus": Spec(
-        "a pressure",
-        _P,
-        "GPa",
-        "Pa",
-        "elastic modulus of the steel [Pa]; polymers to carbides",
-        1e9,
-        1000e9,
-        example=206e9,
-    ),
-    "material.density": Spec(
-        "a density",
-        "[mass] / [length] ** 3",
-        "kg/m^3",
-        "kg/m^3",
-        "density of the steel [kg/m^3]; foams to tungsten",
-        100.0,
-        30000.0,
-        example=7850.0,
-    ),
-    "walls.safety_factor": Spec("a plain number", "", "", "", "safety factor [-], at least 1", 1.0, 100.0, example=1.5),
-    "walls.barrel_min": Spec(
-        "a length", "[length]", "mm", "m", "minimum barrel wall [m]", 0.0, 1.0, "(]", example=8e-3
-    ),
-    "walls.tube_min": Spec(
-        "a length", "[length]", "mm", "m", "minimum stage-1 tube wall (d2 - d3)/2 [m]", 0.0, 1.0, "(]", example=5e-3
-    ),
-    "walls.barrel_step": Spec(
-        "a length", "[length]", "mm", "m", "the barrel wall is a multiple of this [m]", 0.0, 0.1, "(]", example=0.5e-3
-    ),
-    "walls.barrel_outer_max": Spec(
-        "a length",
-        "[length]",
-        "mm",
-        "m",
-        "largest barrel outer diameter [m]; optional; the largest bore is 5 m",
-        0.0,
-        5.0,
-        "(]",
-        example=0.28,
-    ),
-    "buckling.safety_factor": Spec(
-        "a plain number", "", "", "", "safety factor [-], at least 1", 1.0, 100.0, example=3.0
-    ),
-    "buckling.rod_extra": Spec(
-        "a length",
-        "[length]",
-        "mm",
-        "m",
-        "length of rod 2 outside stage 1 when retracted [m]; as the strokes, 50 m",
-        0.0,
-        50.0,
-        example=0.0,
-    ),
-    "constraint.lambda_max": Spec(
-        "a plain number",
-        "",
-        "",
-        "",
-        "bound of the constraint lambda < lambda_max [-]; Eq. 8 is -1",
-        None,
-        -1.0,
-        example=-1.0,
-    ),
-    "constraint.annulus_margin_min": Spec(
-        "an area", "[length] ** 2", "cm^2", "m^2", "least margin S4 - S2 [m^2]", 0.0, 1.0, example=0.0
-    ),
-}
-"""Requirement keys not shared with system files: kind, display unit, range [SI] and example."""
+__all__ = ["SPECS", "STAGE_SPECS", "TOP_MAX", "Requirements", "StageRequirements", "load_requirements"]
 
 TOP_MAX = 100_000
 """Most designs ``objective.top`` asks for."""
@@ -178,6 +63,10 @@ def _shared(section: str, key: str) -> BeforeValidator:
 
 def _own(key: str) -> BeforeValidator:
     return _value(SPECS[key])
+
+
+def _stage_key(key: str) -> BeforeValidator:
+    return _value(STAGE_SPECS[key])
 
 
 class _Section(BaseModel):
@@ -230,6 +119,36 @@ class StrokeSection(_Section):
 
     x1max: Annotated[float, _shared("cylinder", "x1max")]
     x12max: Annotated[float, _shared("cylinder", "x12max")]
+
+    def stage_strokes(self, n_stages: int = 2) -> tuple[float, ...]:
+        """``(x1max, x12max)`` [m]: the stroke of each stage in the part outside it."""
+        return (self.x1max, self.x12max)
+
+
+def _list_of_lengths(value: Any) -> Any:
+    if not isinstance(value, list | tuple):
+        raise ValueError(f'expected a list of lengths, one per stage (e.g. ["650 mm", "650 mm"]), got {show(value)}')
+    return value
+
+
+_Strokes = Annotated[tuple[Annotated[float, _stage_key("stroke.strokes")], ...], BeforeValidator(_list_of_lengths)]
+
+
+class StageStrokeSection(_Section):
+    """Strokes of a cylinder of N >= 3 stages: ``strokes`` (N lengths [m] in (0, 50] m, outer to inner,
+    each stage's stroke in the part outside it) or ``total`` [m] in (0, 300] m, split equally over
+    the stages; ``dead_length`` [m] in [0, 50] m, the closed length that is not stroke."""
+
+    strokes: _Strokes | None = None
+    total: Annotated[float, _stage_key("stroke.total")] | None = None
+    dead_length: Annotated[float, _stage_key("stroke.dead_length")]
+
+    def stage_strokes(self, n_stages: int) -> tuple[float, ...]:
+        """The stroke of each stage in the part outside it [m], outer to inner (``total`` split equally)."""
+        if self.strokes is not None:
+            return self.strokes
+        assert self.total is not None  # one of the two, checked by requirements_from_dict
+        return (self.total / n_stages,) * n_stages
 
 
 class TimesSection(_Section):
@@ -293,9 +212,21 @@ def _int_positive(v: Any) -> int:
     return v
 
 
-class Requirements(_Section):
-    """Everything ``dathc design`` needs, SI units (see ``data/design_example.toml``)."""
+def _stages(v: Any) -> int:
+    if not isinstance(v, int) or isinstance(v, bool) or not STAGES_MIN <= v <= STAGES_MAX:
+        raise ValueError(
+            f"expected a whole number from {STAGES_MIN} to {STAGES_MAX} (the cylinder's stages), got {show(v)}"
+        )
+    return v
 
+
+class Requirements(_Section):
+    """Everything ``dathc design`` needs, SI units (see ``data/design_example.toml``).
+
+    A two-stage cylinder (``stages = 2``, the default); :class:`StageRequirements` for N >= 3.
+    """
+
+    stages: Annotated[int, BeforeValidator(_stages)] = STAGES_DEFAULT
     beam: BeamSection
     force: ForceSection
     pump: PumpSection
@@ -319,60 +250,106 @@ class Requirements(_Section):
         """Commanded rod-side flow while lowering [m^3/s]."""
         return self.times.lowering_flow if self.times.lowering_flow is not None else self.pump.flow
 
+    @property
+    def n_stages(self) -> int:
+        """N, the number of stages."""
+        return self.stages
 
-def _model_at(loc: tuple[Any, ...]) -> type[BaseModel] | None:
-    model: type[BaseModel] = Requirements
-    for part in loc:
-        field = model.model_fields.get(str(part))
-        ann = field.annotation if field else None
-        if not (isinstance(ann, type) and issubclass(ann, BaseModel)):
-            return None
-        model = ann
-    return model
+    @property
+    def strokes(self) -> tuple[float, ...]:
+        """The stroke of each stage in the part outside it [m], outer to inner."""
+        return self.stroke.stage_strokes(self.stages)
 
 
-def _message(exc: ValidationError) -> str:
-    errors = sorted(exc.errors(), key=lambda e: e["type"] != "extra_forbidden")
-    err = errors[0]
-    loc = tuple(err["loc"])
-    path = key_path(loc) or "(top level)"
-    kind = err["type"]
-    if kind == "missing":
-        msg = f"{path}: required key is missing"
-    elif kind == "extra_forbidden":
-        parent = _model_at(loc[:-1])
-        valid = sorted(parent.model_fields) if parent is not None else []
-        close = difflib.get_close_matches(str(loc[-1])[:64], valid, n=1, cutoff=0.5)
-        near = ".".join((*(str(x) for x in loc[:-1]), close[0])) if close else ""
-        hint = f"did you mean {near!r}?" if close else f"valid keys: {', '.join(valid)}"
-        msg = f"{path}: unknown key; {hint}"
-    elif kind == "value_error":
-        msg = f"{path}: {one_line(str(err['msg']).removeprefix('Value error, '))}"
-    elif kind == "model_type":
-        msg = f"{path}: expected a table [{path}], got {show(err.get('input'))}"
-    elif kind == "literal_error":
-        msg = f"{path}: {one_line(err['msg'].lower())}, got {show(err.get('input'))}"
+class StageRequirements(Requirements):
+    """The requirements of a cylinder of N >= 3 stages: ``[stroke]`` is a :class:`StageStrokeSection`.
+
+    Every other section reads as for two stages; ``walls.tube_min`` bounds every tube wall
+    ``(d(2k) - d(2k+1))/2`` and ``buckling.rod_extra`` lengthens the innermost rod (``docs/design.md``).
+    """
+
+    stroke: StageStrokeSection  # type: ignore[assignment]  # N >= 3: strokes or total, and dead_length
+
+    @property
+    def dead_length(self) -> float:
+        """The closed length that is not stroke [m]."""
+        return self.stroke.dead_length
+
+
+_TWO_STAGE_STROKE = ("x1max", "x12max")
+_STAGE_STROKE = ("strokes", "total", "dead_length")
+
+
+def _stage_count(data: dict[str, Any]) -> int:
+    """``stages`` of the file (default 2), and its ``[stroke]`` keys checked against it.
+
+    Raises
+    ------
+    ConfigError
+        ``stages`` not a whole number in 2..6, or a ``[stroke]`` key of the other kind of cylinder.
+    """
+    try:
+        n = _stages(data.get("stages", STAGES_DEFAULT))
+    except ValueError as exc:
+        raise ConfigError(f"stages: {exc}") from None
+    stroke = data.get("stroke")
+    if not isinstance(stroke, dict):
+        return n
+    if n == 2:
+        for key in _STAGE_STROKE:
+            if key in stroke:
+                raise ConfigError(
+                    f"stroke.{key}: for stages = 3 to {STAGES_MAX}; with stages = 2 (the default) the strokes "
+                    "are stroke.x1max and stroke.x12max"
+                )
     else:
-        msg = f"{path}: {one_line(err['msg'])}"
-    n = len(errors)
-    return msg + (f" (and {n - 1} more error{'s' if n > 2 else ''})" if n > 1 else "")
+        for key in _TWO_STAGE_STROKE:
+            if key in stroke:
+                raise ConfigError(
+                    f"stroke.{key}: for stages = 2; with stages = {n} give stroke.strokes ({n} lengths, outer "
+                    "to inner) or stroke.total (split equally over the stages)"
+                )
+    return n
+
+
+def _check_stage_strokes(req: StageRequirements) -> None:
+    """One of ``strokes`` and ``total``, and N strokes (raises :class:`ConfigError`)."""
+    s, n = req.stroke, req.stages
+    if s.strokes is None and s.total is None:
+        raise ConfigError(
+            "stroke.strokes: required key is missing: give stroke.strokes (one length per stage, outer to inner) "
+            "or stroke.total (split equally over the stages)"
+        )
+    if s.strokes is not None and s.total is not None:
+        raise ConfigError("stroke.total: give stroke.strokes or stroke.total, not both")
+    if s.strokes is not None and len(s.strokes) != n:
+        raise ConfigError(f"stroke.strokes: expected {n} lengths (one per stage, stages = {n}), got {len(s.strokes)}")
 
 
 def requirements_from_dict(data: dict[str, Any]) -> Requirements:
     """Validate a parsed TOML mapping.
+
+    Returns
+    -------
+    Requirements
+        A :class:`Requirements` for two stages, a :class:`StageRequirements` for ``stages = 3`` to 6.
 
     Raises
     ------
     ConfigError
         One line ``key.path: rule``, as for system files (:mod:`dathc.io.config`).
     """
+    n = _stage_count(data)
+    model: type[Requirements] = Requirements if n == 2 else StageRequirements
     try:
-        req = Requirements.model_validate(data)
+        req = model.model_validate(data)
         req.beam_parameters()
     except ValidationError as exc:
-        raise ConfigError(_message(exc)) from None
+        raise ConfigError(validation_message(exc, model)) from None
     except DesignError as exc:
         raise ConfigError(one_line(str(exc).splitlines()[0])) from None
+    if isinstance(req, StageRequirements):
+        _check_stage_strokes(req)
     return req
 
 

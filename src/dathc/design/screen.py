@@ -1,10 +1,12 @@
 """The design screen: every nesting of standard diameters against every check, vectorised.
 
-:func:`candidates` enumerates d1, d3 from the bore series and d2, d4 from the rod series
-(GB/T 2348, :mod:`dathc.model.standards`) with ``d1 > d2 > d3 > d4`` and the minimum stage-1 tube wall;
-:func:`screen` evaluates all checks of :data:`CHECKS` on NumPy arrays at once; :func:`why`
-explains one design. Margins are dimensionless and a check passes when its margin is >= 0
-(> 0 for the two overspeed checks, whose inequalities are strict).
+Two stages (the paper's): :func:`candidates` enumerates d1, d3 from the bore series and d2, d4 from
+the rod series (GB/T 2348, :mod:`dathc.model.standards`) with ``d1 > d2 > d3 > d4`` and the minimum
+stage-1 tube wall, and :func:`screen` evaluates all checks of :data:`CHECKS` on NumPy arrays at once.
+N >= 3 stages (``stages = N``): the candidates come from the stage-by-stage tree of
+:mod:`dathc.design.tree` and the checks of :func:`dathc.design.nscreen.stage_checks`.
+:func:`why` explains one design. Margins are dimensionless and a check passes when its margin is
+>= 0 (> 0 for the two overspeed checks, whose inequalities are strict).
 """
 
 from __future__ import annotations
@@ -17,21 +19,27 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dathc.design import checks as ck
-from dathc.design.requirements import Requirements
-from dathc.model import constraint, standards
+from dathc.design import nscreen
+from dathc.design.details import stage_detail, two_stage_detail
+from dathc.design.margins import CheckSpec, passes, ratio_margin
+from dathc.design.requirements import Requirements, StageRequirements
+from dathc.design.stages import StageLoads, column_segments, stage_loads
+from dathc.errors import DesignError
+from dathc.model import constraint, nstage, standards
 from dathc.model.constraint import Areas
 
 FloatArray = NDArray[np.float64]
-
-
-@dataclass(frozen=True)
-class CheckSpec:
-    """One check of the screen: its name (``margin_<name>`` in the table), concern and rule."""
-
-    name: str
-    concern: str
-    rule: str
-    strict: bool = False
+__all__ = [
+    "CHECKS",
+    "OBJECTIVES",
+    "CheckOutcome",
+    "CheckSpec",
+    "DesignVerdict",
+    "Screen",
+    "candidates",
+    "screen",
+    "why",
+]
 
 
 CHECKS: tuple[CheckSpec, ...] = (
@@ -68,11 +76,7 @@ def candidates(tube_min: float = 0.0) -> tuple[FloatArray, FloatArray, FloatArra
     return d1[ok], d2[ok], d3[ok], d4[ok]
 
 
-def _ratio_margin(capacity: FloatArray, demand: float | FloatArray) -> FloatArray:
-    dem = np.asarray(demand, dtype=float)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        m = capacity / dem - 1.0
-    return np.asarray(np.where(dem > 0, m, np.inf), dtype=float)
+_ratio_margin = ratio_margin
 
 
 def _evaluate(
@@ -133,9 +137,7 @@ def _evaluate(
     return c
 
 
-def _passes(spec: CheckSpec, margin: FloatArray) -> NDArray[np.bool_]:
-    # non-strict checks tolerate round-off (a tube wall of exactly tube_min passes)
-    return np.asarray(margin > 0 if spec.strict else margin >= -1e-12, dtype=bool)
+_passes = passes
 
 
 @dataclass(frozen=True)
@@ -151,16 +153,26 @@ class CheckOutcome:
 
 @dataclass(frozen=True)
 class DesignVerdict:
-    """All checks of one design; ``metrics`` holds the table row (SI units)."""
+    """All checks of one design; ``metrics`` holds the table row (SI units).
 
-    d1: float
-    d2: float
-    d3: float
-    d4: float
+    ``diameters`` are d1 .. d2N [m], outer to inner (for two stages the paper's d1-d4).
+    """
+
+    diameters: tuple[float, ...]
     feasible: bool
     checks: tuple[CheckOutcome, ...]
     metrics: dict[str, float] = field(default_factory=dict)
     warnings: tuple[str, ...] = ()
+
+    @property
+    def n_stages(self) -> int:
+        """N, the number of stages."""
+        return len(self.diameters) // 2
+
+    d1 = property(lambda self: self.diameters[0], doc="Barrel bore [m].")
+    d2 = property(lambda self: self.diameters[1], doc="Stage-1 outer diameter [m].")
+    d3 = property(lambda self: self.diameters[2], doc="Stage-1 bore [m].")
+    d4 = property(lambda self: self.diameters[3], doc="Stage-2 outer diameter [m] (for two stages rod 2).")
 
     @property
     def failed(self) -> tuple[CheckOutcome, ...]:
@@ -173,119 +185,56 @@ class DesignVerdict:
         def fin(v: float) -> float | None:
             return v if math.isfinite(v) else None
 
-        return {
-            "d1": self.d1,
-            "d2": self.d2,
-            "d3": self.d3,
-            "d4": self.d4,
-            "feasible": self.feasible,
-            "checks": {
-                c.name: {"passed": c.passed, "margin": fin(c.margin), "concern": c.concern, "detail": c.detail}
-                for c in self.checks
-            },
-            "metrics": {k: fin(v) for k, v in self.metrics.items()},
-            "warnings": list(self.warnings),
+        out: dict[str, Any] = {f"d{i + 1}": d for i, d in enumerate(self.diameters)}
+        out["feasible"] = self.feasible
+        out["checks"] = {
+            c.name: {"passed": c.passed, "margin": fin(c.margin), "concern": c.concern, "detail": c.detail}
+            for c in self.checks
         }
-
-
-def _detail(name: str, r: dict[str, float], req: Requirements, load: ck.LoadCase) -> str:
-    kN, MPa, mm, cm2 = 1e-3, 1e-6, 1e3, 1e4
-    p = req.force.max_pressure
-    sa = req.material.yield_strength / req.walls.safety_factor
-    deg = math.degrees
-    if name == "lambda":
-        return f"lambda = {r['lambda']:.3f}, must be < {req.constraint.lambda_max:.2f}"
-    if name == "annulus":
-        return (
-            f"S4 - S2 = {r['S4'] * cm2:.1f} - {r['S2'] * cm2:.1f} = {r['annulus'] * cm2:+.1f} cm^2, "
-            f"must be > {req.constraint.annulus_margin_min * cm2:.1f} cm^2"
-        )
-    if name == "push1":
-        return (
-            f"stage 1 pushes {r['thrust1'] * kN:.1f} kN at {p * MPa:g} MPa; largest load {load.push1 * kN:.1f} kN "
-            f"at {deg(load.phi_push1):.1f} deg (stage 1 moves 0-{deg(load.phi_switch):.1f} deg)"
-        )
-    if name == "push2":
-        if load.s2 <= 0:
-            return "stage 2 does not move (the stroke ends within x1max)"
-        return (
-            f"stage 2 pushes {r['thrust2'] * kN:.1f} kN; largest load {load.push2 * kN:.1f} kN at "
-            f"{deg(load.phi_push2):.1f} deg (stage 2 moves {deg(load.phi_switch):.1f}-{deg(req.beam.phi_max):.1f} deg)"
-        )
-    if name == "pull":
-        if load.pull <= 0:
-            return "the load never pulls"
-        return (
-            f"annulus S4 holds {r['hold'] * kN:.1f} kN; "
-            f"largest pull {load.pull * kN:.1f} kN at {deg(load.phi_pull):.1f} deg"
-        )
-    if name == "stroke":
-        return (
-            f"stroke needed L(phi_max) - L(0) = {load.L_top * mm:.0f} - {load.L0 * mm:.0f} "
-            f"= {load.stroke * mm:.0f} mm, "
-            f"available x1max + x12max = {(req.stroke.x1max + req.stroke.x12max) * mm:.0f} mm "
-            f"(stage 1 {load.s1 * mm:.0f} mm, stage 2 {load.s2 * mm:.0f} mm)"
-        )
-    if name == "barrel":
-        if not math.isfinite(r["barrel_outer"]):
-            return f"no barrel wall holds {p * MPa:g} MPa below the allowable {sa * MPa:.1f} MPa"
-        return (
-            f"barrel wall {r['barrel_wall'] * mm:.1f} mm (outer diameter {r['barrel_outer'] * mm:.1f} mm): hoop "
-            f"{r['sigma_barrel'] * MPa:.1f} MPa, allowable {sa * MPa:.1f} MPa"
-        )
-    if name == "envelope":
-        if req.walls.barrel_outer_max is None:
-            return "no envelope limit given"
-        return f"barrel outer diameter {r['barrel_outer'] * mm:.1f} mm, limit {req.walls.barrel_outer_max * mm:.1f} mm"
-    if name == "tube":
-        return (
-            f"stage-1 tube {r['d2'] * mm:g}/{r['d3'] * mm:g} mm: hoop {r['sigma_tube'] * MPa:.1f} MPa, "
-            f"allowable {sa * MPa:.1f} MPa"
-        )
-    if name == "tube_wall":
-        return f"tube wall {r['tube_wall'] * mm:.1f} mm, minimum {req.walls.tube_min * mm:.1f} mm"
-    if name == "buckling":
-        what = "thrust of stage 2 at max pressure" if req.buckling.load == "thrust" else "largest load"
-        return (
-            f"Euler load of the extended stepped column {r['P_cr'] * kN:.1f} kN = "
-            f"{r['P_cr'] / r['buckling_load']:.2f} x {what} {r['buckling_load'] * kN:.1f} kN, "
-            f"required {req.buckling.safety_factor:g} x"
-            if r["buckling_load"] > 0
-            else "the cylinder is never compressed"
-        )
-    if name == "erect_time":
-        return (
-            f"erects in {r['t_erect']:.1f} s at {req.pump.flow * 6e4:.1f} L/min, "
-            f"required <= {req.times.erect_max:.1f} s"
-        )
-    if name == "lower_time":
-        return (
-            f"lowers in {r['t_lower']:.1f} s at {req.lowering_flow * 6e4:.1f} L/min, "
-            f"required <= {req.times.lower_max:.1f} s"
-        )
-    raise KeyError(name)
+        out["metrics"] = {k: fin(v) for k, v in self.metrics.items()}
+        out["warnings"] = list(self.warnings)
+        return out
 
 
 @dataclass(frozen=True)
 class Screen:
-    """Result of :func:`screen`: one entry per candidate in every column (SI units)."""
+    """Result of :func:`screen`: one entry per candidate in every column (SI units).
+
+    ``load`` is the two-stage :class:`~dathc.design.checks.LoadCase`, or for N >= 3 stages the
+    :class:`~dathc.design.stages.StageLoads`; ``checks`` are the checks screened; ``space`` says,
+    for N >= 3, what the candidate tree held (None for two stages and for given diameters).
+    """
 
     requirements: Requirements
-    load: ck.LoadCase
+    load: ck.LoadCase | StageLoads
     columns: dict[str, FloatArray]
+    checks: tuple[CheckSpec, ...] = CHECKS
+    space: nscreen.TreeSpace | None = None
 
     def __len__(self) -> int:
         return int(self.columns["d1"].size)
 
+    @property
+    def n_stages(self) -> int:
+        """N, the number of stages."""
+        return self.requirements.n_stages
+
+    @property
+    def check_names(self) -> tuple[str, ...]:
+        """The names of the checks, in table order."""
+        return tuple(c.name for c in self.checks)
+
     def passes(self, name: str) -> NDArray[np.bool_]:
         """Boolean mask: candidates that pass check ``name``."""
-        spec = next(c for c in CHECKS if c.name == name)
+        spec = next(c for c in self.checks if c.name == name)
         return _passes(spec, self.columns[f"margin_{name}"])
 
     @property
     def n_failed(self) -> NDArray[np.int64]:
         """Number of failed checks per candidate."""
-        return np.sum([~self.passes(n) for n in CHECK_NAMES], axis=0).astype(np.int64)
+        if len(self) == 0:
+            return np.zeros(0, dtype=np.int64)
+        return np.sum([~self.passes(n) for n in self.check_names], axis=0).astype(np.int64)
 
     @property
     def feasible(self) -> NDArray[np.bool_]:
@@ -295,7 +244,9 @@ class Screen:
     @property
     def shortfall(self) -> FloatArray:
         """Sum of the failed checks' margins below zero [-]: how far a design is from feasible."""
-        m = np.stack([np.minimum(self.columns[f"margin_{n}"], 0.0) for n in CHECK_NAMES])
+        if len(self) == 0:
+            return np.zeros(0)
+        m = np.stack([np.minimum(self.columns[f"margin_{n}"], 0.0) for n in self.check_names])
         return np.asarray(-np.sum(m, axis=0), dtype=float)
 
     def ranked(self, objective: str | None = None) -> NDArray[np.int64]:
@@ -311,6 +262,13 @@ class Screen:
         order = np.lexsort((self.shortfall[idx], self.n_failed[idx]))
         return np.asarray(idx[order][:n], dtype=np.int64)
 
+    def _detail(self, name: str, row: dict[str, float]) -> str:
+        req, load = self.requirements, self.load
+        if isinstance(load, StageLoads):
+            segments = column_segments(load.strokes, load.L0, req.buckling.rod_extra)
+            return stage_detail(name, row, req, load, segments)
+        return two_stage_detail(name, row, req, load)
+
     def verdict(self, i: int) -> DesignVerdict:
         """All checks of candidate ``i``, each with its margin and detail."""
         row = {k: float(v[i]) for k, v in self.columns.items()}
@@ -320,17 +278,14 @@ class Screen:
                 concern=c.concern,
                 passed=bool(_passes(c, np.asarray(row[f"margin_{c.name}"]))),
                 margin=row[f"margin_{c.name}"],
-                detail=_detail(c.name, row, self.requirements, self.load),
+                detail=self._detail(c.name, row),
             )
-            for c in CHECKS
+            for c in self.checks
         )
-        d = (row["d1"], row["d2"], row["d3"], row["d4"])
+        d = tuple(row[f"d{k}"] for k in range(1, 2 * self.n_stages + 1))
+        warn = standards.series_warnings(*d) if len(d) == 4 else nstage.series_warnings(d)
         return DesignVerdict(
-            *d,
-            feasible=all(o.passed for o in outcomes),
-            checks=outcomes,
-            metrics=row,
-            warnings=tuple(standards.series_warnings(*d)),
+            d, feasible=all(o.passed for o in outcomes), checks=outcomes, metrics=row, warnings=tuple(warn)
         )
 
     def to_frame(self) -> Any:
@@ -346,37 +301,72 @@ class Screen:
         return df
 
 
-def screen(
-    req: Requirements,
-    d1: Any = None,
-    d2: Any = None,
-    d3: Any = None,
-    d4: Any = None,
-) -> Screen:
+def _stage_screen(req: StageRequirements, diameters: tuple[Any, ...], near: int | None) -> Screen:
+    """The N-stage screen of the given diameters, or of the candidate tree's designs."""
+    loads = stage_loads(req.beam_parameters(), req.strokes)
+    space = None
+    if diameters:
+        cols = tuple(np.atleast_1d(np.asarray(v, dtype=float)) for v in diameters)
+    else:
+        cols, space = nscreen.candidates(req, near or req.objective.top)
+    columns = nscreen.evaluate(req, loads, cols, req.strokes, req.dead_length)
+    return Screen(req, loads, columns, checks=nscreen.stage_checks(req.n_stages), space=space)
+
+
+def screen(req: Requirements, *diameters: Any, near: int | None = None) -> Screen:
     """Screen designs against every check.
 
     Parameters
     ----------
     req : Requirements
-        The erecting system's requirements.
-    d1, d2, d3, d4 : array_like, optional
-        Diameters [m] of the designs to screen; by default every candidate of :func:`candidates`.
+        The erecting system's requirements (:class:`~dathc.design.requirements.StageRequirements`
+        for N >= 3 stages).
+    *diameters : array_like, optional
+        ``d1 .. d2N`` [m] of the designs to screen, one array each; by default every candidate:
+        :func:`candidates` for two stages, the tree of :func:`dathc.design.nscreen.candidates` for N >= 3.
+    near : int, optional
+        N >= 3: when no standard nesting meets the overspeed constraint, screen this many nearest
+        to it (default ``objective.top``).
+
+    Raises
+    ------
+    ValueError
+        When ``diameters`` are given but not 2N arrays.
     """
-    if d1 is None:
+    n = req.n_stages
+    if diameters and len(diameters) != 2 * n:
+        raise ValueError(f"diameters: expected {2 * n} arrays (d1 .. d{2 * n}) for {n} stages, got {len(diameters)}")
+    if isinstance(req, StageRequirements):
+        return _stage_screen(req, diameters, near)
+    if not diameters:
         arrays = candidates(req.walls.tube_min)
     else:
-        arrays = tuple(np.atleast_1d(np.asarray(v, dtype=float)) for v in (d1, d2, d3, d4))  # type: ignore[assignment]
+        arrays = tuple(np.atleast_1d(np.asarray(v, dtype=float)) for v in diameters)  # type: ignore[assignment]
     load = ck.load_case(req.beam_parameters(), req.stroke.x1max)
     return Screen(requirements=req, load=load, columns=_evaluate(req, load, *arrays))
 
 
-def why(req: Requirements, d1: float, d2: float, d3: float, d4: float) -> DesignVerdict:
+def why(req: Requirements, *diameters: float) -> DesignVerdict:
     """Which checks one design passes and which it fails, by how much.
+
+    Parameters
+    ----------
+    req : Requirements
+        The requirements (two stages, or N with ``stages = N``).
+    *diameters : float
+        ``d1 .. d2N`` [m], outer to inner.
 
     Raises
     ------
     DesignError
-        When the diameters are not nested ``d1 > d2 > d3 > d4`` (see :func:`dathc.model.constraint.validate_diameters`).
+        When there are not 2N diameters or they are not nested ``d1 > d2 > ... > d2N``
+        (:func:`dathc.model.constraint.validate_diameters`, :func:`dathc.model.nstage.validate_diameters`).
     """
-    constraint.validate_diameters(d1, d2, d3, d4)
-    return screen(req, [d1], [d2], [d3], [d4]).verdict(0)
+    n = req.n_stages
+    if len(diameters) != 2 * n:
+        raise DesignError(f"diameters: expected {2 * n} (d1 .. d{2 * n}) for stages = {n}, got {len(diameters)}")
+    if n == 2:
+        constraint.validate_diameters(*diameters)
+    else:
+        nstage.validate_diameters(diameters)
+    return screen(req, *([d] for d in diameters)).verdict(0)

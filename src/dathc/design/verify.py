@@ -2,7 +2,9 @@
 
 Each design is simulated on the rig the requirements describe (:func:`rig`), not on the paper's:
 strokes, pump, relief pressure, beam and erecting time come from the requirements file, every
-other value from the paper's rig (``docs/parameters.md``). The verdict is the simulation's
+other value from the paper's rig (``docs/parameters.md``). For N >= 3 stages the cylinder has the
+requirements' N strokes and the stage masses of the screen's steel estimate
+(:func:`dathc.design.stages.stage_masses`). The verdict is the simulation's
 (:func:`dathc.simulation.simulate`: ``erected`` and ``overspeed_descent``, from the motion alone).
 """
 
@@ -15,8 +17,11 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
-from dathc.design.requirements import Requirements
+from dathc.design.requirements import Requirements, StageRequirements
 from dathc.design.screen import DesignVerdict
+from dathc.design.stages import stage_masses
+from dathc.errors import DesignError
+from dathc.model.components.beam import cylinder_length, geometry
 from dathc.model.components.cylinder import CylinderParameters
 from dathc.model.components.pump import PumpParameters
 from dathc.model.components.supply import SupplyParameters
@@ -41,8 +46,22 @@ def command(req: Requirements) -> CommandProfile:
     return CommandProfile(times=(0.0, t_up, t_up, t_up + t_ret), values=(u_ext, u_ext, u_ret, u_ret))
 
 
-def rig(req: Requirements, d1: float, d2: float, d3: float, d4: float) -> SystemParameters:
-    """The erecting system the requirements describe, with the cylinder ``d1 > d2 > d3 > d4`` [m].
+def stage_cylinder(req: Requirements, diameters: Sequence[float]) -> CylinderParameters:
+    """The N-stage cylinder of the verification rig: the diameters [m], the requirements' strokes
+    [m] and the steel mass of each stage [kg] (:func:`dathc.design.stages.stage_masses`, tube or
+    rod as long as the closed length L(0)); friction, end stops and dead volumes: the defaults of
+    :class:`~dathc.model.components.cylinder.CylinderParameters` (``docs/parameters.md``)."""
+    g = geometry(req.beam_parameters())
+    L0 = float(cylinder_length(0.0, g.l1, g.l2, g.alpha))
+    masses = tuple(float(m) for m in stage_masses(diameters, L0, req.material.density))
+    return CylinderParameters(diameters=tuple(diameters), strokes=req.strokes, masses=masses)
+
+
+def rig(req: Requirements, *diameters: float) -> SystemParameters:
+    """The erecting system the requirements describe, with the cylinder ``d1 > d2 > ... > d2N`` [m].
+
+    For N >= 3 stages the cylinder is :func:`stage_cylinder` (the requirements' strokes, the stage
+    masses of the steel estimate); everything else as for two stages, below.
 
     Field by field (everything not listed takes the paper's rig, ``docs/parameters.md``):
 
@@ -71,8 +90,18 @@ def rig(req: Requirements, d1: float, d2: float, d3: float, d4: float) -> System
         volumetric_efficiency=req.pump.volumetric_efficiency,
         rated_pressure=req.force.max_pressure,
     )
+    if len(diameters) != 2 * req.n_stages:
+        raise DesignError(
+            f"diameters: expected {2 * req.n_stages} (d1 .. d{2 * req.n_stages}) for stages = {req.n_stages}, "
+            f"got {len(diameters)}"
+        )
+    if isinstance(req, StageRequirements):
+        cylinder = stage_cylinder(req, diameters)
+    else:
+        d1, d2, d3, d4 = diameters
+        cylinder = CylinderParameters.two_stage(d1, d2, d3, d4, x1max=req.stroke.x1max, x12max=req.stroke.x12max)
     return SystemParameters(
-        cylinder=CylinderParameters(d1=d1, d2=d2, d3=d3, d4=d4, x1max=req.stroke.x1max, x12max=req.stroke.x12max),
+        cylinder=cylinder,
         beam=req.beam_parameters(),
         pump=pump,
         supply=SupplyParameters(p_k3=req.force.max_pressure),
@@ -85,12 +114,17 @@ def describe(req: Requirements) -> str:
 
     ``simulated the requirements' rig: strokes 911 + 848 mm, pump 45 mL x 1500 rpm, relief 21 MPa,
     beam G = 58.4 kN, extend command 60 s (times.erect_max); other values: the paper's rig
-    (docs/parameters.md)``
+    (docs/parameters.md)``; for N >= 3 stages ``3 stages, strokes 650 + 650 + 650 mm, stage masses
+    of the screen's steel estimate (docs/design.md)`` in place of the strokes.
     """
     pu = req.pump
     eta = "" if pu.volumetric_efficiency == 1.0 else f" at eta_v {pu.volumetric_efficiency:g}"
+    strokes = " + ".join(f"{s * 1e3:.0f}" for s in req.strokes)
+    cylinder = f"strokes {strokes} mm"
+    if req.n_stages > 2:
+        cylinder = f"{req.n_stages} stages, {cylinder}, stage masses of the screen's steel estimate (docs/design.md)"
     return (
-        f"simulated the requirements' rig: strokes {req.stroke.x1max * 1e3:.0f} + {req.stroke.x12max * 1e3:.0f} mm, "
+        f"simulated the requirements' rig: {cylinder}, "
         f"pump {pu.displacement * 1e6:.3g} mL x {pu.speed * 60:.0f} rpm{eta}, "
         f"relief {req.force.max_pressure / 1e6:.3g} MPa, "
         f"beam G = {req.beam.G / 1e3:.1f} kN, extend command {req.times.erect_max:g} s (times.erect_max); "
@@ -105,13 +139,11 @@ class Verification:
     ``ok`` is the simulation's verdict: the beam erected and no overspeed descent occurred.
     ``agrees`` compares it with the screen's ``screen_feasible``; ``error`` is set when the run failed.
     ``reason`` says why the beam was not erected; ``warnings`` are the run's plausibility warnings
-    (:func:`dathc.simulation.plausibility.check`).
+    (:func:`dathc.simulation.plausibility.check`). ``diameters`` are d1 .. d2N [m]; ``masses`` the
+    simulated stage masses [kg] of an N >= 3-stage cylinder (empty for two stages: the paper's).
     """
 
-    d1: float
-    d2: float
-    d3: float
-    d4: float
+    diameters: tuple[float, ...]
     screen_feasible: bool
     screen_constraint: bool
     erected: bool | None
@@ -120,6 +152,12 @@ class Verification:
     error: str | None = None
     reason: str | None = None
     warnings: tuple[str, ...] = ()
+    masses: tuple[float, ...] = ()
+
+    d1 = property(lambda self: self.diameters[0], doc="Barrel bore [m].")
+    d2 = property(lambda self: self.diameters[1], doc="Stage-1 outer diameter [m].")
+    d3 = property(lambda self: self.diameters[2], doc="Stage-1 bore [m].")
+    d4 = property(lambda self: self.diameters[3], doc="Stage-2 outer diameter [m].")
 
     @property
     def ok(self) -> bool | None:
@@ -132,11 +170,11 @@ class Verification:
         return None if self.ok is None else self.ok == self.screen_feasible
 
     def to_dict(self) -> dict[str, Any]:
-        return {
-            "d1": self.d1,
-            "d2": self.d2,
-            "d3": self.d3,
-            "d4": self.d4,
+        """JSON-ready dictionary, SI units."""
+        out: dict[str, Any] = {f"d{i + 1}": d for i, d in enumerate(self.diameters)}
+        if self.masses:
+            out["masses"] = list(self.masses)
+        return out | {
             "screen_feasible": self.screen_feasible,
             "screen_constraint": self.screen_constraint,
             "erected": self.erected,
@@ -177,7 +215,7 @@ def verify(
     verdicts : sequence of DesignVerdict
         The screened designs to simulate.
     req : Requirements
-        The requirements: each design runs on :func:`rig` ``(req, d1, d2, d3, d4)``.
+        The requirements: each design runs on :func:`rig` ``(req, *diameters)``.
     workers : int, optional
         Number of processes (default: one per design, at most the CPU count).
     max_wall_time : float, optional
@@ -187,20 +225,17 @@ def verify(
         return []
     if max_wall_time is not None and not (math.isfinite(max_wall_time) and max_wall_time > 0):
         raise ValueError(f"max_wall_time = {max_wall_time:g} s must be positive")
-    rigs = [rig(req, v.d1, v.d2, v.d3, v.d4) for v in verdicts]
+    rigs = [rig(req, *v.diameters) for v in verdicts]
     n = workers or max(1, min(len(verdicts), os.cpu_count() or 1))
     with ProcessPoolExecutor(max_workers=n) as pool:
         futures = [pool.submit(_simulate, sp, max_wall_time) for sp in rigs]
         results = [f.result() for f in futures]
     out = []
-    for v, r in zip(verdicts, results, strict=True):
+    for v, r, sp in zip(verdicts, results, rigs, strict=True):
         lam = next(c for c in v.checks if c.name == "lambda")
         out.append(
             Verification(
-                v.d1,
-                v.d2,
-                v.d3,
-                v.d4,
+                v.diameters,
                 screen_feasible=v.feasible,
                 screen_constraint=lam.passed,
                 erected=r.get("erected"),
@@ -209,6 +244,7 @@ def verify(
                 error=r.get("error"),
                 reason=r.get("reason"),
                 warnings=r.get("warnings", ()),
+                masses=sp.cylinder.masses if req.n_stages > 2 else (),
             )
         )
     return out

@@ -1,9 +1,15 @@
 """System files: a whole erecting system described in TOML, in engineering units.
 
 A system file has one table per component (``fluid``, ``pump``, ``supply``, ``pdcv``,
-``counterbalance``, ``cylinder``, ``beam``), the PDCV ``command`` profile, the ``solver``
-settings and a ``dathc`` table (the version that wrote the file; for a resolved file, the paper's
-``case`` and ``load`` it came from).
+``counterbalance``, ``pilot_check``, ``cylinder``, ``beam``), the choice of load-holding valve
+(``load_holding``), the PDCV ``command`` profile, the ``solver`` settings and a ``dathc`` table (the
+version that wrote the file; for a resolved file, the paper's ``case`` and ``load`` it came from).
+
+Both load-holding valves are of one kind, ``[load_holding] valve = "counterbalance"`` (the paper's
+valve, the default: a file without ``[load_holding]`` is the paper's rig as ever) or
+``"pilot_check"`` (pilot-operated check valves). Each kind has its table of the same name; the
+chosen kind's table is used, the other's is read and checked but takes no part in the model (so
+switching is one line).
 
 Every value follows one rule (:func:`dathc.units.read_value`, shared with the requirements file):
 exactly ``<number> [<unit>]`` (``d1 = "220 mm"``, ``p_k3 = "21 MPa"``, ``speed = "1500 rpm"``,
@@ -15,9 +21,18 @@ so do the ``[command] points``, documented as ``[time in s, command]`` pairs (a 
 ``"-20 %"``). The file's structure is validated with pydantic (unknown keys are refused, with the
 nearest valid name).
 
+The ``[cylinder]`` of N = 2..6 stages takes list keys (:data:`dathc.io.config_keys.STAGE_LISTS`):
+``diameters = ["250 mm", "240 mm", ...]`` (2N values, outer to inner; N follows from them),
+``strokes``, ``masses``, ``coulomb_friction``, ``viscous_friction``, ``stop_stiffness`` and
+``stop_damping`` (N values each), every element read by the rule of the two-stage key it generalises
+(``diameters`` like ``d1``, ``strokes`` like ``x1max``). A two-stage cylinder may also be given by the
+paper's keys (``d1``-``d4``, ``x1max``, ``x12max``, ``m1``, ...), but a list and its own two-stage keys
+not both, and a cylinder of other than two stages takes no two-stage key (nor a ``[dathc] case``).
+
 Every field not given takes the documented default of the paper's rig; the cylinder defaults to
 Table 3's case 8 (or the ``[dathc] case``) and the beam to Table 4's load F1 (or the
-``[dathc] load``). Derived defaults (:data:`dathc.io.config_keys.DERIVED`: the pump's rated pressure
+``[dathc] load``). For N != 2 the strokes and masses have no default; the other lists default per
+stage. Derived defaults (:data:`dathc.io.config_keys.DERIVED`: the pump's rated pressure
 is the relief setting, the counterbalance opening range is kappa x 0.7 MPa, the supply valves'
 gradients follow the pump flow, the beam's J is the slender-beam value) follow their sources
 unless given.
@@ -27,6 +42,7 @@ Errors raise :class:`dathc.errors.ConfigError` with one line naming the key path
 
 from __future__ import annotations
 
+import difflib
 import re
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -40,8 +56,11 @@ from dathc.io.config_keys import (
     DERIVED,
     EXAMPLE_CASE,
     EXAMPLE_LOAD,
+    LOAD_HOLDING_DEFAULT,
     SECTIONS,
     SOLVER,
+    STAGE_LISTS,
+    VALVES,
     Spec,
     case_defaults,
     class_defaults,
@@ -52,6 +71,8 @@ from dathc.io.config_keys import all_fields_covered as all_fields_covered  # re-
 from dathc.io.config_schema import validate_structure
 from dathc.io.config_write import example_system_text, resolved_toml  # re-exported: writing system files
 from dathc.io.tomlfile import one_line, read_toml
+from dathc.model.components.cylinder import CylinderParameters
+from dathc.model.nstage import STAGES_MAX, STAGES_MIN, validate_diameters
 from dathc.model.system import CommandProfile, SystemParameters
 from dathc.solvers.tolerances import DEFAULT_DT_OUT, DEFAULT_RTOL, RTOL_MAX, RTOL_MIN
 from dathc.units import check_range, read_value, show
@@ -133,11 +154,15 @@ def quantity(value: Any, spec: Spec, key: str) -> float:
 
 
 def _design_message(section: str, exc: DesignError) -> str:
-    """``d4 = 150 mm must be ...`` -> ``cylinder.d4: 150 mm must be ...``."""
+    """``d4 = 150 mm must be ...`` -> ``cylinder.d4: 150 mm must be ...``; a list key's message keeps
+    its key (``cylinder.strokes: give 3 values ...``, ``cylinder.masses[1]: 0 must be ...``)."""
     msg = one_line(str(exc).splitlines()[0])
     m = re.match(rf"^(?:{section}\.)?(\w+) = (.+)$", msg)
     if m and m.group(1) in SECTIONS.get(section, {}):
         return f"{section}.{m.group(1)}: {m.group(2)}"
+    m = re.match(rf"^{section}\.(\w+)(\[\d+\])?(?:: | = )(.+)$", msg)
+    if section == "cylinder" and m and m.group(1) in STAGE_LISTS:
+        return f"{section}.{m.group(1)}{m.group(2) or ''}: {m.group(3)}"
     m = re.match(rf"^{section}[.:]\s*(.*)$", msg)
     return f"{section}: {m.group(1) if m else msg}"
 
@@ -206,6 +231,25 @@ def _command(points: list[tuple[Any, Any]] | None) -> CommandProfile:
         raise ConfigError(msg if msg.startswith("command") else f"command.points: {msg}") from None
 
 
+def _holding(table: Any) -> str:
+    """The kind of both load-holding valves from ``[load_holding] valve`` (the default when not given).
+
+    Raises
+    ------
+    ConfigError
+        ``load_holding.valve: "pilot-check" is not a load-holding valve (choose "counterbalance" or
+        "pilot_check"); did you mean "pilot_check"?``
+    """
+    if table is None or table.valve is None:
+        return LOAD_HOLDING_DEFAULT
+    if table.valve in VALVES:
+        return str(table.valve)
+    choose = " or ".join(f'"{v}"' for v in VALVES)
+    near = difflib.get_close_matches(table.valve.strip().lower()[:64], VALVES, n=1, cutoff=0.5)
+    hint = f'; did you mean "{near[0]}"?' if near else ""
+    raise ConfigError(f"load_holding.valve: {show(table.valve)} is not a load-holding valve (choose {choose}){hint}")
+
+
 def _solver(table: Any) -> SolverSettings:
     settings = SolverSettings()
     if table is None:
@@ -230,9 +274,95 @@ def _given_values(doc: Any) -> dict[str, float]:
         table = getattr(doc, section)
         if table is not None:
             for k, v in table.model_dump().items():
-                if v is not None:
+                if v is not None and k in specs:  # the cylinder's list keys: _stage_lists
                     given[f"{section}.{k}"] = quantity(v, specs[k], f"{section}.{k}")
     return given
+
+
+def _raw_lists(doc: Any) -> dict[str, list[Any]]:
+    """The list keys the ``[cylinder]`` table gives, as written (an empty list refused)."""
+    raw: dict[str, list[Any]] = {}
+    table = doc.cylinder
+    for name, stage_list in STAGE_LISTS.items():
+        values = None if table is None else getattr(table, name)
+        if values is None:
+            continue
+        if not values:
+            what = "2N diameters, outer to inner" if stage_list.per_diameter else "one value per stage"
+            raise ConfigError(f"cylinder.{name}: an empty list; give {what}, or leave the key out for its default")
+        raw[name] = values
+    return raw
+
+
+def _stage_count(raw: dict[str, list[Any]], given: dict[str, float], origin: dict[str, Any]) -> int:
+    """N, the number of stages: half the number of ``cylinder.diameters``, else 2. Refuses a two-stage
+    key for N != 2, a list given with its own two-stage keys, and a Table 3 case for N != 2."""
+    n = 2
+    if "diameters" in raw:
+        count = len(raw["diameters"])
+        if count % 2 or not 2 * STAGES_MIN <= count <= 2 * STAGES_MAX:
+            raise ConfigError(
+                f"cylinder.diameters: expected an even number of values from {2 * STAGES_MIN} to {2 * STAGES_MAX} "
+                f"(2N for N = {STAGES_MIN} to {STAGES_MAX} stages, outer to inner), got {count}"
+            )
+        n = count // 2
+    for name, stage_list in STAGE_LISTS.items():
+        for key in (k for k in stage_list.two_stage if f"cylinder.{k}" in given):
+            if n != 2:
+                use = (
+                    "remove it, cylinder.diameters gives every diameter"
+                    if name == "diameters"
+                    else f"use cylinder.{name}, {stage_list.count_text(n)}"
+                )
+                raise ConfigError(
+                    f"cylinder.{key}: a two-stage key, but this cylinder has {n} stages "
+                    f"({2 * n} cylinder.diameters); {use}"
+                )
+            if name in raw:
+                raise ConfigError(
+                    f"cylinder.{key} and cylinder.{name}: give the {name.replace('_', ' ')} once, either as the "
+                    f"list cylinder.{name} or as {', '.join(stage_list.two_stage)} (two stages), not both"
+                )
+    if n != 2 and "case" in origin:
+        raise ConfigError(
+            f"dathc.case: a Table 3 case is a two-stage cylinder, but cylinder.diameters gives {n} stages; "
+            "remove case (the diameters are given)"
+        )
+    return n
+
+
+def _stage_lists(raw: dict[str, list[Any]], n: int) -> dict[str, tuple[float, ...]]:
+    """The cylinder's list keys in SI, each element read by its two-stage key's rule, counted against
+    N stages; the diameters nested (``cylinder.diameters: d5 = 190 mm must be smaller than ...``)."""
+    out: dict[str, tuple[float, ...]] = {}
+    for name, values in raw.items():
+        stage_list = STAGE_LISTS[name]
+        if len(values) != (2 * n if stage_list.per_diameter else n):
+            hint = "" if "diameters" in raw else " (two stages unless cylinder.diameters gives 2N diameters)"
+            raise ConfigError(f"cylinder.{name}: expected {stage_list.count_text(n)}, got {len(values)}{hint}")
+        out[name] = tuple(read_value(v, stage_list.spec, f"cylinder.{name}[{i}]") for i, v in enumerate(values))
+    if "diameters" in out:
+        try:
+            validate_diameters(out["diameters"])
+        except DesignError as exc:
+            raise ConfigError(f"cylinder.diameters: {one_line(str(exc).splitlines()[0])}") from None
+    return out
+
+
+def _cylinder(values: dict[str, float], lists: dict[str, tuple[float, ...]], n: int) -> CylinderParameters:
+    """The cylinder from its scalar values by key (defaults included) and the list keys given: the
+    paper's two-stage keys alone as ever; otherwise each stage tuple from its list, else (N = 2) from
+    its two-stage keys, else the class's default for N stages."""
+    if not lists:
+        return CylinderParameters.two_stage(**values)
+    members = {k for stage_list in STAGE_LISTS.values() for k in stage_list.two_stage}
+    fields: dict[str, Any] = {k: v for k, v in values.items() if k not in members}
+    for name, stage_list in STAGE_LISTS.items():
+        if name in lists:
+            fields[name] = lists[name]
+        elif n == 2:
+            fields[name] = tuple(values[k] for k in stage_list.two_stage)
+    return CylinderParameters(**fields)
 
 
 def _resolved_values(given: dict[str, float], origin: dict[str, Any]) -> tuple[dict[str, float], list[str]]:
@@ -253,15 +383,17 @@ def _resolved_values(given: dict[str, float], origin: dict[str, Any]) -> tuple[d
     return flat, derived
 
 
-def _components(flat: dict[str, float], derived: list[str]) -> dict[str, Any]:
-    """The parameter object of every component from the values by key path; appends ``"beam.J"``
-    to ``derived`` when the beam's J is the slender-beam value."""
+def _components(
+    flat: dict[str, float], derived: list[str], lists: dict[str, tuple[float, ...]], n: int
+) -> dict[str, Any]:
+    """The parameter object of every component from the values by key path and the cylinder's list
+    keys (of ``n`` stages); appends ``"beam.J"`` to ``derived`` when the beam's J is the slender-beam value."""
     parts: dict[str, Any] = {}
     for section in SECTIONS:
         prefix = f"{section}."
         values = {k[len(prefix) :]: v for k, v in flat.items() if k.startswith(prefix)}
         try:
-            obj = _CLASSES[section](**values)
+            obj: Any = _cylinder(values, lists, n) if section == "cylinder" else _CLASSES[section](**values)
             if section == "beam":
                 if obj.J is None:
                     derived.append("beam.J")
@@ -294,13 +426,17 @@ def system_file_from_dict(data: dict[str, Any]) -> LoadedSystem:
     doc = validate_structure(data)
     origin = _origin(doc.dathc)
     given = _given_values(doc)
+    raw = _raw_lists(doc)
+    n = _stage_count(raw, given, origin)
+    lists = _stage_lists(raw, n)
     flat, derived = _resolved_values(given, origin)
-    parts = _components(flat, derived)
+    parts = _components(flat, derived, lists, n)
+    holding = _holding(doc.load_holding)
     command = _command(None if doc.command is None else doc.command.points)
     settings = _solver(doc.solver)
     order = [f"{s}.{k}" for s, specs in SECTIONS.items() for k in specs]
     return LoadedSystem(
-        system=SystemParameters(command=command, **parts),
+        system=SystemParameters(command=command, holding=holding, **parts),
         settings=settings,
         origin=origin,
         derived=tuple(sorted(derived, key=order.index)),

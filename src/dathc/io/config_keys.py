@@ -4,6 +4,13 @@ Used by :mod:`dathc.io.config` to read and write system files, by :mod:`dathc.re
 parameter table and by the requirements file for the keys they share; kept apart so the schema
 reads as one table.
 
+Both load-holding valves are of one kind, chosen by ``[load_holding] valve``
+(:data:`LOAD_HOLDING_KEYS`, the kinds :data:`VALVES`); each kind has its own table of the same name
+(``[counterbalance]``, the paper's valve and the default, or ``[pilot_check]``).
+
+The cylinder's stage tuples also have list keys (:data:`STAGE_LISTS`: ``diameters``, ``strokes``, ...),
+whose every element takes the spec of the two-stage key it generalises (``d1``, ``x1max``, ...).
+
 Each range is a physical one, chosen generously so that an extreme but real rig passes (a 700 bar
 relief, a 50 m boom, a 10 L/rev pump) while nonsense (a tank at 1000 MPa, a 220 parsec bore, a
 cavitation pressure above atmospheric) is refused with the range in the message.
@@ -16,15 +23,33 @@ from dataclasses import MISSING, dataclass, fields, replace
 
 from dathc.model.components.beam import BeamParameters, moment_of_inertia
 from dathc.model.components.counterbalance import CounterbalanceParameters
-from dathc.model.components.cylinder import CylinderParameters
+from dathc.model.components.cylinder import TWO_STAGE_KEYS, CylinderParameters
 from dathc.model.components.directional_valve import DirectionalValveParameters
 from dathc.model.components.fluid import FluidParameters
+from dathc.model.components.load_holding import KINDS
+from dathc.model.components.pilot_check import PilotCheckParameters
 from dathc.model.components.pump import PumpParameters
 from dathc.model.components.supply import SupplyParameters
 from dathc.model.constraint import DIAMETER_MAX, DIAMETER_MIN
-from dathc.units import Spec
+from dathc.model.nstage import STAGES_MAX, STAGES_MIN
+from dathc.units import Spec, format_value
 
-__all__ = ["DERIVED", "EXAMPLE_CASE", "EXAMPLE_LOAD", "SECTIONS", "SOLVER_KEYS", "TOP_KEYS", "Derivation", "Spec"]
+__all__ = [
+    "DERIVED",
+    "EXAMPLE_CASE",
+    "EXAMPLE_LOAD",
+    "LOAD_HOLDING_DEFAULT",
+    "LOAD_HOLDING_KEYS",
+    "SECTIONS",
+    "SOLVER_KEYS",
+    "STAGE_LISTS",
+    "TOP_KEYS",
+    "VALVES",
+    "Derivation",
+    "Spec",
+    "StageList",
+    "nstage_cylinder_keys",
+]
 
 EXAMPLE_CASE = 8
 """Table 3 case of the default cylinder and of the example file."""
@@ -124,6 +149,52 @@ SECTIONS: dict[str, dict[str, Spec]] = {
         "V_line": _s(_V, "volume between PDCV port and valve V_cv; assumed", *_VOLUME),
         "p_tr": _s(_P, "transition pressure of the regularised orifice; assumed", *_P_TR, "(]"),
     },
+    "pilot_check": {
+        "pilot_ratio": _s(
+            _N,
+            "pilot piston area over seat area R [-]; assumed: 4, mid-range of cartridge POCVs (3:1-10:1)",
+            0.0,
+            100.0,
+            "(]",
+        ),
+        "p_spring": _s(
+            _P, "spring force over seat area; assumed: 0.2 MPa, a typical POCV cracking pressure", 0.0, 10 * MPa, "(]"
+        ),
+        "dp_open": _s(
+            _P,
+            "pilot-pressure rise from first to full opening; assumed: 0.5 MPa, a poppet opens over a small pilot range",
+            0.0,
+            100 * MPa,
+            "(]",
+        ),
+        "q_main": _s(
+            _Q,
+            "reverse (piloted) flow at full opening; assumed: 60 L/min, as the counterbalance valve (Table 1)",
+            0.01 * _LPM,
+            10000 * _LPM,
+        ),
+        "dp_main": _s(
+            _P, "pressure drop at which q_main holds; assumed: 1 MPa, as the counterbalance valve", *_RATING_DP
+        ),
+        "p_ck": _s(
+            _P,
+            "free-flow (check) cracking pressure; assumed: 0.17 MPa, as the paper's check stage",
+            0.0,
+            10 * MPa,
+            "(]",
+        ),
+        "k_c": _s(_K, "free-flow gradient; assumed: 450 L/min/MPa, as the paper's check stage", *_GRADIENT, "(]"),
+        "tau_m": _s(
+            _T, "poppet time constant; assumed: 0.02 s, a poppet of a few grams against its spring", 1e-4, 100.0
+        ),
+        "V_line": _s(_V, "volume between PDCV port and valve; assumed: 1 L, as for the counterbalance valve", *_VOLUME),
+        "p_tr": _s(
+            _P,
+            "transition pressure of the regularised orifice; assumed: 0.05 MPa, as the counterbalance valve",
+            *_P_TR,
+            "(]",
+        ),
+    },
     "cylinder": {
         "d1": _s(_L, "barrel bore; Table 3", DIAMETER_MIN, DIAMETER_MAX),
         "d2": _s(_L, "rod-1 (tube) outer diameter; Table 3", DIAMETER_MIN, DIAMETER_MAX),
@@ -205,6 +276,7 @@ _CLASSES: dict[str, type] = {
     "supply": SupplyParameters,
     "pdcv": DirectionalValveParameters,
     "counterbalance": CounterbalanceParameters,
+    "pilot_check": PilotCheckParameters,
     "cylinder": CylinderParameters,
     "beam": BeamParameters,
 }
@@ -225,7 +297,22 @@ SOLVER: dict[str, Spec] = {
 SOLVER_KEYS = tuple(SOLVER)
 ORIGIN_KEYS = ("version", "case", "load")
 """Keys of ``[dathc]``: the version that wrote the file and the paper run it came from."""
-TOP_KEYS = ("dathc", *SECTIONS, "command", "solver")
+
+VALVES: tuple[str, ...] = tuple(KINDS)
+"""The kinds of load-holding valve (:data:`dathc.model.components.load_holding.KINDS`); each is also the
+name of its table (``[pilot_check]``)."""
+LOAD_HOLDING_DEFAULT = "counterbalance"
+"""The kind of a file without ``[load_holding] valve``: the paper's counterbalance valve."""
+LOAD_HOLDING_KEYS = ("valve",)
+"""Keys of ``[load_holding]``: ``valve``, the kind of both load-holding valves (one of :data:`VALVES`)."""
+_FIRST_VALVE = next(s for s in SECTIONS if s in VALVES)
+TOP_KEYS = tuple(
+    k for s in ("dathc", *SECTIONS, "command", "solver") for k in (("load_holding", s) if s == _FIRST_VALVE else (s,))
+)
+"""Every table of a system file, in file order; ``[load_holding]`` stands before the valves' tables."""
+_SYSTEM_KEYS = {"command": "command.points", "holding": "load_holding.valve"}
+"""The fields of :class:`~dathc.model.system.SystemParameters` that are not component tables, and the
+key that reaches each."""
 
 
 @dataclass(frozen=True)
@@ -287,7 +374,12 @@ def load_defaults(load: str) -> dict[str, float]:
 def class_defaults(section: str) -> dict[str, float]:
     """The dataclass defaults of a section's fields (fields without a default left out)."""
     out: dict[str, float] = {}
+    if section == "cylinder":  # the two-stage keys of the file (the class holds stage tuples)
+        for _, names, values in TWO_STAGE_KEYS:
+            out.update(zip(names, values, strict=True))
     for f in fields(_CLASSES[section]):
+        if isinstance(f.default, tuple):
+            continue
         if f.default is not MISSING and f.default is not None:
             out[f.name] = float(f.default)  # type: ignore[arg-type]
     return out
@@ -309,13 +401,121 @@ def _with_examples() -> None:
 _with_examples()
 
 
+@dataclass(frozen=True)
+class StageList:
+    """A list-valued key of ``[cylinder]``: one stage tuple of
+    :class:`~dathc.model.components.cylinder.CylinderParameters`, outer to inner, for N = 2..6 stages.
+
+    Attributes
+    ----------
+    spec : Spec
+        The rule of every element: that of the two-stage key it generalises (kind, unit, range,
+        example), with the list's own doc.
+    two_stage : tuple of str
+        The two-stage keys that give the same tuple for N = 2 (``("d1", "d2", "d3", "d4")``).
+    per_diameter : bool
+        True for the diameters (2N values), False for one value per stage (N values).
+    default : str
+        The default in words, in display units (``"2000 N for stage 1, 1500 N for each inner stage"``).
+    follows_n : bool
+        Whether the default is given for every N (so it follows the number of diameters); False for
+        the strokes and masses, which the class requires for N != 2.
+    """
+
+    spec: Spec
+    two_stage: tuple[str, ...]
+    per_diameter: bool
+    default: str
+    follows_n: bool
+
+    @property
+    def most(self) -> int:
+        """Most values the list takes (6 stages)."""
+        return 2 * STAGES_MAX if self.per_diameter else STAGES_MAX
+
+    def count_text(self, n: int) -> str:
+        """``"6 values (2N diameters, outer to inner)"`` or ``"3 values (one per stage)"`` for ``n`` stages."""
+        return f"{2 * n} values (2N diameters, outer to inner)" if self.per_diameter else f"{n} values (one per stage)"
+
+
+_LIST_DOCS = {
+    "diameters": "2N diameters, outer to inner: barrel bore, stage-1 outer diameter, stage-1 bore, ..., "
+    f"stage-N rod, for N = {STAGES_MIN} to {STAGES_MAX} stages; for two stages d1-d4 (Table 3)",
+    "strokes": "stroke of each stage relative to the one outside it; for two stages x1max, x12max (Table 1)",
+    "masses": "mass of each stage; assumed",
+    "coulomb_friction": "Coulomb friction of each stage's seals on the part outside it (Eqs. 27-28); assumed",
+    "viscous_friction": "viscous friction coefficient of each stage (Eqs. 27-28); assumed",
+    "stop_stiffness": "end-stop stiffness of each stage on the part outside it (Eqs. 29-30); assumed",
+    "stop_damping": "end-stop damping of each stage on the part outside it (Eqs. 29-30); assumed",
+}
+_REQUIRED_FOR_N = ("strokes", "masses")
+"""The stage tuples without a default for N != 2 (:class:`CylinderParameters` says so)."""
+
+
+def _list_default(name: str, pair: tuple[float, float], spec: Spec) -> str:
+    first, inner = (format_value(v, spec, digits=6) for v in pair)
+    if name in _REQUIRED_FOR_N:
+        return f"{first}, {inner} for two stages; required for other N"
+    return f"{first} for each stage" if first == inner else f"{first} for stage 1, {inner} for each inner stage"
+
+
+def _stage_lists() -> dict[str, StageList]:
+    cyl = SECTIONS["cylinder"]
+    out = {
+        "diameters": StageList(
+            replace(cyl["d1"], doc=_LIST_DOCS["diameters"]),
+            ("d1", "d2", "d3", "d4"),
+            True,
+            f"d1-d4 of Table 3's case {EXAMPLE_CASE} (or the [dathc] case): two stages",
+            False,
+        )
+    }
+    for name, pair, values in TWO_STAGE_KEYS:
+        spec = replace(cyl[pair[0]], doc=_LIST_DOCS[name])
+        out[name] = StageList(spec, pair, False, _list_default(name, values, spec), name not in _REQUIRED_FOR_N)
+    return out
+
+
+STAGE_LISTS: dict[str, StageList] = _stage_lists()
+"""The list-valued keys of ``[cylinder]`` (named as the class's stage tuples), in file order; each element
+is read with the rule of the two-stage key it generalises (``diameters`` like ``d1``)."""
+
+
+def nstage_cylinder_keys() -> tuple[str, ...]:
+    """The keys of ``[cylinder]`` as a file for N != 2 writes them: each list where its first two-stage
+    key stands in :data:`SECTIONS` (``diameters`` for ``d1``), the scalar keys kept."""
+    first = {sl.two_stage[0]: name for name, sl in STAGE_LISTS.items()}
+    members = {k for sl in STAGE_LISTS.values() for k in sl.two_stage}
+    return tuple(first.get(k, k) for k in SECTIONS["cylinder"] if k in first or k not in members)
+
+
 def all_fields_covered() -> list[str]:
-    """Dataclass fields that no system-file key reaches (empty when the schema is complete)."""
+    """Dataclass fields that no system-file key reaches (empty when the schema is complete).
+
+    Every field of :class:`~dathc.model.system.SystemParameters` is a component table of
+    :data:`SECTIONS` (with a class in ``_CLASSES``) or is reached by its key of ``_SYSTEM_KEYS``
+    (``holding`` by ``load_holding.valve``); every field of a component class is a key of its table.
+    A cylinder stage tuple is reached by its list key (:data:`STAGE_LISTS`), and each of its two-stage
+    keys must be a key of ``[cylinder]`` too.
+    """
+    from dathc.model.system import SystemParameters
+
+    own = {"command": ("points",), "load_holding": LOAD_HOLDING_KEYS}
     missing = []
+    for f in fields(SystemParameters):
+        if f.name in _SYSTEM_KEYS:
+            table, key = _SYSTEM_KEYS[f.name].split(".")
+            if table not in TOP_KEYS or key not in own.get(table, ()):
+                missing.append(f"{f.name} ({_SYSTEM_KEYS[f.name]})")
+        elif f.name not in SECTIONS or f.name not in _CLASSES:
+            missing.append(f"{f.name} (no [{f.name}] table)")
     for section, cls in _CLASSES.items():
+        lists = STAGE_LISTS if section == "cylinder" else {}
         for f in fields(cls):
-            if f.name not in SECTIONS[section]:
+            if f.name not in SECTIONS.get(section, {}) and f.name not in lists:
                 missing.append(f"{section}.{f.name}")
+        for name, stage_list in lists.items():
+            missing += [f"{section}.{k} ({name})" for k in stage_list.two_stage if k not in SECTIONS[section]]
     return missing
 
 

@@ -5,7 +5,7 @@ A run directory (``dathc simulate --out DIR``) holds ``timeseries.csv`` (or ``.p
 ``<case>-<load>.csv`` per run (see :mod:`dathc.io.studydir`). Where and how directories are created,
 replaced and protected is :mod:`dathc.io.outputs`' job.
 
-The CSV has one plain header row of column names (SI units, listed in :data:`dathc.simulation.result.COLUMNS`
+The CSV has one plain header row of column names (SI units, listed by :func:`dathc.simulation.result.columns`
 and in the run's ``summary.json`` under ``units``), so ``pandas.read_csv(path)`` reads it as is, and
 every number reads back to the identical float.
 """
@@ -23,7 +23,7 @@ import numpy as np
 
 from dathc.errors import ConfigError
 from dathc.io.outputs import atomic_write, prepare_dir
-from dathc.simulation.result import COLUMNS, SimulationResult
+from dathc.simulation.result import SimulationResult, columns, stages_of
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -40,8 +40,14 @@ __all__ = [
     "write_timeseries",
 ]
 
-UNITS: dict[str, str] = {n: u for n, u, _ in COLUMNS}
-"""Unit of every time-series column (SI)."""
+
+def column_units(n_stages: int = 2) -> dict[str, str]:
+    """Unit of every time-series column of an N-stage run (SI), in file order."""
+    return {n: u for n, u, _ in columns(n_stages)}
+
+
+UNITS: dict[str, str] = column_units(2)
+"""Unit of every time-series column of a two-stage run (SI)."""
 
 _META_KEYS = ("case", "load", "rtol", "dt_out", "solver")
 
@@ -64,7 +70,7 @@ def to_json(obj: Any) -> str:
 
 
 def write_timeseries(res: SimulationResult, path: Path, fmt: str = "csv") -> None:
-    """Write the time series (the columns of :data:`COLUMNS`, SI) to ``path`` as CSV or Parquet.
+    """Write the time series (the columns of :func:`dathc.simulation.result.columns`, SI) to ``path`` as CSV or Parquet.
 
     CSV: a plain header row, then one row per sample, each number in the shortest text that reads
     back to the identical float (lossless; written by Arrow's CSV writer). Parquet: the same columns,
@@ -72,19 +78,20 @@ def write_timeseries(res: SimulationResult, path: Path, fmt: str = "csv") -> Non
     """
     import pyarrow as pa
 
-    table = pa.table({n: np.asarray(res.data[n], dtype=float) for n in UNITS})
+    units = column_units(stages_of(res.data))
+    table = pa.table({n: np.asarray(res.data[n], dtype=float) for n in units})
     if fmt == "csv":
         import pyarrow.csv as pc
 
         with open(path, "wb") as fh:
-            fh.write((",".join(UNITS) + "\n").encode("ascii"))
+            fh.write((",".join(units) + "\n").encode("ascii"))
             pc.write_csv(table, fh, pc.WriteOptions(include_header=False))
         return
     if fmt != "parquet":
         raise ValueError(f"format: {fmt!r} must be csv or parquet")
     import pyarrow.parquet as pq
 
-    meta = {"dathc.units": json.dumps(UNITS)}
+    meta = {"dathc.units": json.dumps(units)}
     meta.update({f"dathc.{k}": json.dumps(_clean(res.meta[k])) for k in _META_KEYS if k in res.meta})
     table = table.replace_schema_metadata({k.encode(): v.encode() for k, v in meta.items()})
     pq.write_table(table, path)
@@ -102,7 +109,7 @@ def write_run_files(
 ) -> None:
     """Write ``timeseries.<fmt>``, ``summary.json`` and ``extra`` files into ``directory``."""
     write_timeseries(res, directory / f"timeseries.{fmt}", fmt)
-    summary = {**run_summary(res), "units": UNITS}
+    summary = {**run_summary(res), "units": column_units(stages_of(res.data))}
     (directory / "summary.json").write_text(to_json(summary), encoding="utf-8")
     for name, fn in extra.items():
         fn(directory / name)
@@ -184,12 +191,13 @@ def read_frame(path: Path) -> pd.DataFrame:
             frame = pd.read_csv(path, comment="#")  # '#' lines: files of dathc 0.1
     except (ValueError, OSError, ImportError) as exc:  # pandas' parser errors are ValueErrors
         raise ConfigError(f"{path}: unreadable time series ({str(exc).splitlines()[0]})") from None
-    missing = [c for c in UNITS if c not in frame.columns]
+    units = column_units(max(2, stages_of(dict.fromkeys(frame.columns))))
+    missing = [c for c in units if c not in frame.columns]
     if missing:
-        raise ConfigError(f"{path}: missing column {missing[0]!r} (expected {', '.join(UNITS)})")
+        raise ConfigError(f"{path}: missing column {missing[0]!r} (expected {', '.join(units)})")
     if len(frame) < 2:
         raise ConfigError(f"{path}: holds {len(frame)} samples; a run has at least two")
-    for c in UNITS:
+    for c in units:
         col = frame[c]
         if not pd.api.types.is_numeric_dtype(col) or pd.api.types.is_bool_dtype(col):
             bad = pd.to_numeric(col, errors="coerce").isna() & col.notna()
@@ -216,5 +224,6 @@ def load_run(run: str | os.PathLike[str]) -> tuple[pd.DataFrame, dict[str, Any]]
     run_key = None if series.parent == path else series.stem
     summary = validate_summary(_read_summary(summary_path, run_key), str(summary_path))
     frame = read_frame(series)
-    frame.attrs["units"] = {k: v for k, v in UNITS.items() if k != "t"}
+    units = column_units(max(2, stages_of(dict.fromkeys(frame.columns))))
+    frame.attrs["units"] = {k: v for k, v in units.items() if k != "t"}
     return frame, summary

@@ -43,6 +43,8 @@ class _Summary(BaseModel):
     stage1_reversal: StrictBool = False
     stage1_reversal_distance: Real = 0.0
     stage1_reversal_start: Real | None = None
+    reversal_stage: StrictInt | None = None
+    reversal_distances: list[Real] = []
     flow_excess: StrictBool = False
     not_erected_reason: StrictStr | None = None
     case: StrictInt | None = None

@@ -1,15 +1,16 @@
-"""Assembly of the erecting system of the paper's Fig. 5: connects the components.
+"""Assembly of the erecting system of the paper's Fig. 5, for a cylinder of N stages.
 
 The right-hand side has one documented signature, ``rhs(t, y, p, tc, uc) -> dy/dt``:
 
-* ``t`` time [s]; ``y`` the state (slots named in :mod:`dathc.model.state`);
-* ``p`` the packed parameter vector (:func:`pack`, slots named ``K_*`` below), SI;
+* ``t`` time [s]; ``y`` the state, laid out by :func:`dathc.model.layout.layout`;
+* ``p`` the packed parameter vector (:func:`dathc.model.packing.pack`), SI; N is ``p[K_N]``;
 * ``tc, uc`` the PDCV command profile, piecewise linear through the points ``(tc[i], uc[i])``.
 
 Physics lives in :mod:`dathc.model.components`; this module only wires flows and forces between
-the pump node, supply node, PDCV ports A and B, and the cylinder's two chamber groups, and
-couples the beam to stage 2 through the moment arm ``dL/dphi`` (no algebraic loop: the beam's
-inertia ``J`` is reflected onto stage 2 as the mass ``J / (dL/dphi)^2``).
+the pump node, supply node, PDCV ports A and B, and the cylinder's two chamber groups, loops over
+the stages (each stage's friction and end stop act against the part outside it), and couples the
+beam to the innermost stage through the moment arm ``dL/dphi`` (no algebraic loop: the beam's
+inertia ``J`` is reflected onto that stage as the mass ``J / (dL/dphi)^2``).
 """
 
 from __future__ import annotations
@@ -22,20 +23,23 @@ from numba import njit
 from numpy.typing import NDArray
 
 from dathc.errors import DesignError
+from dathc.model import packing
 from dathc.model.components import beam as bm
-from dathc.model.components import counterbalance as cbv
 from dathc.model.components import cylinder as cyl
 from dathc.model.components import directional_valve as pdcv
+from dathc.model.components import load_holding as lhv
 from dathc.model.components import pump as pmp
 from dathc.model.components import supply as sup
-from dathc.model.components.beam import STANDARD_GRAVITY, BeamParameters, cylinder_length, geometry
+from dathc.model.components.beam import STANDARD_GRAVITY, BeamParameters
 from dathc.model.components.counterbalance import CounterbalanceParameters
 from dathc.model.components.cylinder import CylinderParameters
 from dathc.model.components.directional_valve import DirectionalValveParameters
 from dathc.model.components.fluid import FluidParameters, effective_bulk_modulus
+from dathc.model.components.load_holding import KINDS, LoadHoldingParameters
+from dathc.model.components.pilot_check import PilotCheckParameters
 from dathc.model.components.pump import PumpParameters
 from dathc.model.components.supply import SupplyParameters
-from dathc.model.state import CHI1, CHI2, N_STATES, P1, P2, P_A, P_B, P_PUMP, P_S, V1, V2, X1, X2, XS
+from dathc.model.layout import N_CIRCUIT, N_FIXED_OUTPUTS, Layout, circuit_slot, layout, output_slot
 
 
 @dataclass(frozen=True)
@@ -99,57 +103,52 @@ class SystemParameters:
     pdcv: DirectionalValveParameters = field(default_factory=DirectionalValveParameters)
     counterbalance: CounterbalanceParameters = field(default_factory=CounterbalanceParameters)
     command: CommandProfile = field(default_factory=CommandProfile)
+    pilot_check: PilotCheckParameters = field(default_factory=PilotCheckParameters)
+    holding: str = "counterbalance"
+    """The kind of both load-holding valves: ``"counterbalance"`` (the paper's) or ``"pilot_check"``."""
+
+    def __post_init__(self) -> None:
+        if self.holding not in KINDS:
+            raise DesignError(f"holding: {self.holding!r} is not a load-holding valve (choose {' or '.join(KINDS)})")
+
+    @property
+    def load_holding_valve(self) -> LoadHoldingParameters:
+        """The parameters of the chosen load-holding valves."""
+        return self.counterbalance if self.holding == "counterbalance" else self.pilot_check
+
+    @property
+    def layout(self) -> Layout:
+        """States and outputs of this system (:func:`dathc.model.layout.layout`)."""
+        return layout(self.cylinder.n_stages)
 
 
-# Slots of the packed parameter vector.
-K_BETA, K_PT, K_PLOW, K_DPLOW, K_EPS = 0, 2, 3, 4, 5  # slot 1 unused
-K_QG, K_CP, K_VP = 6, 7, 8
-K_PK4, K_KC4, K_PK3, K_KR3, K_VR = 9, 10, 11, 12, 13
-K_KV, K_TAU, K_PTR = 14, 15, 16
-K_PMK, K_DPO, K_KAP, K_KM, K_PCK, K_KC, K_TAUM, K_VCV, K_PTRM = 17, 18, 19, 20, 21, 22, 23, 24, 25
-K_S1, K_S2, K_S3, K_S4, K_V10, K_V20, K_X1M, K_X12M = 26, 27, 28, 29, 30, 31, 32, 33
-K_M1, K_M2, K_FC1, K_FC2, K_KF1, K_KF2, K_VS = 34, 35, 36, 37, 38, 39, 40
-K_K01, K_K12, K_C01, K_C12 = 41, 42, 43, 44
-K_L1, K_L2, K_ALPHA, K_LG, K_THETA, K_G, K_J, K_L0, K_PHIMAX, K_KST, K_CST, K_B2, K_YO1 = (
-    45,
-    46,
-    47,
-    48,
-    49,
-    50,
-    51,
-    52,
-    53,
-    54,
-    55,
-    56,
-    57,
-)
-K_DC, K_DCB = 58, 59
-N_PARAMS = 60
+# Slots, generated from the declarations (dathc.model.layout, dathc.model.packing); the compiled
+# code reads them as constants. Circuit states are offsets after the stage block of 2N states.
+P_PUMP, P_S, P_A, P_B = (circuit_slot(n) for n in ("p_pump", "p_supply", "p_A", "p_B"))
+P1, P2, XS, CHI1, CHI2 = (circuit_slot(n) for n in ("p1", "p2", "x_spool", "chi1", "chi2"))
+O_F, O_QP, O_Q1, O_Q2 = (output_slot(n) for n in ("F", "q_pump", "q1", "q2"))
+O_PHI, O_U, O_SPSI, O_MEFF = (output_slot(n) for n in ("phi", "u", "sin_psi", "m_eff"))
+_S = packing.SLOT
+K_N, K_BETA, K_PT, K_PLOW, K_DPLOW, K_EPS = (_S[n] for n in ("n_stages", "beta", "p_tank", "p_low", "dp_low", "eps"))
+K_QG, K_CP, K_VP, K_PK4, K_KC4 = (_S[n] for n in ("q_g", "c_p", "V_p", "p_k4", "k_c4"))
+K_PK3, K_KR3, K_VR, K_KV, K_TAU, K_PTR = (_S[n] for n in ("p_k3", "k_r3", "V_r", "K_v", "tau_v", "p_tr_v"))
+K_VCV, K_KIND, K_V10, K_V20, K_VS, K_DC = (_S[n] for n in ("V_line", "holding_kind", "V10", "V20", "v_s", "delta_c"))
+K_L1, K_L2, K_ALPHA, K_LG, K_THETA, K_G, K_J = (_S[n] for n in ("l1", "l2", "alpha", "l_g", "theta", "G", "J"))
+K_L0, K_PHIMAX, K_KST, K_CST, K_DCB = (_S[n] for n in ("L0", "phi_max", "K_stop", "c_stop", "delta_c_beam"))
+K_B2, K_YO1 = _S["beta2"], _S["y_o1"]
+K_HOLD, K_STAGES = packing.HOLDING, packing.STAGES
+_B = packing.BLOCK
+B_BORE, B_PIST, B_ANN, B_STROKE, B_MASS = (_B[n] for n in ("bore", "piston", "annulus", "strokes", "masses"))
+B_FC, B_KF, B_KS, B_CS = (_B[n] for n in ("coulomb_friction", "viscous_friction", "stop_stiffness", "stop_damping"))
+LH_BLOCK = lhv.BLOCK
+
+pack = packing.pack
 
 
-def pack(sp: SystemParameters) -> NDArray[np.float64]:
-    """Pack a :class:`SystemParameters` into the SI parameter vector of :func:`rhs`."""
-    p = np.zeros(N_PARAMS)
-    f, pu, s, v, c, cy, b = sp.fluid, sp.pump, sp.supply, sp.pdcv, sp.counterbalance, sp.cylinder, sp.beam
-    p[K_BETA], p[K_PT], p[K_PLOW], p[K_DPLOW], p[K_EPS] = f.beta, f.p_tank, f.p_low, f.dp_low, f.eps
-    p[K_QG], p[K_CP], p[K_VP] = pu.geometric_flow, pu.c_p, pu.V_p
-    p[K_PK4], p[K_KC4], p[K_PK3], p[K_KR3], p[K_VR] = s.p_k4, s.k_c4, s.p_k3, s.k_r3, s.V_r
-    p[K_KV], p[K_TAU], p[K_PTR] = v.K_v, v.tau, v.p_tr
-    p[K_PMK], p[K_DPO], p[K_KAP], p[K_KM] = c.p_mk, c.dp_open, c.kappa, c.K_m
-    p[K_PCK], p[K_KC], p[K_TAUM], p[K_VCV], p[K_PTRM] = c.p_ck, c.k_c, c.tau_m, c.V_line, c.p_tr
-    a = cy.areas
-    p[K_S1], p[K_S2], p[K_S3], p[K_S4], p[K_V10], p[K_V20] = a.S1, a.S2, a.S3, a.S4, cy.V10, cy.V20
-    p[K_X1M], p[K_X12M], p[K_M1], p[K_M2] = cy.x1max, cy.x12max, cy.m1, cy.m2
-    p[K_FC1], p[K_FC2], p[K_KF1], p[K_KF2], p[K_VS] = cy.F_coul1, cy.F_coul2, cy.k_f1, cy.k_f2, cy.v_s
-    p[K_K01], p[K_K12], p[K_C01], p[K_C12], p[K_DC] = cy.K01, cy.K12, cy.c01, cy.c12, cy.delta_c
-    g = geometry(b)
-    p[K_L1], p[K_L2], p[K_ALPHA], p[K_LG], p[K_THETA] = g.l1, g.l2, g.alpha, g.l_g, g.theta
-    p[K_G], p[K_J], p[K_L0] = b.G, b.inertia, float(cylinder_length(0.0, g.l1, g.l2, g.alpha))
-    p[K_PHIMAX], p[K_KST], p[K_CST], p[K_DCB] = b.phi_max, b.K_stop, b.c_stop, b.delta_c
-    p[K_B2], p[K_YO1] = math.atan2(b.y_o2, b.x_o2), b.y_o1
-    return p
+def sizes(n_stages: int) -> tuple[int, int, int]:
+    """``(n_states, n_outputs, n_params)`` of an N-stage system."""
+    lay = layout(n_stages)
+    return lay.n_states, lay.n_outputs, packing.size(n_stages)
 
 
 @njit(cache=True, error_model="numpy")
@@ -172,6 +171,91 @@ def command(t: float, tc: NDArray[np.float64], uc: NDArray[np.float64]) -> float
 
 
 @njit(cache=True, error_model="numpy")
+def _block(p: NDArray[np.float64], j: int, n: int) -> NDArray[np.float64]:
+    """Per-stage block ``j`` of the packed vector (N numbers)."""
+    return p[K_STAGES + j * n : K_STAGES + (j + 1) * n]
+
+
+@njit(cache=True, error_model="numpy")
+def _beam(xN: float, vN: float, p: NDArray[np.float64]):  # type: ignore[no-untyped-def]
+    """Beam kinematics on the innermost stage's stroke ``xN`` (Eqs. 31-35): angle, rate, the moment
+    arm and its derivative, the cylinder length, the gravity moment and the stop moment."""
+    phi, dphi, L_phi, L_phiphi, L = bm.stroke_kinematics(xN, vN, p[K_L1], p[K_L2], p[K_ALPHA], p[K_L0])
+    M_g = p[K_G] * p[K_LG] * math.cos(phi + p[K_THETA])
+    # support at 0 and upright stop: the same one-sided law as the cylinder's end stops
+    M_stop = cyl.stop_force(phi, dphi, p[K_PHIMAX], p[K_KST], p[K_CST], p[K_DCB])
+    return phi, dphi, L_phi, L_phiphi, L, M_g, M_stop
+
+
+@njit(cache=True, error_model="numpy")
+def _contacts(
+    x: NDArray[np.float64], v: NDArray[np.float64], p: NDArray[np.float64], n: int, out: NDArray[np.float64], o: int
+) -> None:  # noqa: E501
+    """End-stop force (Eqs. 29-30) and seal friction (Eqs. 27-28) of every stage on the part outside
+    it, into ``out[o + k]`` (contact, outward positive) and ``out[o + n + k]`` (friction, the paper's
+    sign: minus the force on the stage)."""
+    stroke, fc, kf = _block(p, B_STROKE, n), _block(p, B_FC, n), _block(p, B_KF, n)
+    ks, cs = _block(p, B_KS, n), _block(p, B_CS, n)
+    x_out = 0.0
+    v_out = 0.0
+    for k in range(n):
+        rel, vrel = x[k] - x_out, v[k] - v_out
+        out[o + k] = cyl.stop_force(rel, vrel, stroke[k], ks[k], cs[k], p[K_DC])
+        out[o + n + k] = -cyl.friction(vrel, fc[k], kf[k], p[K_VS])
+        x_out, v_out = x[k], v[k]
+
+
+@njit(cache=True, error_model="numpy")
+def _accelerations(
+    t: float,
+    y: NDArray[np.float64],
+    p: NDArray[np.float64],
+    n: int,
+    p1: float,
+    p2: float,
+    out: NDArray[np.float64],
+    ns: int,
+) -> None:  # noqa: E501
+    """Stage accelerations into ``out[2k + 1]`` and the beam's outputs (Eqs. 1-2, 27-35 for N stages).
+
+    Stage k < N: ``m_k a_k = Fh_k + F_k - F_(k+1) - f_k + f_(k+1) - m_k g sin(psi)`` with ``F_k`` the
+    contact and ``f_k`` the friction force on stage k against the part outside it; the innermost
+    stage carries the beam, whose inertia is reflected onto it as ``J / L_phi^2``.
+    """
+    x, v = y[0 : 2 * n : 2], y[1 : 2 * n : 2]
+    piston, annulus, mass = _block(p, B_PIST, n), _block(p, B_ANN, n), _block(p, B_MASS, n)
+    oc = ns + N_FIXED_OUTPUTS
+    _contacts(x, v, p, n, out, oc)
+    phi, dphi, L_phi, L_phiphi, L, M_g, M_stop = _beam(x[n - 1], v[n - 1], p)
+    sin_psi = bm.cylinder_inclination(phi, p[K_L2], p[K_B2], p[K_YO1], L)
+    g = STANDARD_GRAVITY
+    J = p[K_J]
+    last = n - 1
+    m_eff = mass[last] + J / (L_phi * L_phi)
+    Fh = cyl.hydraulic_force(last, p1, p2, piston, annulus)
+    aN = (
+        Fh
+        + out[oc + last]
+        + out[oc + n + last]
+        - mass[last] * g * sin_psi
+        + J * L_phiphi * dphi * dphi / (L_phi * L_phi)
+        - (M_g - M_stop) / L_phi
+    ) / m_eff
+    out[2 * last + 1] = aN
+    for k in range(last):
+        Fh = cyl.hydraulic_force(k, p1, p2, piston, annulus)
+        f_k, f_in = -out[oc + n + k], -out[oc + n + k + 1]
+        out[2 * k + 1] = (Fh - out[oc + k + 1] + f_in - f_k + out[oc + k] - mass[k] * g * sin_psi) / mass[k]
+    for k in range(n):
+        out[2 * k] = v[k]
+    phi_dd = (aN - L_phiphi * dphi * dphi) / L_phi
+    out[ns + O_F] = (J * phi_dd + M_g - M_stop) / L_phi
+    out[ns + O_PHI] = phi
+    out[ns + O_SPSI] = sin_psi
+    out[ns + O_MEFF] = m_eff
+
+
+@njit(cache=True, error_model="numpy")
 def evaluate(
     t: float,
     y: NDArray[np.float64],
@@ -180,92 +264,59 @@ def evaluate(
     uc: NDArray[np.float64],
     out: NDArray[np.float64],
 ) -> None:
-    """Fill ``out`` with ``dy/dt`` and ``out[N_STATES:]`` with the diagnostic outputs.
-
-    Outputs, in order: ``F`` load on the cylinder [N] (Eq. 31 plus any stop reaction),
-    ``q_pump`` [m^3/s] (Eq. 10), ``q1``, ``q2`` flows into ports 1 and 2 [m^3/s] (Eqs. 15, 20),
-    ``F01``, ``F12`` end-stop forces [N] (Eqs. 29-30, outward positive on the moving part),
-    ``f01``, ``f12`` friction forces [N] (Eqs. 27-28, paper's sign), ``phi`` [rad], ``u`` [-],
-    ``sin_psi`` cylinder inclination [-], ``m_eff`` mass reflected onto stage 2 [kg].
-    """
-    x1, v1, x2, v2 = y[X1], y[V1], y[X2], y[V2]
-    pp, ps, pA, pB, p1, p2 = y[P_PUMP], y[P_S], y[P_A], y[P_B], y[P1], y[P2]
-    xs, chi1, chi2 = y[XS], y[CHI1], y[CHI2]
+    """Fill ``out[:n_states]`` with ``dy/dt`` and ``out[n_states:]`` with the outputs of the layout
+    (:func:`dathc.model.layout.layout`): ``F`` (Eq. 31 plus any stop reaction), ``q_pump`` (Eq. 10),
+    ``q1``, ``q2`` (Eqs. 15, 20), ``phi``, ``u``, ``sin_psi``, ``m_eff``, then every stage's contact
+    force (Eqs. 29-30) and friction (Eqs. 27-28)."""
+    n = int(p[K_N])
+    c = 2 * n
+    ns = c + N_CIRCUIT
+    pp, ps, pA, pB, p1, p2 = y[c + P_PUMP], y[c + P_S], y[c + P_A], y[c + P_B], y[c + P1], y[c + P2]
+    xs, chi1, chi2 = y[c + XS], y[c + CHI1], y[c + CHI2]
     pt = p[K_PT]
-    S1, S2, S3, S4 = p[K_S1], p[K_S2], p[K_S3], p[K_S4]
     u = command(t, tc, uc)
 
     # pump, check valve and relief valve (Eqs. 10-12)
     q_pump = pmp.delivered_flow(p[K_QG], p[K_CP], pp, pt)
     q_check = sup.check_valve_flow(pp, ps, p[K_PK4], p[K_KC4])
     q_relief = sup.relief_flow(ps, pt, p[K_PK3], p[K_KR3])
-
     # PDCV (Eqs. 13-14): flows out of ports A and B, flow drawn from P
     q_A, q_B, q_P = pdcv.port_flows(xs, ps, pA, pB, pt, p[K_KV], p[K_PTR])
-
-    # counterbalance valves (Eqs. 15-19): left between A and port 1 piloted by p_B, right mirrored
-    q1 = cbv.valve_flow(chi1, pA, p1, p[K_KM], p[K_PTRM], p[K_PCK], p[K_KC])
-    q2 = cbv.valve_flow(chi2, pB, p2, p[K_KM], p[K_PTRM], p[K_PCK], p[K_KC])
-
-    # cylinder volumes (Eqs. 21-24)
-    V1c, V2c = cyl.volumes(x1, x2, S1, S2, S3, S4, p[K_V10], p[K_V20])
-    dV1, dV2 = cyl.volume_rates(v1, v2, S1, S2, S3, S4)
-
-    # mechanics: friction (27-28), stops (29-30), pressure forces (1-2), beam (31)
-    vrel = v2 - v1
-    f01 = cyl.friction(v1, p[K_FC1], p[K_KF1], p[K_VS])
-    f21 = cyl.friction(vrel, p[K_FC2], p[K_KF2], p[K_VS])  # on stage 2, opposing vrel
-    F01 = cyl.stop_force(x1, v1, p[K_X1M], p[K_K01], p[K_C01], p[K_DC])
-    F12 = cyl.stop_force(x2 - x1, vrel, p[K_X12M], p[K_K12], p[K_C12], p[K_DC])
-    Fh1, Fh2 = cyl.hydraulic_forces(p1, p2, S1, S2, S3, S4)
-
-    phi, dphi, L_phi, L_phiphi, L = bm.stroke_kinematics(x2, v2, p[K_L1], p[K_L2], p[K_ALPHA], p[K_L0])
-    M_g = p[K_G] * p[K_LG] * math.cos(phi + p[K_THETA])
-    # support at 0 and upright stop: the same one-sided law as the cylinder's end stops
-    M_stop = cyl.stop_force(phi, dphi, p[K_PHIMAX], p[K_KST], p[K_CST], p[K_DCB])
-    sin_psi = bm.cylinder_inclination(phi, p[K_L2], p[K_B2], p[K_YO1], L)
-    Fg1 = p[K_M1] * STANDARD_GRAVITY * sin_psi
-    Fg2 = p[K_M2] * STANDARD_GRAVITY * sin_psi
-    J = p[K_J]
-    m_eff = p[K_M2] + J / (L_phi * L_phi)
-    a2 = (Fh2 + F12 - f21 - Fg2 + J * L_phiphi * dphi * dphi / (L_phi * L_phi) - (M_g - M_stop) / L_phi) / m_eff
-    a1 = (Fh1 - F12 + f21 - f01 + F01 - Fg1) / p[K_M1]
-    phi_dd = (a2 - L_phiphi * dphi * dphi) / L_phi
-    F = (J * phi_dd + M_g - M_stop) / L_phi
+    # load-holding valves (Eqs. 15-19): cap side between A and port 1 piloted by p_B, rod side mirrored
+    kind = int(p[K_KIND])
+    blk = p[K_HOLD : K_HOLD + LH_BLOCK]
+    q1 = lhv.valve_flow(chi1, pA, p1, blk)
+    q2 = lhv.valve_flow(chi2, pB, p2, blk)
+    # cylinder volumes and displacement flows (Eqs. 21-24 for N stages)
+    x, v = y[0:c:2], y[1:c:2]
+    V1c, V2c = cyl.chamber_volumes(x, _block(p, B_BORE, n), _block(p, B_ANN, n), p[K_V10], p[K_V20])
+    dV1, dV2 = cyl.displacement_flows(v, _block(p, B_PIST, n), _block(p, B_ANN, n))
+    # mechanics of the stages and the beam
+    _accelerations(t, y, p, n, p1, p2, out, ns)
 
     # pressure build-up in each volume node (Eqs. 10, 12, 20, 21, 23)
     beta, plow, dplow, eps = p[K_BETA], p[K_PLOW], p[K_DPLOW], p[K_EPS]
-    out[X1] = v1
-    out[V1] = a1
-    out[X2] = v2
-    out[V2] = a2
-    out[P_PUMP] = effective_bulk_modulus(pp, beta, plow, dplow, eps) / p[K_VP] * (q_pump - q_check)
-    out[P_S] = effective_bulk_modulus(ps, beta, plow, dplow, eps) / p[K_VR] * (q_check - q_relief - q_P)
-    out[P_A] = effective_bulk_modulus(pA, beta, plow, dplow, eps) / p[K_VCV] * (q_A - q1)
-    out[P_B] = effective_bulk_modulus(pB, beta, plow, dplow, eps) / p[K_VCV] * (q_B - q2)
-    out[P1] = effective_bulk_modulus(p1, beta, plow, dplow, eps) / V1c * (q1 - dV1)
-    out[P2] = effective_bulk_modulus(p2, beta, plow, dplow, eps) / V2c * (q2 - dV2)
-    out[XS] = pdcv.spool_rate(u, xs, p[K_TAU])
-    out[CHI1] = cbv.opening_rate(chi1, p1, pB, p[K_PMK], p[K_DPO], p[K_KAP], p[K_TAUM])
-    out[CHI2] = cbv.opening_rate(chi2, p2, pA, p[K_PMK], p[K_DPO], p[K_KAP], p[K_TAUM])
-
-    n = N_STATES
-    out[n + 0] = F
-    out[n + 1] = q_pump
-    out[n + 2] = q1
-    out[n + 3] = q2
-    out[n + 4] = F01
-    out[n + 5] = F12
-    out[n + 6] = -f01  # paper's f01: inward on stage 1 when it moves out
-    out[n + 7] = -f21  # paper's f12 = F_coul2 + k_f2 (v1 - v2)
-    out[n + 8] = phi
-    out[n + 9] = u
-    out[n + 10] = sin_psi
-    out[n + 11] = m_eff
+    out[c + P_PUMP] = effective_bulk_modulus(pp, beta, plow, dplow, eps) / p[K_VP] * (q_pump - q_check)
+    out[c + P_S] = effective_bulk_modulus(ps, beta, plow, dplow, eps) / p[K_VR] * (q_check - q_relief - q_P)
+    out[c + P_A] = effective_bulk_modulus(pA, beta, plow, dplow, eps) / p[K_VCV] * (q_A - q1)
+    out[c + P_B] = effective_bulk_modulus(pB, beta, plow, dplow, eps) / p[K_VCV] * (q_B - q2)
+    out[c + P1] = effective_bulk_modulus(p1, beta, plow, dplow, eps) / V1c * (q1 - dV1)
+    out[c + P2] = effective_bulk_modulus(p2, beta, plow, dplow, eps) / V2c * (q2 - dV2)
+    out[c + XS] = pdcv.spool_rate(u, xs, p[K_TAU])
+    out[c + CHI1] = lhv.opening_rate(kind, chi1, p1, pA, pB, blk)
+    out[c + CHI2] = lhv.opening_rate(kind, chi2, p2, pB, pA, blk)
+    out[ns + O_QP] = q_pump
+    out[ns + O_Q1] = q1
+    out[ns + O_Q2] = q2
+    out[ns + O_U] = u
 
 
-N_OUTPUTS = 12
-OUTPUT_NAMES = ("F", "q_pump", "q1", "q2", "F01", "F12", "f01", "f12", "phi", "u", "sin_psi", "m_eff")
+@njit(cache=True, error_model="numpy")
+def packed_sizes(p: NDArray[np.float64]) -> tuple[int, int]:
+    """``(n_states, n_states + n_outputs)`` from the packed vector."""
+    n = int(p[K_N])
+    ns = 2 * n + N_CIRCUIT
+    return ns, ns + N_FIXED_OUTPUTS + 2 * n
 
 
 @njit(cache=True, error_model="numpy")
@@ -273,9 +324,10 @@ def rhs(
     t: float, y: NDArray[np.float64], p: NDArray[np.float64], tc: NDArray[np.float64], uc: NDArray[np.float64]
 ) -> NDArray[np.float64]:
     """``dy/dt`` of the erecting system (Eqs. 10-35); see the module docstring for the signature."""
-    out = np.empty(N_STATES + N_OUTPUTS)
+    ns, total = packed_sizes(p)
+    out = np.empty(total)
     evaluate(t, y, p, tc, uc, out)
-    return out[:N_STATES].copy()
+    return out[:ns].copy()
 
 
 @njit(cache=True, error_model="numpy")
@@ -287,13 +339,13 @@ def jacobian(
     uc: NDArray[np.float64],
     scale: NDArray[np.float64],
 ) -> NDArray[np.float64]:
-    """Compiled forward-difference Jacobian ``d(dy/dt)/dy`` [N_STATES x N_STATES].
+    """Compiled forward-difference Jacobian ``d(dy/dt)/dy`` [n_states x n_states].
 
     Step ``h_j = 1e-7 max(|y_j|, scale_j)``; all evaluations run compiled, in one call.
     """
-    n = N_STATES
-    out0 = np.empty(n + N_OUTPUTS)
-    out1 = np.empty(n + N_OUTPUTS)
+    n, total = packed_sizes(p)
+    out0 = np.empty(total)
+    out1 = np.empty(total)
     evaluate(t, y, p, tc, uc, out0)
     jac = np.empty((n, n))
     yp = y.copy()
@@ -315,9 +367,10 @@ def outputs(
     tc: NDArray[np.float64],
     uc: NDArray[np.float64],
 ) -> NDArray[np.float64]:
-    """Derivatives and outputs along a solution: ``Y`` is [n_t x N_STATES]; returns [n_t x (N_STATES + N_OUTPUTS)]."""
+    """Derivatives and outputs along a solution: ``Y`` is [n_t x n_states]; returns [n_t x (n_states + n_outputs)]."""
     m = t.shape[0]
-    res = np.empty((m, N_STATES + N_OUTPUTS))
+    _, total = packed_sizes(p)
+    res = np.empty((m, total))
     for k in range(m):
         evaluate(t[k], Y[k], p, tc, uc, res[k])
     return res
@@ -335,20 +388,22 @@ def rhs_audit(
     """Right-hand side extended by four audit quadratures (for the oil-volume balance check).
 
     ``dQ1/dt = q1``, ``dQ2/dt = q2`` (flows into ports 1 and 2) and ``dC/dt = V/beta_eff(p) dp/dt``
-    for each chamber group; the model's states are ``y[:N_STATES]`` and do not depend on them.
+    for each chamber group; the model's states are ``y[:n_states]`` and do not depend on them.
     """
-    n = N_STATES
-    out = np.empty(n + N_OUTPUTS)
-    evaluate(t, y[:n], p, tc, uc, out)
-    res = np.empty(n + N_AUDIT)
-    res[:n] = out[:n]
-    V1c, V2c = cyl.volumes(y[X1], y[X2], p[K_S1], p[K_S2], p[K_S3], p[K_S4], p[K_V10], p[K_V20])
-    b1 = effective_bulk_modulus(y[P1], p[K_BETA], p[K_PLOW], p[K_DPLOW], p[K_EPS])
-    b2 = effective_bulk_modulus(y[P2], p[K_BETA], p[K_PLOW], p[K_DPLOW], p[K_EPS])
-    res[n + 0] = out[n + 2]
-    res[n + 1] = out[n + 3]
-    res[n + 2] = V1c / b1 * out[P1]
-    res[n + 3] = V2c / b2 * out[P2]
+    ns, total = packed_sizes(p)
+    n = int(p[K_N])
+    c = 2 * n
+    out = np.empty(total)
+    evaluate(t, y[:ns], p, tc, uc, out)
+    res = np.empty(ns + N_AUDIT)
+    res[:ns] = out[:ns]
+    V1c, V2c = cyl.chamber_volumes(y[0:c:2], _block(p, B_BORE, n), _block(p, B_ANN, n), p[K_V10], p[K_V20])
+    b1 = effective_bulk_modulus(y[c + P1], p[K_BETA], p[K_PLOW], p[K_DPLOW], p[K_EPS])
+    b2 = effective_bulk_modulus(y[c + P2], p[K_BETA], p[K_PLOW], p[K_DPLOW], p[K_EPS])
+    res[ns + 0] = out[ns + O_Q1]
+    res[ns + 1] = out[ns + O_Q2]
+    res[ns + 2] = V1c / b1 * out[c + P1]
+    res[ns + 3] = V2c / b2 * out[c + P2]
     return res
 
 
@@ -360,19 +415,23 @@ def initial_state(sp: SystemParameters) -> NDArray[np.float64]:
     """
     from scipy.optimize import fsolve
 
-    y0 = np.zeros(N_STATES)
-    y0[[P_PUMP, P_S, P_A, P_B, P1, P2]] = sp.fluid.p_tank
+    lay = sp.layout
+    n = lay.n_stages
+    c = 2 * n
+    y0 = np.zeros(lay.n_states)
+    y0[[c + P_PUMP, c + P_S, c + P_A, c + P_B, c + P1, c + P2]] = sp.fluid.p_tank
     p = pack(sp)
     tc, uc = np.array([0.0, 1.0]), np.array([0.0, 0.0])
-    out = np.empty(N_STATES + N_OUTPUTS)
+    out = np.empty(lay.n_states + lay.n_outputs)
 
     def accelerations(x: NDArray[np.float64]) -> NDArray[np.float64]:
         y = y0.copy()
-        y[X1], y[X2] = x[0] * 1e-6, x[1] * 1e-6
+        y[0:c:2] = x * 1e-6
         evaluate(0.0, y, p, tc, uc, out)
-        return np.array([out[V1], out[V2]])
+        return out[1:c:2].copy()
 
-    sol, _, ier, _ = fsolve(accelerations, np.array([-1.0, -2.0]), full_output=True, xtol=1e-12)
+    guess = -np.arange(1.0, n + 1.0)
+    sol, _, ier, _ = fsolve(accelerations, guess, full_output=True, xtol=1e-12)
     if ier == 1 and np.all(np.abs(sol) < 1e4):  # micrometres: a sane penetration
-        y0[X1], y0[X2] = sol[0] * 1e-6, sol[1] * 1e-6
+        y0[0:c:2] = sol * 1e-6
     return y0

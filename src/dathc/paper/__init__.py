@@ -13,8 +13,8 @@ from typing import Any
 from dathc.model.components.beam import BeamParameters
 from dathc.model.components.cylinder import CylinderParameters
 from dathc.model.components.supply import SupplyParameters
-from dathc.model.system import SystemParameters
-from dathc.model.tables import LOAD_NAMES, case, cases, load_geometry
+from dathc.model.system import CommandProfile, SystemParameters
+from dathc.model.tables import LOAD_NAMES, THREE_STAGE, case, cases, load_geometry
 from dathc.simulation.result import SimulationResult
 from dathc.simulation.run import simulate
 
@@ -23,7 +23,7 @@ def system(case_number: int, load: str) -> SystemParameters:
     """The paper's rig with Table 3's design ``case_number`` and Table 4's load ``load``."""
     c = case(case_number)
     return SystemParameters(
-        cylinder=CylinderParameters(d1=c.d1, d2=c.d2, d3=c.d3, d4=c.d4),
+        cylinder=CylinderParameters.two_stage(c.d1, c.d2, c.d3, c.d4),
         beam=BeamParameters(**load_geometry(load)),
     )
 
@@ -45,8 +45,20 @@ def simulate_design(
     use this: it simulates the rig its requirements describe (:func:`dathc.design.verify.rig`).
     """
     supply = SupplyParameters() if relief_pressure is None else SupplyParameters(p_k3=relief_pressure)
-    sp = SystemParameters(cylinder=CylinderParameters(d1=d1, d2=d2, d3=d3, d4=d4), beam=beam, supply=supply)
+    sp = SystemParameters(cylinder=CylinderParameters.two_stage(d1, d2, d3, d4), beam=beam, supply=supply)
     return simulate(sp)
+
+
+def three_stage_system(diameters: tuple[float, ...] | None = None) -> SystemParameters:
+    """The three-stage verification rig (:data:`dathc.model.tables.THREE_STAGE`), optionally with
+    other diameters [m] (six, outer to inner); everything else is the paper's rig."""
+    rig = THREE_STAGE
+    times, values = rig.command()
+    return SystemParameters(
+        cylinder=CylinderParameters(diameters=diameters or rig.diameters, strokes=rig.strokes, masses=rig.masses),
+        beam=BeamParameters(**rig.beam_geometry()),
+        command=CommandProfile(times=times, values=values),
+    )
 
 
 def _job(args: tuple[int, str, float | None, float | None]) -> SimulationResult:

@@ -11,6 +11,7 @@ drawn. Holds no physics: it reads columns and summaries; the F-phi curve comes f
 
 from __future__ import annotations
 
+import dataclasses
 import re
 import time
 from collections.abc import Iterable, Mapping
@@ -243,6 +244,7 @@ def build_report(
     failures: Mapping[tuple[int, str], str] | None = None,
     settings: Mapping[str, Any] | None = None,
     jobs: int = 1,
+    three_stage: bool = True,
 ) -> dict[str, Any]:
     """Write ``out/report.md``, ``out/figures/*.png`` and ``out/report.html``.
 
@@ -258,6 +260,9 @@ def build_report(
         Solver settings and horizon, printed in the report.
     jobs : int
         Processes that draw the figures (1: in this process).
+    three_stage : bool
+        Add the three-stage section (:mod:`dathc.report.three_stage`: three designs simulated,
+        about 0.3 s).
 
     Returns
     -------
@@ -274,6 +279,10 @@ def build_report(
     failures = dict(failures or {})
     figs, titles = _figures(recs, fig_dir, jobs)
     page = _page(recs, failures, settings, figs, titles)
+    if three_stage:
+        from dathc.report import three_stage as ts
+
+        page = dataclasses.replace(page, three_stage=ts.build(fig_dir))
     md_path, html_path = out / "report.md", out / "report.html"
     md_text, html_text = markdown(page), html(page)
     atomic_write(md_path, lambda p: p.write_text(md_text, encoding="utf-8"))

@@ -46,6 +46,13 @@ def explain_summary(summary: Mapping[str, Any]) -> str:
     if lam is not None:
         verdict = "meets" if meets_constraint(lam) else "violates"
         head += f" (lambda = {lam:.2f}, {verdict} the constraint lambda < -1)"
+    elif summary.get("meets_condition") is not None:
+        failing = [f"{p['outer']}-{p['inner']}" for p in summary.get("pair_terms", []) if not p.get("meets")]
+        head += (
+            " (the annuli grow inward: meets the generalised condition)"
+            if summary["meets_condition"]
+            else f" (violates the generalised condition at stage pair {', '.join(failing)})"
+        )
     lines.append(head + ":")
     items: list[tuple[float, str]] = []
     rs = summary.get("retract_start")
@@ -54,9 +61,11 @@ def explain_summary(summary: Mapping[str, Any]) -> str:
             retract = rs is not None and abs(e["t"] - rs) < 1e-9
             label = "retract" if retract else ("first" if e["t"] == 0.0 else "next")
             items.append((e["t"], f"the {label} command came ({e['text']})"))
-    s1 = _first(events, "stage1_full")
-    if s1:
-        items.append((s1["t"], "stage 1 reached full stroke and stage 2 began to extend"))
+    for e in events:
+        kind = e["kind"]
+        if kind.startswith("stage") and kind.endswith("_full") and kind[5:-5].isdigit():
+            k = int(kind[5:-5])
+            items.append((e["t"], f"stage {k} reached full stroke and stage {k + 1} began to extend"))
     up = _first(events, "upright")
     if up:
         items.append((up["t"], "the beam reached the upright stop"))
@@ -76,7 +85,10 @@ def explain_summary(summary: Mapping[str, Any]) -> str:
     if summary.get("overspeed_descent"):
         kinds = [
             k
-            for k, flag in (("stage-1 reversal", "stage1_reversal"), ("flow excess", "flow_excess"))
+            for k, flag in (
+                (f"stage-{summary.get('reversal_stage') or 1} reversal", "stage1_reversal"),
+                ("flow excess", "flow_excess"),
+            )
             if summary.get(flag)
         ]
         lines.append(

@@ -18,6 +18,9 @@ from pathlib import Path
 from typing import Any
 
 from dathc.model.constraint import meets_constraint
+from dathc.report.three_stage import HEAD as THREE_HEAD
+from dathc.report.three_stage import KEYS as THREE_KEYS
+from dathc.report.three_stage import ThreeStageSection
 from dathc.simulation.verdict import headline
 
 
@@ -55,6 +58,7 @@ class Page:
     missing: list[str]
     explanations: Mapping[tuple[int, str], str]
     failures: Mapping[tuple[int, str], str]
+    three_stage: ThreeStageSection | None = None
 
 
 _HEAD = (
@@ -148,6 +152,7 @@ def markdown(page: Page) -> str:
         md += [f"## {title} (cf. {paper})", "", f"![{title}](figures/{stem}.png)", ""]
     if page.missing:
         md += ["Not drawn (their runs were not in this study): " + "; ".join(page.missing) + ".", ""]
+    md += _three_stage_md(page.three_stage)
     if page.explanations:
         md += ["## Why the failing runs fail", ""]
         for (c, ld), text in page.explanations.items():
@@ -157,6 +162,35 @@ def markdown(page: Page) -> str:
         md += [f"- case {c}, load {ld}: {msg}" for (c, ld), msg in sorted(page.failures.items())]
         md.append("")
     return "\n".join(md)
+
+
+def _three_stage_md(sec: ThreeStageSection | None) -> list[str]:
+    if sec is None:
+        return []
+    md = ["## Three stages: the generalised condition, simulated", "", sec.intro, ""]
+    md += ["| " + " | ".join(THREE_HEAD) + " |", "|" + "---|" * len(THREE_HEAD)]
+    md += ["| " + " | ".join(r[k] for k in THREE_KEYS) + " |" for r in sec.rows]
+    md.append("")
+    if sec.figure is not None:
+        md += [f"![{sec.figure_title}](figures/{sec.figure.name})", "", sec.figure_title, ""]
+    return md
+
+
+def _three_stage_html(sec: ThreeStageSection | None) -> list[str]:
+    if sec is None:
+        return []
+    h = _html.escape
+    body = [f"<h2>Three stages: the generalised condition, simulated</h2><p>{h(sec.intro)}</p><table><tr>"]
+    body.append("".join(f"<th>{h(c)}</th>" for c in THREE_HEAD) + "</tr>")
+    body += ["<tr>" + "".join(f"<td>{h(r[k])}</td>" for k in THREE_KEYS) + "</tr>" for r in sec.rows]
+    body.append("</table>")
+    if sec.figure is not None:
+        data = base64.b64encode(sec.figure.read_bytes()).decode("ascii")
+        body.append(
+            f'<p>{h(sec.figure_title)}</p><img alt="{h(sec.figure_title)}" '
+            f'data-file="figures/{sec.figure.name}" src="data:image/png;base64,{data}">'
+        )
+    return body
 
 
 def _html_verdicts(rows: list[dict[str, Any]]) -> list[str]:
@@ -197,6 +231,7 @@ def html(page: Page) -> str:
         )
     if page.missing:
         body.append("<p>Not drawn (their runs were not in this study): " + h("; ".join(page.missing)) + ".</p>")
+    body += _three_stage_html(page.three_stage)
     if page.explanations:
         body.append("<h2>Why the failing runs fail</h2>")
         for (c, ld), text in page.explanations.items():

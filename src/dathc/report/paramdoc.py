@@ -10,15 +10,17 @@ from __future__ import annotations
 
 import inspect
 import re
+from collections.abc import Mapping
 from dataclasses import MISSING, fields
 from typing import Any
 
-from dathc.io.config_keys import DERIVED, J_RULE, SECTIONS
+from dathc.io.config_keys import DERIVED, J_RULE, SECTIONS, STAGE_LISTS, Spec, class_defaults
 from dathc.model.components.beam import BeamParameters
 from dathc.model.components.counterbalance import CounterbalanceParameters
 from dathc.model.components.cylinder import CylinderParameters
 from dathc.model.components.directional_valve import DirectionalValveParameters
 from dathc.model.components.fluid import FluidParameters
+from dathc.model.components.pilot_check import PilotCheckParameters
 from dathc.model.components.pump import PumpParameters
 from dathc.model.components.supply import SupplyParameters
 from dathc.model.system import CommandProfile
@@ -31,6 +33,7 @@ CLASSES: tuple[tuple[str, type], ...] = (
     ("supply", SupplyParameters),
     ("pdcv", DirectionalValveParameters),
     ("counterbalance", CounterbalanceParameters),
+    ("pilot_check", PilotCheckParameters),
     ("cylinder", CylinderParameters),
     ("beam", BeamParameters),
     ("command", CommandProfile),
@@ -72,6 +75,8 @@ def _default(f: object) -> str:
 
 def _default_display(section: str, f: Any) -> str:
     """The default in the key's display unit, as ``dathc init`` writes it (``45 mL``, ``1500 rpm``)."""
+    if section == "cylinder" and f.name in STAGE_LISTS:
+        return STAGE_LISTS[f.name].default
     spec = SECTIONS[section][f.name]
     key = f"{section}.{f.name}"
     if section == "beam" and f.name == "J":
@@ -106,25 +111,63 @@ def parameter_table_markdown() -> str:
         for f in fields(cls):  # type: ignore[arg-type]
             text = docs.get(f.name, "").replace("|", "\\|")
             if keyed:
-                rng = SECTIONS[section][f.name].range_text().replace("|", "\\|")
+                rng = _range_display(section, f.name).replace("|", "\\|")
                 lines.append(f"| `{f.name}` | {_default_display(section, f)} | {rng} | {text} |")
             else:
                 lines.append(f"| `{f.name}` | {_default(f)} | {text} |")
         lines.append("")
+        if section == "cylinder":
+            lines += _two_stage_keys_markdown()
     return "\n".join(lines + _input_keys_markdown())
+
+
+def _range_display(section: str, name: str) -> str:
+    """A key's range; for a list key of ``[cylinder]`` its count and the range of every element."""
+    if section == "cylinder" and name in STAGE_LISTS:
+        stage_list = STAGE_LISTS[name]
+        count = "2N values" if stage_list.per_diameter else "N values"
+        return f"list of {count}, each {stage_list.spec.range_text()}"
+    return SECTIONS[section][name].range_text()
+
+
+def _two_stage_keys_markdown() -> list[str]:
+    """The paper's two-stage keys of ``[cylinder]``: each one element of a list key."""
+    defaults = class_defaults("cylinder")
+    lines = [
+        'The stage tuples are lists in a system file, outer to inner (`diameters = ["250 mm", "240 mm", ...]`,',
+        "each element in the unit and range of the two-stage key it generalises); the number of stages N",
+        "follows from `diameters`. A two-stage cylinder may instead be given by the paper's keys below (a",
+        "resolved two-stage file uses them), but a list and its own two-stage keys not both; a cylinder of",
+        "other than two stages takes none of them.",
+        "",
+        "| two-stage key | default | range | meaning, source |",
+        "|---|---|---|---|",
+    ]
+    for name, stage_list in STAGE_LISTS.items():
+        for i, key in enumerate(stage_list.two_stage):
+            spec = SECTIONS["cylinder"][key]
+            default = format_value(defaults[key], spec, digits=6) if key in defaults else "(per case: Table 3)"
+            lines.append(f"| `{key}` | {default} | {spec.range_text()} | `{name}[{i}]`: {spec.doc} |")
+    lines.append("")
+    return lines
 
 
 def _input_keys_markdown() -> list[str]:
     """The ranges of the other system-file keys and of the requirements file's own keys."""
     from dathc.design.requirements import SPECS, TOP_MAX
-    from dathc.io.config_keys import COMMAND_TIME, MAX_POINTS, SOLVER
+    from dathc.design.specs import STAGE_SPECS
+    from dathc.io.config_keys import COMMAND_TIME, LOAD_HOLDING_DEFAULT, MAX_POINTS, SOLVER, VALVES
     from dathc.solvers.tolerances import DEFAULT_DT_OUT, DEFAULT_RTOL, RTOL_MAX, RTOL_MIN
 
+    valves = " or ".join(f'"{v}"' for v in VALVES)
     lines = [
         "## Other system-file keys",
         "",
         "| key | default | range | meaning, source |",
         "|---|---|---|---|",
+        f"| `load_holding.valve` | {LOAD_HOLDING_DEFAULT} | {valves} | The kind of both load-holding "
+        "valves, each kind with its table above (`[counterbalance]`, `[pilot_check]`); the other kind's table is "
+        "checked but not used. Chosen: the paper's counterbalance valve by default (Table 1). |",
         f"| `command.points` | 4 points | at most {MAX_POINTS} points | [time, command] pairs; Chosen: a 100 s "
         "profile sampled every 10 ms (the profile is piecewise linear: give its corners). |",
         f"| `command.points` time | s when bare | {COMMAND_TIME.range_text()} | Chosen: a day and more of "
@@ -148,14 +191,27 @@ def _input_keys_markdown() -> list[str]:
         "| key | example | range | meaning, source |",
         "|---|---|---|---|",
     ]
-    for key, spec in SPECS.items():
-        ex = format_value(spec.example, spec, digits=6) if spec.example is not None else "-"
-        lines.append(
-            f"| `{key}` | {ex} | {spec.range_text()} | {spec.doc}; Chosen range (an extreme real rig passes). |"
-        )
+    lines += _spec_rows(SPECS, "Chosen range (an extreme real rig passes).")
     lines.append(f"| `objective.top` | 10 | [1, {TOP_MAX}] | Designs listed; Chosen range. |")
+    lines += [
+        "",
+        "Keys that only a requirements file for three or more stages reads (`stages = 3` to `6`):",
+        "",
+        "| key | example | range | meaning, source |",
+        "|---|---|---|---|",
+    ]
+    lines += _spec_rows(STAGE_SPECS, "Chosen range.")
     lines.append("")
     return lines
+
+
+def _spec_rows(specs: Mapping[str, Spec], source: str) -> list[str]:
+    """One table row per requirements key: its example, range and meaning."""
+    rows = []
+    for key, spec in specs.items():
+        ex = format_value(spec.example, spec, digits=6) if spec.example is not None else "-"
+        rows.append(f"| `{key}` | {ex} | {spec.range_text()} | {spec.doc}; {source} |")
+    return rows
 
 
 def missing_docs() -> list[str]:

@@ -1,17 +1,19 @@
 """Overspeed-descent detector: judges a run from its simulated motion alone.
 
 It never looks at lambda. Two signatures of uncommanded motion are checked while the
-PDCV commands retraction (``u < 0``):
+PDCV commands retraction (``u < 0``), for a cylinder of N stages (the paper's N = 2 reads
+"stage 1" for "an outer stage" and ``x2, v2`` for the innermost ``xN, vN``):
 
-1. **Stage-1 reversal** — stage 1 moves outward, against the command, by more than
+1. **Stage reversal** — an outer stage k < N moves outward, against the command, by more than
    ``reversal_distance`` from the lowest position it had reached in the retraction.
    (An end-stop impact makes it rebound by well under a millimetre; that does not count.)
 2. **Flow excess** — the cylinder shortens faster than the oil entering port 2 can make it in
-   any normal sequence. In a normal retraction either stage 2 moves alone (``-v2 = q2/S4``) or
-   stage 1 carries the nested stage 2 (``-v2 = q2/S2``), so ``-v2 <= q2 / min(S2, S4)``; a
-   shortening speed above ``excess_ratio`` times that bound, and above ``min_speed``, means the
-   load, not the pump, drives the descent. A healthy stage-2-alone retraction is several times
-   faster than a both-stages one; this bound accounts for that, a bare speed ratio would not.
+   any normal sequence. In a normal retraction the stages that move carry the ones inside them
+   and the oil fills one annulus, ``-vN = q2 / C_k``, so ``-vN <= q2 / min_k C_k`` (two stages:
+   ``q2 / min(S2, S4)``); a shortening speed above ``excess_ratio`` times that bound, and above
+   ``min_speed``, means the load, not the pump, drives the descent. A healthy inner-stage-alone
+   retraction is several times faster than an all-stages one; this bound accounts for that, a
+   bare speed ratio would not.
 
 A run shows overspeed descent when either signature holds for at least ``min_duration``
 while the beam descends. The onset is the first sample of the first such interval.
@@ -20,6 +22,7 @@ while the beam descends. The onset is the first sample of the first such interva
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -34,7 +37,7 @@ class DetectorSettings:
     Attributes
     ----------
     reversal_distance : float
-        Outward travel of stage 1 during retraction that counts as reversal [m]. Chosen: 5 mm, ten
+        Outward travel of an outer stage during retraction that counts as reversal [m]. Chosen: 5 mm, ten
         times the rebound of an end-stop impact seen in healthy runs (< 0.5 mm).
     excess_ratio : float
         Factor on the normal-sequence speed bound ``q2 / min(S2, S4)`` [-]. Chosen: 1.5, room for
@@ -69,8 +72,7 @@ def _intervals(mask: NDArray[np.bool_], t: NDArray[np.float64], min_duration: fl
 
 def detect(
     data: dict[str, NDArray[np.float64]],
-    S2: float,
-    S4: float,
+    annuli: Sequence[float],
     phi_max: float,
     settings: DetectorSettings | None = None,
 ) -> dict[str, Any]:
@@ -79,31 +81,36 @@ def detect(
     Parameters
     ----------
     data : dict
-        Time series with at least ``t, x1, v2, u, q2, phi`` (SI).
-    S2, S4 : float
-        Stage-1 and stage-2 annulus areas [m^2] (geometry only).
+        Time series with at least ``t, x1..xN, vN, u, q2, phi`` (SI).
+    annuli : sequence of float
+        The stages' annulus areas C_1..C_N [m^2] (two stages: S2, S4; geometry only).
     phi_max : float
         Upright stop [rad].
 
     Returns
     -------
     dict
-        ``erected``, ``max_angle_deg``, ``overspeed_descent``, ``onset_time``, ``stage1_reversal``,
-        ``stage1_reversal_distance`` [m], ``stage1_reversal_start`` [s, when stage 1 began to move
-        against the command], ``flow_excess``, ``peak_retraction_speed``,
-        ``steady_retraction_speed`` [m/s, positive], ``retract_start`` [s], ``intervals``.
+        ``erected``, ``max_angle_deg``, ``overspeed_descent``, ``onset_time``, ``reversal_stage``
+        (the outer stage whose reversal came first, or None), ``reversal_distances`` [m, one per
+        outer stage], ``stage1_reversal``, ``stage1_reversal_distance`` [m],
+        ``stage1_reversal_start`` [s, when the reversing stage began to move against the command;
+        the names are the paper's two-stage ones and hold for the stage of ``reversal_stage``],
+        ``flow_excess``, ``peak_retraction_speed``, ``steady_retraction_speed`` [m/s, positive],
+        ``retract_start`` [s], ``intervals``.
     """
     s = settings or DetectorSettings()
-    t, x1, v2, u, q2, phi = data["t"], data["x1"], data["v2"], data["u"], data["q2"], data["phi"]
+    n = len(annuli)
+    t, vN, u, q2, phi = data["t"], data[f"v{n}"], data["u"], data["q2"], data["phi"]
     retract = u < 0.0
     extend_phase = ~retract & (t < (t[retract][0] if retract.any() else np.inf))
     max_phi = float(np.max(phi[extend_phase])) if extend_phase.any() else float(np.max(phi))
-    erected = max_phi >= phi_max - s.upright_tolerance
     out: dict[str, Any] = {
-        "erected": bool(erected),
+        "erected": bool(max_phi >= phi_max - s.upright_tolerance),
         "max_angle_deg": math.degrees(max_phi),
         "overspeed_descent": False,
         "onset_time": None,
+        "reversal_stage": None,
+        "reversal_distances": [0.0] * (n - 1),
         "stage1_reversal": False,
         "stage1_reversal_distance": 0.0,
         "stage1_reversal_start": None,
@@ -116,28 +123,36 @@ def detect(
     if not retract.any():
         return out
     idx = np.where(retract)[0]
-    tr, x1r, v2r = t[idx], x1[idx], v2[idx]
-    rise = x1r - np.minimum.accumulate(x1r)
-    out["stage1_reversal_distance"] = float(rise.max())
-    descending = v2r < -1e-3
-    reversal = (rise > s.reversal_distance) & descending
-    bound = np.maximum(q2[idx], 0.0) / min(S2, S4)
-    excess = (-v2r > s.excess_ratio * bound) & (-v2r > s.min_speed)
-    rev_iv = _intervals(reversal, tr, s.min_duration)
-    exc_iv = _intervals(excess, tr, s.min_duration)
-    out["stage1_reversal"] = bool(rev_iv)
-    if rev_iv:
-        # when stage 1 left its lowest position, for the first reversal that counts
-        k = int(np.searchsorted(tr, rev_iv[0][0]))
-        j = k - int(np.argmax((rise[: k + 1] == 0.0)[::-1]))
+    tr, vr = t[idx], vN[idx]
+    descending = vr < -1e-3
+    first: tuple[float, int, list[tuple[float, float]], np.ndarray] | None = None
+    for k in range(1, n):
+        xr = data[f"x{k}"][idx]
+        rise = xr - np.minimum.accumulate(xr)
+        out["reversal_distances"][k - 1] = float(rise.max())
+        iv = _intervals((rise > s.reversal_distance) & descending, tr, s.min_duration)
+        if iv and (first is None or iv[0][0] < first[0]):
+            first = (iv[0][0], k, iv, rise)
+    rev_iv: list[tuple[float, float]] = []
+    out["stage1_reversal_distance"] = out["reversal_distances"][0]
+    if first is not None:
+        _, k, rev_iv, rise = first
+        out["reversal_stage"] = k
+        out["stage1_reversal"] = True
+        out["stage1_reversal_distance"] = out["reversal_distances"][k - 1]
+        # when the stage left its lowest position, for the first reversal that counts
+        i = int(np.searchsorted(tr, rev_iv[0][0]))
+        j = i - int(np.argmax((rise[: i + 1] == 0.0)[::-1]))
         out["stage1_reversal_start"] = float(tr[j])
+    bound = np.maximum(q2[idx], 0.0) / min(annuli)
+    exc_iv = _intervals((-vr > s.excess_ratio * bound) & (-vr > s.min_speed), tr, s.min_duration)
     out["flow_excess"] = bool(exc_iv)
     intervals = sorted(rev_iv + exc_iv)
     out["intervals"] = [list(iv) for iv in intervals]
     if intervals:
         out["overspeed_descent"] = True
         out["onset_time"] = intervals[0][0]
-    speed = -v2r
+    speed = -vr
     out["peak_retraction_speed"] = float(max(0.0, speed.max()))
     moving = speed > 1e-3
     out["steady_retraction_speed"] = float(np.median(speed[moving])) if moving.any() else 0.0

@@ -53,8 +53,8 @@ class PlausibilityLimits:
         How far a gauge pressure may dip below -101 325 Pa (absolute zero) before it counts [Pa].
         Chosen: 1e3, 1 % of an atmosphere, well above the solver's pressure tolerance (1e-3 Pa at
         rtol 1e-8).
-    x1max, x12max : float
-        Strokes of stage 1 in the barrel and of stage 2 in stage 1 [m] (Table 1).
+    strokes : tuple of float
+        Stroke of every stage in the part outside it [m] (Table 1 for two stages: x1max, x12max).
     stroke_tolerance : float
         How far a stage may go beyond a stroke end (or below 0) [m]: the end stop's allowance.
     phi_max : float
@@ -64,8 +64,7 @@ class PlausibilityLimits:
     """
 
     valve_setting: float
-    x1max: float
-    x12max: float
+    strokes: tuple[float, ...]
     phi_max: float
     stroke_tolerance: float = 5e-3
     angle_tolerance: float = math.radians(1.0)
@@ -91,8 +90,8 @@ def limits(sp: SystemParameters, pressure_factor: float = 1.5) -> PlausibilityLi
 
     The end-stop allowance is the penetration of a suddenly applied force (twice the static
     deflection) plus the damping ramp ``delta_c`` (Eqs. 29-30): for the cylinder's stops the force
-    of ``pressure_factor`` times the highest valve setting on the whole bore ``S1 + S3``, over
-    ``min(K01, K12)``, kept within [:data:`STROKE_TOLERANCE_MIN`, :data:`STROKE_TOLERANCE_MAX`];
+    of ``pressure_factor`` times the highest valve setting on the whole bore ``B_1`` (``S1 + S3``), over
+    the smallest end-stop stiffness, kept within [:data:`STROKE_TOLERANCE_MIN`, :data:`STROKE_TOLERANCE_MAX`];
     for the beam's stops the moment of the beam's weight ``G l_g`` plus that force on the arm
     ``l2``, over ``K_stop``, capped at :data:`ANGLE_TOLERANCE_MAX`. On the paper's rig
     (K = 1e9 N/m) the cylinder allowance is 2.1-2.5 mm for the bores of Table 3 and the beam's
@@ -102,16 +101,14 @@ def limits(sp: SystemParameters, pressure_factor: float = 1.5) -> PlausibilityLi
 
     cy, b, s, c = sp.cylinder, sp.beam, sp.supply, sp.counterbalance
     setting = max(s.p_k3, c.p_mk)
-    a = cy.areas
-    force = pressure_factor * setting * (a.S1 + a.S3)
-    stroke_tol = min(STROKE_TOLERANCE_MAX, max(STROKE_TOLERANCE_MIN, 2.0 * force / min(cy.K01, cy.K12) + cy.delta_c))
+    force = pressure_factor * setting * cy.stage_areas.bore[0]
+    stroke_tol = min(STROKE_TOLERANCE_MAX, max(STROKE_TOLERANCE_MIN, 2.0 * force / min(cy.stop_stiffness) + cy.delta_c))
     g = geometry(b)
     moment = b.G * g.l_g + force * g.l2
     angle_tol = min(ANGLE_TOLERANCE_MAX, 2.0 * moment / b.K_stop + b.delta_c)
     return PlausibilityLimits(
         valve_setting=setting,
-        x1max=cy.x1max,
-        x12max=cy.x12max,
+        strokes=cy.strokes,
         phi_max=b.phi_max,
         stroke_tolerance=stroke_tol,
         angle_tolerance=angle_tol,
@@ -194,12 +191,18 @@ def _stroke_warnings(
     data: Mapping[str, NDArray[np.float64]], t: NDArray[np.float64], lim: PlausibilityLimits
 ) -> list[str]:
     """Each stage beyond its stroke or below full retraction by more than the end stop allows
-    (stage 2 measured in stage 1, ``x2 - x1`` [m]; ``t``: time [s])."""
+    (stage k measured in stage k - 1, ``x_k - x_(k-1)`` [m]; ``t``: time [s])."""
     out: list[str] = []
-    x1 = np.asarray(data["x1"], dtype=float)
-    xr = np.asarray(data["x2"], dtype=float) - x1
     tol = lim.stroke_tolerance
-    for label, x, xmax, sym in (("stage 1", x1, lim.x1max, "x1max"), ("stage 2", xr, lim.x12max, "x12max")):
+    n = len(lim.strokes)
+    outer = np.zeros_like(np.asarray(data["x1"], dtype=float))
+    stages = []
+    for k in range(1, n + 1):
+        xk = np.asarray(data[f"x{k}"], dtype=float)
+        sym = ("x1max", "x12max")[k - 1] if n == 2 else f"strokes[{k - 1}]"
+        stages.append((f"stage {k}", xk - outer, lim.strokes[k - 1], sym))
+        outer = xk
+    for label, x, xmax, sym in stages:
         k = int(np.argmax(x))
         if x[k] > xmax + tol:
             out.append(

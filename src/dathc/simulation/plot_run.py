@@ -51,15 +51,23 @@ def _title_of(summary: Mapping[str, Any]) -> str:
 
 
 def _panel_displacement(ax: Axes, frame: pd.DataFrame, t: NDArray[np.float64], summary: Mapping[str, Any]) -> None:
-    ax.plot(t, _col(frame, "x1") * 1e3, label="stage 1, x1")
-    ax.plot(t, _col(frame, "x2") * 1e3, label="stage 2, x2")
+    for k in range(1, _stages(frame) + 1):
+        ax.plot(t, _col(frame, f"x{k}") * 1e3, label=f"stage {k}, x{k}")
     ax.set_ylabel("displacement [mm]")
 
 
 def _panel_velocity(ax: Axes, frame: pd.DataFrame, t: NDArray[np.float64], summary: Mapping[str, Any]) -> None:
-    ax.plot(t, _col(frame, "v1") * 1e3, label="stage 1, v1")
-    ax.plot(t, _col(frame, "v2") * 1e3, label="stage 2, v2")
+    for k in range(1, _stages(frame) + 1):
+        ax.plot(t, _col(frame, f"v{k}") * 1e3, label=f"stage {k}, v{k}")
     ax.set_ylabel("velocity [mm/s]")
+
+
+def _stages(frame: pd.DataFrame) -> int:
+    """N: the stage positions ``x1, x2, ...`` in the frame."""
+    n = 0
+    while f"x{n + 1}" in frame.columns:
+        n += 1
+    return n
 
 
 def _panel_pressure(ax: Axes, frame: pd.DataFrame, t: NDArray[np.float64], summary: Mapping[str, Any]) -> None:
@@ -103,7 +111,11 @@ _DRAW = {
 }
 
 
-def _panel_names(panels: str | Sequence[str] | None) -> tuple[str, ...]:
+def _panel_names(panels: str | Sequence[str] | None, frame: pd.DataFrame | None = None) -> tuple[str, ...]:
+    """The panels to draw; by default all that the frame has data for (no ``margin`` for a cylinder
+    of more than two stages, whose runs have no inequality (4))."""
+    if panels is None and frame is not None and "margin4" not in frame.columns:
+        return tuple(p for p in PANELS if p != "margin")
     names = PANELS if panels is None else ((panels,) if isinstance(panels, str) else tuple(panels))
     bad = [p for p in names if p not in _DRAW]
     if bad or not names:
@@ -204,7 +216,7 @@ def plot_run(
         already holds axes, or a path that does not end in ``.png``, ``.svg`` or ``.pdf``.
     """
     p = _check_path(path)
-    names = _panel_names(panels)
+    names = _panel_names(panels, frame)
     figure, axes, own_title = _target_axes(len(names), ax, fig)
     _draw_panels(names, axes, frame, summary)
     if own_title:

@@ -8,42 +8,60 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from dathc.model.layout import layout
+
 if TYPE_CHECKING:
-    from collections.abc import Sequence
+    from collections.abc import Mapping, Sequence
     from pathlib import Path
 
     import pandas as pd
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-COLUMNS: tuple[tuple[str, str, str], ...] = (
-    ("t", "s", "time"),
-    ("x1", "m", "stage-1 displacement from the barrel"),
-    ("x2", "m", "stage-2 displacement from the barrel"),
-    ("v1", "m/s", "stage-1 velocity"),
-    ("v2", "m/s", "stage-2 velocity"),
-    ("phi", "rad", "beam angle"),
-    ("F", "N", "cylinder load (Eq. 31), positive compressing the cylinder"),
-    ("p_pump", "Pa", "pump outlet pressure"),
-    ("p_supply", "Pa", "supply pressure between check valve and PDCV"),
-    ("p_A", "Pa", "PDCV port A pressure"),
-    ("p_B", "Pa", "PDCV port B pressure"),
-    ("p1", "Pa", "cap-side pressure (chambers 1 and 3)"),
-    ("p2", "Pa", "rod-side pressure (chambers 2 and 4)"),
-    ("q_pump", "m^3/s", "pump outlet flow (Eq. 10)"),
-    ("u", "-", "PDCV command"),
-    ("margin4", "N", "margin of inequality (4), = F12 (S1 + S3)/S1 when stage 1 is off its stops"),
-)
-"""The time-series columns: name, unit, meaning."""
+Column = tuple[str, str, str]
+"""A time-series column: name, SI unit, meaning."""
 
-EXTRA_COLUMNS: tuple[tuple[str, str, str], ...] = (
-    ("q1", "m^3/s", "flow into cylinder port 1 (left counterbalance valve to cylinder)"),
-    ("q2", "m^3/s", "flow into cylinder port 2 (right counterbalance valve to cylinder)"),
-    ("F01", "N", "barrel-stage 1 end-stop contact force (Eq. 29)"),
-    ("F12", "N", "stage 1-stage 2 end-stop contact force (Eq. 30)"),
-    ("x_spool", "-", "PDCV spool position, fraction of full opening"),
-)
-"""Further diagnostic columns the simulation also records."""
+
+def columns(n_stages: int = 2) -> tuple[Column, ...]:
+    """The time-series columns of an N-stage run, generated from the model's layout
+    (:mod:`dathc.model.layout`): time, every stage's position, then velocity, the beam angle, the
+    load, the circuit's pressures, the pump flow, the command and (two stages) the margin of
+    inequality (4)."""
+    lay = layout(n_stages)
+    var = {v.name: v for v in lay.states + lay.outputs}
+    stages = [var[f"x{k}"] for k in range(1, n_stages + 1)] + [var[f"v{k}"] for k in range(1, n_stages + 1)]
+    rest = [var[n] for n in ("phi", "F", "p_pump", "p_supply", "p_A", "p_B", "p1", "p2", "q_pump", "u")]
+    out: list[Column] = [("t", "s", "time"), *((v.name, v.unit, v.doc) for v in stages + rest)]
+    if n_stages == 2:
+        out.append(("margin4", "N", "margin of inequality (4), = F12 (S1 + S3)/S1 when stage 1 is off its stops"))
+    return tuple(out)
+
+
+def extra_columns(n_stages: int = 2) -> tuple[Column, ...]:
+    """Further diagnostic columns the simulation also records: port flows, every stage's end-stop
+    contact force and the spool position."""
+    lay = layout(n_stages)
+    var = {v.name: v for v in lay.states + lay.outputs}
+    names = ["q1", "q2", *(f"F{k - 1}{k}" for k in range(1, n_stages + 1)), "x_spool"]
+    return tuple((var[n].name, var[n].unit, var[n].doc) for n in names)
+
+
+def stages_of(data: Mapping[str, object]) -> int:
+    """N of a run's time series: the number of stage positions ``x1, x2, ...`` in it."""
+    n = 0
+    while f"x{n + 1}" in data:
+        n += 1
+    return n
+
+
+COLUMNS = columns(2)
+"""The time-series columns of a two-stage run: name, unit, meaning."""
+
+EXTRA_COLUMNS = extra_columns(2)
+"""Further diagnostic columns of a two-stage run."""
+
+UNITS: dict[str, str] = {n: u for k in range(2, 7) for n, u, _ in columns(k) + extra_columns(k)}
+"""The SI unit of every column name of any N."""
 
 
 @dataclass
@@ -179,7 +197,8 @@ class SimulationResult:
         """
         import pandas as pd
 
-        spec = COLUMNS + (EXTRA_COLUMNS if extra else ())
+        n = stages_of(self.data)
+        spec = columns(n) + (extra_columns(n) if extra else ())
         names = [n for n, _, _ in spec if n != "t" and n in self.data]
         index = pd.Index(np.asarray(self.data["t"], dtype=float), name="t")
         df = pd.DataFrame({n: self.data[n] for n in names}, index=index)

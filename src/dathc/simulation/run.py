@@ -8,8 +8,8 @@ from typing import Any
 import numpy as np
 
 from dathc.model.constraint import structural_parameter
-from dathc.model.state import N_STATES, NAMES, P1, P2, P_A, P_B, P_PUMP, P_S, V1, V2, X1, X2, XS
-from dathc.model.system import OUTPUT_NAMES, SystemParameters
+from dathc.model.nstage import check_stages
+from dathc.model.system import SystemParameters
 from dathc.simulation import plausibility
 from dathc.simulation.detect import DetectorSettings, detect
 from dathc.simulation.result import Event, SimulationResult
@@ -68,41 +68,18 @@ def simulate(
     t, Y, D = integrate(
         sp, rtol=rtol, dt_out=dt_out, t_end=t_end, progress=progress, max_wall_time=max_wall_time, run_info=ran
     )
-    out = {name: D[:, N_STATES + i] for i, name in enumerate(OUTPUT_NAMES)}
-    data = {
-        "t": t,
-        "x1": Y[:, X1],
-        "x2": Y[:, X2],
-        "v1": Y[:, V1],
-        "v2": Y[:, V2],
-        "phi": out["phi"],
-        "F": out["F"],
-        "p_pump": Y[:, P_PUMP],
-        "p_supply": Y[:, P_S],
-        "p_A": Y[:, P_A],
-        "p_B": Y[:, P_B],
-        "p1": Y[:, P1],
-        "p2": Y[:, P2],
-        "q_pump": out["q_pump"],
-        "u": out["u"],
-        "q1": out["q1"],
-        "q2": out["q2"],
-        "F01": out["F01"],
-        "F12": out["F12"],
-        "x_spool": Y[:, XS],
-        "a1": D[:, V1],
-        "a2": D[:, V2],
-        "f01": out["f01"],
-        "f12": out["f12"],
-    }
-    data = {k: np.ascontiguousarray(v) for k, v in data.items()}  # own columns, so Y and D can be freed
+    data = _series(t, Y, D, sp)
     cy = sp.cylinder
-    a = cy.areas
-    data["margin4"] = _margin4(data, sp, out["sin_psi"])
-    del Y, D, out
-    summary = detect(data, a.S2, a.S4, sp.beam.phi_max, detector)
-    lam = structural_parameter(cy.d1, cy.d2, cy.d3, cy.d4)
-    summary = {"lambda": lam, **summary}
+    sin_psi = np.ascontiguousarray(D[:, sp.layout.output("sin_psi")])
+    if cy.n_stages == 2:
+        data["margin4"] = _margin4(data, sp, sin_psi)
+    del Y, D
+    summary = detect(data, cy.stage_areas.annulus, sp.beam.phi_max, detector)
+    if cy.n_stages == 2:
+        summary = {"lambda": structural_parameter(*cy.diameters), **summary}
+    else:
+        cond = check_stages(cy.diameters)
+        summary = {"meets_condition": cond.meets_constraint, "pair_terms": [p.to_dict() for p in cond.terms], **summary}
     if not summary["erected"]:
         summary["not_erected_reason"] = _stall_reason(data, sp)
     summary["relief_pressure"] = sp.supply.p_k3
@@ -116,10 +93,30 @@ def simulate(
         "dt_out": dt_out,
         "solver": ran["solver"],  # the backend that ran: {"name", "description"}
         "solver_stats": ran["solver_stats"],
-        "states": list(NAMES),
+        "states": list(sp.layout.state_names),
+        "n_stages": cy.n_stages,
+        "load_holding": sp.holding,
     }
     info.update(meta or {})
     return SimulationResult(data=data, summary=summary, events=events, meta=info)
+
+
+def _series(t: np.ndarray, Y: np.ndarray, D: np.ndarray, sp: SystemParameters) -> dict[str, np.ndarray]:
+    """The run's time series by column name (:func:`dathc.simulation.result.columns` and the extra
+    columns), each its own contiguous array so ``Y`` and ``D`` can be freed; ``a1..aN`` the stage
+    accelerations, ``f01..`` the seal frictions."""
+    lay = sp.layout
+    n = lay.n_stages
+    data: dict[str, np.ndarray] = {"t": t}
+    for name in lay.state_names:
+        if name not in ("chi1", "chi2"):
+            data[name] = Y[:, lay.state(name)]
+    for name in lay.output_names:
+        if name not in ("sin_psi", "m_eff"):
+            data[name] = D[:, lay.output(name)]
+    for k in range(1, n + 1):
+        data[f"a{k}"] = D[:, lay.state(f"v{k}")]
+    return {k: np.ascontiguousarray(v) for k, v in data.items()}
 
 
 def _margin4(data: dict[str, np.ndarray], sp: SystemParameters, sin_psi: np.ndarray) -> np.ndarray:
@@ -157,17 +154,20 @@ def _stall_reason(data: dict[str, np.ndarray], sp: SystemParameters) -> str:
     """Why the beam did not reach its upright stop, read from what the run shows.
 
     The extend phase runs from the first sample with an extend command (``u > 0``) to the next
-    retract command (``u < 0``) or the end of the run. At its last sample:
+    retract command (``u < 0``) or the end of the run. At its last sample (stages k = 1..N, the
+    innermost stage's speed ``vN`` is the cylinder's extension speed):
 
     * no extend command at all: ``"the command never extended the cylinder ..."``;
-    * the beam still rising (``v2 > 1 mm/s``): ``"still rising at 45 mm/s (stage 2 moving, 87.7 deg)
-      when the extend command ended at 50.00 s"``;
-    * both stages at the end of their strokes: the cylinder is too short for the upright stop;
+    * the beam still rising (``vN > 1 mm/s``): ``"still rising at 45 mm/s (stage 2 moving, 87.7 deg)
+      when the extend command ended at 50.00 s"``, naming the outermost stage still moving in the
+      part outside it;
+    * every stage at the end of its stroke: the cylinder is too short for the upright stop;
     * at rest with the relief valve open (supply pressure above ``p_tank + 0.99 p_k3``) and that
-      pressure reaching the cylinder (``p1`` within 10 % of it): the stage that should move next,
-      the pressure it needs, ``(F + p2 S_back) / A`` (Eqs. 1-2 with the stage on its stop:
-      ``A = S1 + S3``, ``S_back = S2`` for stage 1 carrying stage 2, ``A = S3``, ``S_back = S4`` for
-      stage 2) and the relief setting;
+      pressure reaching the cylinder (``p1`` within 10 % of it): the stage that should move next
+      (the outermost one short of its stroke), the pressure it needs, ``(F + p2 C_k) / B_k``
+      (Eqs. 1-2 with the stages inside it on their stops: the bore ``B_k`` it slides in, its
+      annulus ``C_k``; two stages: ``S1 + S3``, ``S2`` for stage 1, ``S3``, ``S4`` for stage 2) and
+      the relief setting;
     * otherwise what was seen: angle, speed, supply pressure against the relief setting, ``p1``
       and the command (and, with the relief open but ``p1`` far below it, that the flow is
       throttled before the cylinder).
@@ -181,17 +181,23 @@ def _stall_reason(data: dict[str, np.ndarray], sp: SystemParameters) -> str:
     i1 = i0 + int(later[0]) if later.size else t.size
     e = i1 - 1
     when = f"when the extend command ended at {t[i1]:.2f} s" if i1 < t.size else f"when the run ended at {t[e]:.2f} s"
-    cy, a = sp.cylinder, sp.cylinder.areas
+    cy, areas = sp.cylinder, sp.cylinder.stage_areas
+    n = cy.n_stages
     deg = round(math.degrees(float(data["phi"][e])), 1) + 0.0  # no "-0.0"
-    v1, v2 = float(data["v1"][e]), float(data["v2"][e])
-    stage = 1 if float(data["x1"][e]) < cy.x1max - 1e-3 else 2
-    if v2 > MOVING_SPEED:
-        moving = 1 if v1 > MOVING_SPEED else 2
-        return f"still rising at {v2 * 1e3:.0f} mm/s (stage {moving} moving, {deg:.1f} deg) {when}"
-    x1e, xre = float(data["x1"][e]), float(data["x2"][e]) - float(data["x1"][e])
-    if x1e >= cy.x1max - 1e-3 and xre >= cy.x12max - 1e-3:
+    x = [float(data[f"x{k}"][e]) for k in range(1, n + 1)]
+    v = [float(data[f"v{k}"][e]) for k in range(1, n + 1)]
+    rel = [x[k] - (x[k - 1] if k else 0.0) for k in range(n)]
+    vrel = [v[k] - (v[k - 1] if k else 0.0) for k in range(n)]
+    short = [k for k in range(n) if rel[k] < cy.strokes[k] - 1e-3]
+    stage = short[0] + 1 if short else n
+    vN = v[-1]
+    if vN > MOVING_SPEED:
+        moving = next((k + 1 for k in range(n - 1) if vrel[k] > MOVING_SPEED), n)
+        return f"still rising at {vN * 1e3:.0f} mm/s (stage {moving} moving, {deg:.1f} deg) {when}"
+    if not short:
+        strokes = " + ".join(f"{s * 1e3:.0f}" for s in cy.strokes)
         return (
-            f"the cylinder is fully extended ({cy.x1max * 1e3:.0f} + {cy.x12max * 1e3:.0f} mm) at {deg:.1f} deg, "
+            f"the cylinder is fully extended ({strokes} mm) at {deg:.1f} deg, "
             f"short of the upright stop at {math.degrees(sp.beam.phi_max):g} deg"
         )
     p_t, relief = sp.fluid.p_tank, sp.supply.p_k3
@@ -199,14 +205,14 @@ def _stall_reason(data: dict[str, np.ndarray], sp: SystemParameters) -> str:
     cmd = f"{float(u[e]) * 100:+.3g} %"
     relief_open = ps - p_t >= 0.99 * relief
     if relief_open and p1 - p_t >= 0.9 * (ps - p_t):
-        area, back = (a.S1 + a.S3, a.S2) if stage == 1 else (a.S3, a.S4)
+        area, back = areas.bore[stage - 1], areas.annulus[stage - 1]
         need = (float(data["F"][e]) + (p2 - p_t) * back) / area
         return (
             f"stage {stage} stalled at {deg:.1f} deg: it needs about {need / 1e6:.1f} MPa on {area * 1e4:.0f} cm^2 "
             f"and the relief valve limits the supply to {relief / 1e6:.3g} MPa"
         )
     seen = (
-        f"stopped at {deg:.1f} deg {when}: stage {stage} at {_fixed(v2 * 1e3, 1)} mm/s, supply "
+        f"stopped at {deg:.1f} deg {when}: stage {stage} at {_fixed(vN * 1e3, 1)} mm/s, supply "
         f"{_fixed(ps / 1e6, 2)} MPa (relief setting {relief / 1e6:.3g} MPa), p1 {_fixed(p1 / 1e6, 2)} MPa, "
         f"PDCV command {cmd}"
     )
@@ -229,49 +235,58 @@ def _events(data: dict[str, np.ndarray], summary: dict[str, Any], sp: SystemPara
         if abs(val - last) > 0.05:
             ev.append(Event(float(t[k + 1]), "command", f"PDCV command {val * 100:+.0f} %"))
             last = val
-    x1 = data["x1"]
-    full1 = np.where(x1 >= sp.cylinder.x1max - 1e-3)[0]
-    if full1.size:
-        ev.append(Event(float(t[full1[0]]), "stage1_full", "stage 1 reached full stroke; stage 2 starts to extend"))
+    n = sp.cylinder.n_stages
+    outer = np.zeros_like(t)
+    for k in range(1, n):
+        xk = data[f"x{k}"]
+        full = np.where(xk - outer >= sp.cylinder.strokes[k - 1] - 1e-3)[0]
+        if full.size:
+            text = f"stage {k} reached full stroke; stage {k + 1} starts to extend"
+            ev.append(Event(float(t[full[0]]), f"stage{k}_full", text))
+        outer = xk
     up = np.where(data["phi"] >= sp.beam.phi_max - 1e-3)[0]
     if up.size:
         ev.append(Event(float(t[up[0]]), "upright", "beam reached the upright stop"))
     rs = summary.get("retract_start")
     if rs is not None:
         r = t >= rs
-        v1, v2 = data["v1"], data["v2"]
-        k1 = np.where(r & (v1 < -2e-3))[0]
-        k2 = np.where(r & (v2 - v1 < -2e-3))[0]
         first = []
-        if k1.size:
-            first.append((float(t[k1[0]]), "stage 1"))
-        if k2.size:
-            first.append((float(t[k2[0]]), "stage 2"))
+        v_out = np.zeros_like(t)
+        for k in range(1, n + 1):
+            vk = data[f"v{k}"]
+            moved = np.where(r & (vk - v_out < -2e-3))[0]
+            if moved.size:
+                first.append((float(t[moved[0]]), f"stage {k}"))
+            v_out = vk
         if first:
             tt, who = min(first)
             ev.append(Event(tt, "first_mover", f"{who} moved first in the retraction"))
-        m = data["margin4"]
-        sign = np.sign(m)
-        flips = np.where(r[1:] & (sign[1:] != sign[:-1]) & (sign[:-1] != 0))[0]
-        if flips.size:
-            k = flips[0] + 1
+        m = data.get("margin4")
+        flips = np.zeros(0, dtype=np.intp)
+        if m is not None:  # two stages: inequality (4) along the run
+            sign = np.sign(m)
+            flips = np.where(r[1:] & (sign[1:] != sign[:-1]) & (sign[:-1] != 0))[0]
+        if m is not None and flips.size:
+            k = int(flips[0]) + 1
             ev.append(
                 Event(float(t[k]), "margin4_sign", f"margin of inequality (4) changed sign to {m[k] / 1e3:+.1f} kN")
             )
+    stage_no = summary.get("reversal_stage") or 1
     if summary.get("stage1_reversal_start") is not None:
         ev.append(
             Event(
                 summary["stage1_reversal_start"],
                 "stage1_reversal",
-                f"stage 1 began to move outward, against the retract command "
+                f"stage {stage_no} began to move outward, against the retract command "
                 f"({summary['stage1_reversal_distance'] * 1e3:.0f} mm in all)",
             )
         )
     if summary.get("onset_time") is not None:
-        kind = "stage-1 reversal" if summary.get("stage1_reversal") else "flow excess"
+        kind = f"stage-{stage_no} reversal" if summary.get("stage1_reversal") else "flow excess"
         ev.append(Event(summary["onset_time"], "overspeed_onset", f"overspeed descent begins ({kind})"))
         rr = t >= summary["onset_time"]
-        k = int(np.argmin(np.where(rr, data["v2"], np.inf)))
-        ev.append(Event(float(t[k]), "peak_speed", f"peak retraction speed {-data['v2'][k] * 1e3:.0f} mm/s"))
+        vN = data[f"v{n}"]
+        k = int(np.argmin(np.where(rr, vN, np.inf)))
+        ev.append(Event(float(t[k]), "peak_speed", f"peak retraction speed {-vN[k] * 1e3:.0f} mm/s"))
     ev.sort(key=lambda e: e.t)
     return ev

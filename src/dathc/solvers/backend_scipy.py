@@ -15,7 +15,6 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
-from dathc.model.state import N_STATES
 from dathc.model.system import N_AUDIT, jacobian, rhs, rhs_audit
 from dathc.solvers.base import IntegrationFailure, Problem, Stats
 
@@ -36,6 +35,7 @@ class ScipyBackend:
 
     def integrate(self, problem: Problem) -> tuple[NDArray[np.float64], NDArray[np.float64], Stats]:
         rtol, atol, scale, audit, monitor = problem.rtol, problem.atol, problem.scale, problem.audit, problem.monitor
+        ns = problem.y0.size
         fun: Callable[..., Any] = rhs
         if audit:
             fun = rhs_audit
@@ -44,8 +44,8 @@ class ScipyBackend:
 
             def jacobian_audit(t, yy, p, tc, uc, scale):  # type: ignore[no-untyped-def]
                 # the audit states do not feed back; their Jacobian rows are left to the error control
-                j = np.zeros((N_STATES + N_AUDIT, N_STATES + N_AUDIT))
-                j[:N_STATES, :N_STATES] = base_jac(t, yy[:N_STATES], p, tc, uc, scale)
+                j = np.zeros((ns + N_AUDIT, ns + N_AUDIT))
+                j[:ns, :ns] = base_jac(t, yy[:ns], p, tc, uc, scale)
                 return j
 
             jac_fn = jacobian_audit

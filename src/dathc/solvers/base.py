@@ -38,7 +38,7 @@ class Problem:
     uc: NDArray[np.float64]
     """Command profile values."""
     y0: NDArray[np.float64]
-    """Initial state (``N_STATES``; the audit quadratures, if any, start at zero)."""
+    """Initial state (the layout's states; the audit quadratures, if any, start at zero)."""
     t_all: NDArray[np.float64]
     """Sample times [s], ``t_all[0] = 0``."""
     cuts: NDArray[np.float64]
@@ -48,7 +48,7 @@ class Problem:
     rtol: float
     """Relative tolerance."""
     atol: NDArray[np.float64]
-    """Absolute tolerances of the ``N_STATES`` states."""
+    """Absolute tolerances of the states."""
     scale: NDArray[np.float64]
     """State scales, for the finite-difference Jacobian."""
     max_step: float

@@ -27,8 +27,7 @@ from numba.extending import intrinsic
 from numpy.typing import NDArray
 
 from dathc.errors import SimulationError
-from dathc.model.state import N_STATES
-from dathc.model.system import N_OUTPUTS, N_PARAMS, evaluate, jacobian
+from dathc.model.system import evaluate, jacobian, packed_sizes
 
 CV_BDF = 2
 CV_NORMAL = 1
@@ -220,23 +219,36 @@ def _data(obj):  # type: ignore[no-untyped-def]
 _DPTR = types.CPointer(types.double)
 
 
+USER_HEADER = ("m", "n_states", "n_params", "n_outputs")
+"""The user data CVODE hands the callbacks: this header, then the packed parameters (``n_params``),
+the command profile's times and values (``m`` each), the state scales (``n_states``) and a scratch
+row for the derivatives and outputs (``n_states + n_outputs``), all doubles."""
+_H = len(USER_HEADER)
+
+
+@njit(cache=True, error_model="numpy")
+def _user_parts(user):  # type: ignore[no-untyped-def]
+    """``(p, tc, uc, scale, scratch)`` views of the user data (see :data:`USER_HEADER`)."""
+    m, ns, npar, no = int(user[0]), int(user[1]), int(user[2]), int(user[3])
+    data = carray(user, (_H + npar + 2 * m + ns + ns + no,))
+    a = _H + npar
+    return (
+        data[_H:a],
+        data[a : a + m],
+        data[a + m : a + 2 * m],
+        data[a + 2 * m : a + 2 * m + ns],
+        data[a + 2 * m + ns :],
+    )
+
+
 @cfunc(types.intc(types.double, types.voidptr, types.voidptr, _DPTR), cache=True, error_model="numpy")
 def _rhs_c(t, y_nv, ydot_nv, user):  # type: ignore[no-untyped-def]
-    """CVRhsFn: ``ydot = f(t, y)``; user data ``[m, p, tc (m), uc (m), scale, scratch]``."""
-    n = N_STATES
+    """CVRhsFn: ``ydot = f(t, y)``; user data laid out as :data:`USER_HEADER` says."""
+    n = int(user[1])
     y = carray(_data(y_nv), (n,))
     ydot = carray(_data(ydot_nv), (n,))
-    m = int(user[0])
-    data = carray(user, (1 + N_PARAMS + 2 * m + n + n + N_OUTPUTS,))
-    out = data[1 + N_PARAMS + 2 * m + n :]
-    evaluate(
-        t,
-        y,
-        data[1 : 1 + N_PARAMS],
-        data[1 + N_PARAMS : 1 + N_PARAMS + m],
-        data[1 + N_PARAMS + m : 1 + N_PARAMS + 2 * m],
-        out,
-    )
+    p, tc, uc, _, out = _user_parts(user)
+    evaluate(t, y, p, tc, uc, out)
     bad = 0
     for i in range(n):
         ydot[i] = out[i]
@@ -254,15 +266,11 @@ def _rhs_c(t, y_nv, ydot_nv, user):  # type: ignore[no-untyped-def]
 )
 def _jac_c(t, y_nv, fy_nv, J_mat, user, t1, t2, t3):  # type: ignore[no-untyped-def]
     """CVLsJacFn: the compiled forward-difference Jacobian, written column-major."""
-    n = N_STATES
+    n = int(user[1])
     y = carray(_data(y_nv), (n,))
     J = carray(_data(J_mat), (n * n,))
-    m = int(user[0])
-    data = carray(user, (1 + N_PARAMS + 2 * m + n,))
-    p = data[1 : 1 + N_PARAMS]
-    tc = data[1 + N_PARAMS : 1 + N_PARAMS + m]
-    uc = data[1 + N_PARAMS + m : 1 + N_PARAMS + 2 * m]
-    jac = jacobian(t, y.copy(), p, tc, uc, data[1 + N_PARAMS + 2 * m : 1 + N_PARAMS + 2 * m + n])
+    p, tc, uc, scale, _ = _user_parts(user)
+    jac = jacobian(t, y.copy(), p, tc, uc, scale)
     bad = 0
     for j in range(n):
         for i in range(n):
@@ -351,7 +359,7 @@ def integrate_cvode(
     Returns
     -------
     Y : ndarray
-        [n_done x N_STATES], the states at ``t_all[1 : 1 + n_done]`` (fewer rows than samples
+        [n_done x n_states], the states at ``t_all[1 : 1 + n_done]`` (fewer rows than samples
         when the solver failed).
     flag : int
         0 on success, else CVODE's negative return flag.
@@ -362,8 +370,10 @@ def integrate_cvode(
     """
     api = _api()
     rhs_c, jac_c = _rhs_c, _jac_c
-    n = N_STATES
-    user = np.concatenate([[float(tc.size)], p, tc, uc, scale, np.zeros(n + N_OUTPUTS)]).astype(np.float64)
+    n = y0.size
+    n_out = packed_sizes(p)[1] - n  # the outputs of the layout of p's N stages
+    header = [float(tc.size), float(n), float(p.size), float(n_out)]
+    user = np.concatenate([header, p, tc, uc, scale, np.zeros(n + n_out)]).astype(np.float64)
     ctx = ctypes.c_void_p()
     if api["SUNContext_Create"](0, ctypes.byref(ctx)) != 0:
         return np.empty((0, n)), -100, 0.0, "SUNContext_Create failed"

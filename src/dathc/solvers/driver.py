@@ -28,8 +28,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dathc.errors import SimulationError
-from dathc.model.state import N_STATES, NAMES, SCALE
-from dathc.model.system import N_OUTPUTS, OUTPUT_NAMES, SystemParameters, initial_state, outputs, pack
+from dathc.model.system import SystemParameters, initial_state, outputs, pack
 from dathc.solvers import cvode
 from dathc.solvers.backend_cvode import CVODE
 from dathc.solvers.backend_scipy import LSODA, RADAU
@@ -89,16 +88,12 @@ def _warn_fallback() -> None:
 # Parameters whose value, far from the paper's rig, makes the system stiff: (component, field,
 # +1 when a larger value is stiffer, -1 when a smaller one is, SI unit).
 _STIFF: tuple[tuple[str, str, int, str], ...] = (
-    ("cylinder", "K01", 1, "N/m"),
-    ("cylinder", "K12", 1, "N/m"),
-    ("cylinder", "c01", 1, "N s/m"),
-    ("cylinder", "c12", 1, "N s/m"),
+    ("cylinder", "stop_stiffness", 1, "N/m"),
+    ("cylinder", "stop_damping", 1, "N s/m"),
     ("cylinder", "delta_c", -1, "m"),
     ("cylinder", "v_s", -1, "m/s"),
-    ("cylinder", "k_f1", 1, "N s/m"),
-    ("cylinder", "k_f2", 1, "N s/m"),
-    ("cylinder", "m1", -1, "kg"),
-    ("cylinder", "m2", -1, "kg"),
+    ("cylinder", "viscous_friction", 1, "N s/m"),
+    ("cylinder", "masses", -1, "kg"),
     ("cylinder", "V_dead1", -1, "m^3"),
     ("cylinder", "V_dead2", -1, "m^3"),
     ("beam", "K_stop", 1, "N m/rad"),
@@ -131,15 +126,30 @@ def stiffness_suspects(sp: SystemParameters, factor: float = 10.0, most: int = 3
     found: list[tuple[float, str]] = []
     for comp, name, sense, unit in _STIFF:
         obj = getattr(sp, comp)
-        default = next(f.default for f in dataclasses.fields(obj) if f.name == name)
-        value = getattr(obj, name)
-        if not (isinstance(default, float | int) and default > 0 and value > 0):
-            continue
-        ratio = (value / default) ** sense
-        u = f" {unit}" if unit else ""
-        if ratio >= factor:
-            found.append((ratio, f"{comp}.{name} = {value:.3g}{u} (paper's rig: {default:.3g}{u})"))
+        for key, value, default in _values_and_defaults(obj, name):
+            if not (isinstance(default, float | int) and default > 0 and value > 0):
+                continue
+            ratio = (value / default) ** sense
+            u = f" {unit}" if unit else ""
+            if ratio >= factor:
+                found.append((ratio, f"{comp}.{key} = {value:.3g}{u} (paper's rig: {default:.3g}{u})"))
     return [text for _, text in sorted(found, key=lambda f: -f[0])[:most]]
+
+
+def _values_and_defaults(obj: object, name: str) -> list[tuple[str, float, float]]:
+    """``(key, value, paper's value)`` of a field; a cylinder's stage tuple gives one entry per stage,
+    named by the paper's two-stage key (``K01``) for two stages, ``stop_stiffness[2]`` otherwise."""
+    from dathc.model.components import cylinder as cyl
+
+    value = getattr(obj, name)
+    if not isinstance(value, tuple):
+        default = next(f.default for f in dataclasses.fields(obj) if f.name == name)  # type: ignore[arg-type]
+        return [(name, value, default)]  # type: ignore[list-item]
+    pair, paper = next((p, d) for n, p, d in cyl.TWO_STAGE_KEYS if n == name)
+    n = len(value)
+    keys = list(pair) if n == 2 else [f"{name}[{k}]" for k in range(n)]
+    defaults = list(paper) if n == 2 else [min(paper)] * n
+    return list(zip(keys, value, defaults, strict=True))
 
 
 def _stiff_advice(sp: SystemParameters) -> str:
@@ -235,9 +245,9 @@ def integrate(
     t : ndarray
         Sample times [s].
     Y : ndarray
-        States at the samples, [n_t x N_STATES].
+        States at the samples, [n_t x n_states].
     D : ndarray
-        Derivatives and outputs at the samples, [n_t x (N_STATES + N_OUTPUTS)] (see
+        Derivatives and outputs at the samples, [n_t x (n_states + n_outputs)] (see
         :func:`dathc.model.system.evaluate`).
 
     Raises
@@ -291,13 +301,15 @@ def integrate(
             + ("" if stiffness_suspects(sp) else "; or give it more time")
         ) from None
     except IntegrationFailure as exc:
-        state = ", ".join(f"{n}={v:.4g}" for n, v in zip(NAMES, exc.y[:N_STATES], strict=True))
+        lay = sp.layout
+        state = ", ".join(f"{n}={v:.4g}" for n, v in zip(lay.state_names, exc.y[: lay.n_states], strict=True))
         raise SimulationError(
             f"integrator failed at t = {exc.t:.4f} s ({exc.message}); state: {state}; {_failure_advice(sp, rtol)}"
         ) from None
     p, tc, uc = problem.p, problem.tc, problem.uc
-    D = outputs(t, np.ascontiguousarray(Y[:, :N_STATES]), p, tc, uc)
-    assert D.shape[1] == N_STATES + N_OUTPUTS and len(OUTPUT_NAMES) == N_OUTPUTS
+    lay = sp.layout
+    D = outputs(t, np.ascontiguousarray(Y[:, : lay.n_states]), p, tc, uc)
+    assert D.shape[1] == lay.n_states + lay.n_outputs
     if progress is not None:
         progress(t_stop, t_stop)
     if run_info is not None:
@@ -319,11 +331,12 @@ def make_problem(
 ) -> Problem:
     """The :class:`~dathc.solvers.base.Problem` :func:`integrate` hands to a backend: ``sp`` from rest,
     ``n_samples`` equally spaced samples on ``[0, t_stop]``, restarts at the command's breakpoints,
-    absolute tolerances ``rtol`` x :data:`dathc.model.state.SCALE`. Checks nothing (:func:`integrate` does):
+    absolute tolerances ``rtol`` x the layout's scales (:mod:`dathc.model.layout`). Checks nothing
+    (:func:`integrate` does):
     for running a backend directly, e.g. the benchmark's baseline at tolerances outside the converged range."""
     p = pack(sp)
     tc, uc = sp.command.arrays()
-    scale = np.asarray(SCALE)
+    scale = np.asarray(sp.layout.scales)
     t_all = np.linspace(0.0, t_stop, n_samples)
     cuts, ends = _segments(t_all, sp.command.breakpoints(), t_stop)
     return Problem(

@@ -1,8 +1,17 @@
-"""Two-stage double-acting telescopic cylinder (Eqs. 1-2, 21-30).
+"""Double-acting telescopic cylinder of N stages (Eqs. 1-2, 21-30, generalised to N stages).
 
-``x1`` is stage 1's displacement from the barrel, ``x2`` stage 2's (both from full
-retraction), ``x_rel = x2 - x1``. Pressure ``p1`` acts on chambers 1 and 3 (areas S1 and
-S3), ``p2`` on chambers 2 and 4 (areas S2 and S4). Forces are positive outward (extending).
+Stages k = 1..N, outer to inner; ``x[k-1]`` is stage k's displacement from the barrel, from full
+retraction (for N = 2 the paper's ``x1`` and ``x2``), so stage k's stroke relative to stage k-1 is
+``x_k - x_(k-1)`` with ``x_0 = 0``. The cap pressure ``p1`` acts on every piston ring, the rod-side
+pressure ``p2`` on every annulus (all cap chambers connected, all annulus chambers connected).
+Areas, as in :mod:`dathc.model.nstage` and ``docs/constraint.md`` [m^2]:
+
+* ``B_k = pi d(2k-1)^2 / 4``, the bore stage k slides in;
+* ``A_k = B_k - B_(k+1)`` (``A_N = B_N``), the piston-k ring under ``p1``;
+* ``C_k = pi (d(2k-1)^2 - d(2k)^2) / 4``, the stage-k annulus under ``p2`` (``C_(N+1) = 0``).
+
+For N = 2: ``A_1 = S1``, ``A_2 = S3``, ``C_1 = S2``, ``C_2 = S4``. Forces are positive outward
+(extending). The compiled functions take the area and stage arrays; they loop over the stages.
 """
 
 from __future__ import annotations
@@ -10,79 +19,158 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Any
 
+import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
+from dathc.errors import DesignError
 from dathc.model.components._validate import require_positive
 from dathc.model.constraint import Areas, areas, validate_diameters
+from dathc.model.nstage import StageAreas, stage_areas
+
+PAPER_STROKES = (0.911, 0.848)
+"""Strokes of the paper's two stages [m]. Table 1: x1max = 911 mm, x12max = 848 mm."""
+PAPER_MASSES = (120.0, 60.0)
+"""Stage masses of the paper's rig [kg]. Assumed: steel tube and rod of the Table 3 sizes about 1 m
+long; much less than the beam, as the paper's assumption (a) says."""
+COULOMB_OUTER, COULOMB_INNER = 2000.0, 1500.0
+"""Default Coulomb friction [N]: barrel-stage 1 seals, and every inner stage's seals."""
+VISCOUS, STOP_STIFFNESS, STOP_DAMPING = 1e4, 1e9, 2e6
+"""Default viscous friction [N s/m], end-stop stiffness [N/m] and damping [N s/m] of each stage."""
+
+_PER_STAGE = ("strokes", "masses", "coulomb_friction", "viscous_friction", "stop_stiffness", "stop_damping")
 
 
 @dataclass(frozen=True)
 class CylinderParameters:
-    """Telescopic cylinder.
+    """Telescopic cylinder of N = 2..6 stages, stage tuples outer to inner.
 
     Attributes
     ----------
-    d1, d2, d3, d4 : float
-        Barrel bore, rod-1 (tube) outer diameter, tube bore (piston 2), rod-2 diameter [m]. Table 3.
-    x1max : float
-        Stroke of stage 1 [m]. Table 1: 911 mm.
-    x12max : float
-        Stroke of stage 2 relative to stage 1 [m]. Table 1: 848 mm.
-    m1, m2 : float
-        Stage masses [kg]. Assumed: 120 and 60, steel tube and rod of the Table 3 sizes about 1 m
-        long; much less than the beam, as the paper's assumption (a) says. The same for every case.
-    F_coul1, F_coul2 : float
-        Coulomb friction of barrel-stage 1 and stage 1-stage 2 seals [N] (Eqs. 27-28). Assumed:
-        2000 and 1500, about 0.3 % of the 21 MPa force of a 220 mm bore (Tran et al. 2012 measured
-        comparable seal friction on smaller cylinders).
-    k_f1, k_f2 : float
-        Viscous friction coefficients [N s/m] (Eqs. 27-28). Assumed: 1e4.
+    diameters : tuple of float
+        2N diameters, outer to inner [m]: barrel bore, stage-1 outer diameter, stage-1 bore, ...,
+        stage-N rod. For N = 2 the paper's d1-d4 (Table 3).
+    strokes : tuple of float
+        Stroke of each stage relative to the one outside it [m]. For N = 2 default Table 1's
+        911 and 848 mm; required for other N.
+    masses : tuple of float
+        Stage masses [kg]. For N = 2 default 120 and 60 (assumed: steel tube and rod of the Table 3
+        sizes about 1 m long; much less than the beam, as the paper's assumption (a) says);
+        required for other N.
+    coulomb_friction : tuple of float
+        Coulomb friction of each stage's seals against the part outside it [N] (Eqs. 27-28).
+        Assumed: 2000 for stage 1, 1500 for every inner stage, about 0.3 % of the 21 MPa force of a
+        220 mm bore (Tran et al. 2012 measured comparable seal friction on smaller cylinders).
+    viscous_friction : tuple of float
+        Viscous friction coefficients k_f [N s/m] (Eqs. 27-28). Assumed: 1e4 each.
+    stop_stiffness : tuple of float
+        End-stop contact stiffness of each stage on the part outside it [N/m] (Eqs. 29-30).
+        Assumed: 1e9 each, a steel stop ring.
+    stop_damping : tuple of float
+        End-stop damping [N s/m] (Eqs. 29-30). Assumed: 2e6 each.
     v_s : float
         Velocity scale of the smoothed Coulomb sign, ``tanh(v/v_s)`` [m/s]. Assumed: 1e-3; stiction
         equal to Coulomb friction and no Stribeck effect, as the paper assumes.
-    K01, K12 : float
-        End-stop contact stiffnesses [N/m] (Eqs. 29-30). Assumed: 1e9, a steel stop ring.
-    c01, c12 : float
-        End-stop damping [N s/m] (Eqs. 29-30). Assumed: 2e6.
     delta_c : float
         Penetration over which the stop damping builds up [m]. Assumed: 1e-4, a tenth of a
         millimetre, so the contact force is continuous (see :func:`stop_force`).
     V_dead1, V_dead2 : float
-        Dead volume plus hose between counterbalance valve and cylinder, cap and rod side [m^3]
+        Dead volume plus hose between load-holding valve and cylinder, cap and rod side [m^3]
         (V10, and V20 less the stroke volumes, Eqs. 22, 24). Assumed: 0.5e-3, valves mounted on the
         cylinder.
     """
 
-    d1: float
-    d2: float
-    d3: float
-    d4: float
-    x1max: float = 0.911
-    x12max: float = 0.848
-    m1: float = 120.0
-    m2: float = 60.0
-    F_coul1: float = 2000.0
-    F_coul2: float = 1500.0
-    k_f1: float = 1e4
-    k_f2: float = 1e4
+    diameters: tuple[float, ...]
+    strokes: tuple[float, ...] = ()
+    masses: tuple[float, ...] = ()
+    coulomb_friction: tuple[float, ...] = ()
+    viscous_friction: tuple[float, ...] = ()
+    stop_stiffness: tuple[float, ...] = ()
+    stop_damping: tuple[float, ...] = ()
     v_s: float = 1e-3
-    K01: float = 1e9
-    K12: float = 1e9
-    c01: float = 2e6
-    c12: float = 2e6
     delta_c: float = 1e-4
     V_dead1: float = 0.5e-3
     V_dead2: float = 0.5e-3
 
     def __post_init__(self) -> None:
-        validate_diameters(self.d1, self.d2, self.d3, self.d4)
+        d = tuple(float(x) for x in self.diameters)
+        if len(d) == 4:
+            validate_diameters(*d)  # the paper's messages for two stages
+        stage_areas(d)  # any N: count and nesting
+        object.__setattr__(self, "diameters", d)
+        n = len(d) // 2
+        defaults = {
+            "strokes": PAPER_STROKES if n == 2 else None,
+            "masses": PAPER_MASSES if n == 2 else None,
+            "coulomb_friction": (COULOMB_OUTER,) + (COULOMB_INNER,) * (n - 1),
+            "viscous_friction": (VISCOUS,) * n,
+            "stop_stiffness": (STOP_STIFFNESS,) * n,
+            "stop_damping": (STOP_DAMPING,) * n,
+        }
+        for name in _PER_STAGE:
+            value = tuple(float(x) for x in getattr(self, name))
+            if not value:
+                if defaults[name] is None:
+                    raise DesignError(f"cylinder.{name}: give {n} values, one per stage (no default for {n} stages)")
+                value = defaults[name]  # type: ignore[assignment]
+            if len(value) != n:
+                raise DesignError(f"cylinder.{name}: expected {n} values (one per stage), got {len(value)}")
+            for i, v in enumerate(value):
+                if not math.isfinite(v):
+                    raise DesignError(f"cylinder.{name}[{i}] = {v} must be finite")
+                if v <= 0:
+                    raise DesignError(f"cylinder.{name}[{i}] = {v:g} must be greater than zero")
+            object.__setattr__(self, name, value)
         require_positive(self, "cylinder")
+
+    @classmethod
+    def two_stage(cls, d1: float, d2: float, d3: float, d4: float, **keys: float) -> CylinderParameters:
+        """The paper's two-stage cylinder from its named keys (``x1max``, ``x12max``, ``m1``, ``m2``,
+        ``F_coul1``, ``F_coul2``, ``k_f1``, ``k_f2``, ``K01``, ``K12``, ``c01``, ``c12``, and the scalar
+        fields), each defaulting as in :class:`CylinderParameters`.
+
+        Raises
+        ------
+        DesignError
+            One line naming the key (``cylinder.m1 = 0 must be greater than zero``).
+        """
+        validate_diameters(d1, d2, d3, d4)
+        stage: dict[str, Any] = {}
+        for field_name, pair, default in TWO_STAGE_KEYS:
+            given = [keys.pop(k, None) for k in pair]
+            for k, v in zip(pair, given, strict=True):
+                if v is not None:
+                    _check_positive(f"cylinder.{k}", v)
+            stage[field_name] = tuple(g if g is not None else dv for g, dv in zip(given, default, strict=True))
+        return cls(diameters=(d1, d2, d3, d4), **stage, **keys)  # type: ignore[arg-type]
+
+    @property
+    def n_stages(self) -> int:
+        """N, the number of stages."""
+        return len(self.diameters) // 2
+
+    @cached_property
+    def stage_areas(self) -> StageAreas:
+        """Bores B_k, annuli C_k and piston rings A_k [m^2] (:class:`~dathc.model.nstage.StageAreas`)."""
+        return stage_areas(self.diameters)
 
     @cached_property
     def areas(self) -> Areas:
-        """S1-S4 [m^2]."""
-        return areas(self.d1, self.d2, self.d3, self.d4)
+        """S1-S4 of a two-stage cylinder [m^2] (the paper's notation).
+
+        Raises
+        ------
+        DesignError
+            For a cylinder of more than two stages (use :attr:`stage_areas`).
+        """
+        self._require_two("areas")
+        return areas(*self.diameters)
+
+    def _require_two(self, what: str) -> None:
+        if self.n_stages != 2:
+            raise DesignError(f"cylinder.{what} is defined for two stages; this cylinder has {self.n_stages}")
 
     @property
     def V10(self) -> float:
@@ -92,20 +180,128 @@ class CylinderParameters:
     @property
     def V20(self) -> float:
         """Rod-side volume at full retraction V20 [m^3] (Eq. 24): stroke volumes plus dead volume."""
-        a = self.areas
-        return self.x1max * a.S2 + self.x12max * a.S4 + self.V_dead2
+        vol = 0.0
+        for s, c in zip(self.strokes, self.stage_arrays()["annulus"].tolist(), strict=True):
+            vol += s * c
+        return vol + self.V_dead2
+
+    @property
+    def closed_stroke(self) -> float:
+        """Full stroke of the cylinder, the sum of the stage strokes [m]."""
+        return float(sum(self.strokes))
+
+    # the paper's two-stage names, read-only
+    d1 = property(lambda self: self._two("diameters", 0), doc="Barrel bore [m] (two stages).")
+    d2 = property(lambda self: self._two("diameters", 1), doc="Rod-1 (tube) outer diameter [m] (two stages).")
+    d3 = property(lambda self: self._two("diameters", 2), doc="Tube bore [m] (two stages).")
+    d4 = property(lambda self: self._two("diameters", 3), doc="Rod-2 diameter [m] (two stages).")
+    x1max = property(lambda self: self._two("strokes", 0), doc="Stage-1 stroke [m] (two stages).")
+    x12max = property(lambda self: self._two("strokes", 1), doc="Stage-2 stroke relative to stage 1 [m].")
+    m1 = property(lambda self: self._two("masses", 0), doc="Stage-1 mass [kg] (two stages).")
+    m2 = property(lambda self: self._two("masses", 1), doc="Stage-2 mass [kg] (two stages).")
+
+    def _two(self, name: str, i: int) -> float:
+        self._require_two(name)
+        return float(getattr(self, name)[i])
+
+    def stage_arrays(self) -> dict[str, NDArray[np.float64]]:
+        """The per-stage arrays the compiled model takes: ``bore``, ``piston``, ``annulus`` [m^2] and
+        the stage tuples, each of length N.
+
+        Computed as :func:`dathc.model.constraint.areas` computes S1-S4 (``A_k = pi (d(2k-1)^2 -
+        d(2k+1)^2)/4``, ``C_k = pi (d(2k-1)^2 - d(2k)^2)/4``) and ``B_k = A_k + B_(k+1)``, so for two
+        stages the model sees the paper's areas to the last bit (``B_1 = S1 + S3``).
+        """
+        q = math.pi / 4.0
+        d = self.diameters
+        n = self.n_stages
+        piston = [q * (d[2 * k] ** 2 - d[2 * k + 2] ** 2) for k in range(n - 1)] + [q * d[2 * n - 2] ** 2]
+        annulus = [q * (d[2 * k] ** 2 - d[2 * k + 1] ** 2) for k in range(n)]
+        bore = list(piston)
+        for k in range(n - 2, -1, -1):
+            bore[k] = piston[k] + bore[k + 1]
+        return {
+            "bore": np.array(bore),
+            "piston": np.array(piston),
+            "annulus": np.array(annulus),
+            **{name: np.array(getattr(self, name)) for name in _PER_STAGE},
+        }
+
+
+TWO_STAGE_KEYS: tuple[tuple[str, tuple[str, str], tuple[float, float]], ...] = (
+    ("strokes", ("x1max", "x12max"), PAPER_STROKES),
+    ("masses", ("m1", "m2"), PAPER_MASSES),
+    ("coulomb_friction", ("F_coul1", "F_coul2"), (COULOMB_OUTER, COULOMB_INNER)),
+    ("viscous_friction", ("k_f1", "k_f2"), (VISCOUS, VISCOUS)),
+    ("stop_stiffness", ("K01", "K12"), (STOP_STIFFNESS, STOP_STIFFNESS)),
+    ("stop_damping", ("c01", "c12"), (STOP_DAMPING, STOP_DAMPING)),
+)
+"""The paper's two-stage keys: the stage tuple each pair fills, and its defaults."""
+
+
+def _check_positive(name: str, v: float) -> None:
+    if not math.isfinite(v):
+        raise DesignError(f"{name} = {v} must be finite")
+    if v <= 0:
+        raise DesignError(f"{name} = {v:g} must be greater than zero")
+
+
+def stage_names(n: int, stem: str) -> tuple[str, ...]:
+    """``stem1..stemN`` (``x1, x2, x3``)."""
+    return tuple(f"{stem}{k}" for k in range(1, n + 1))
+
+
+def contact_names(n: int, stem: str) -> tuple[str, ...]:
+    """The contact of every stage with the part outside it: ``F01, F12, ..., F(N-1)N``."""
+    return tuple(f"{stem}{k - 1}{k}" for k in range(1, n + 1))
 
 
 @njit(cache=True, error_model="numpy")
-def volumes(x1: float, x2: float, S1: float, S2: float, S3: float, S4: float, V10: float, V20: float):  # type: ignore[no-untyped-def]
-    """Eqs. 22 and 24: ``V1 = x1 (S1 + S3) + (x2 - x1) S3 + V10``, ``V2 = -x1 S2 - (x2 - x1) S4 + V20`` [m^3]."""
-    return x1 * (S1 + S3) + (x2 - x1) * S3 + V10, -x1 * S2 - (x2 - x1) * S4 + V20
+def chamber_volumes(
+    x: NDArray[np.float64], bore: NDArray[np.float64], annulus: NDArray[np.float64], V10: float, V20: float
+):  # type: ignore[no-untyped-def]  # noqa: E501
+    """Cap and rod-side volumes [m^3] (Eqs. 22 and 24 for N stages).
+
+    ``V1 = sum_k (x_k - x_(k-1)) B_k + V10``, ``V2 = -sum_k (x_k - x_(k-1)) C_k + V20``; for N = 2
+    ``V1 = x1 (S1 + S3) + (x2 - x1) S3 + V10`` and ``V2 = -x1 S2 - (x2 - x1) S4 + V20``.
+    """
+    v1 = 0.0
+    v2 = 0.0
+    prev = 0.0
+    for k in range(x.shape[0]):
+        rel = x[k] - prev
+        v1 += rel * bore[k]
+        v2 -= rel * annulus[k]
+        prev = x[k]
+    return v1 + V10, v2 + V20
 
 
 @njit(cache=True, error_model="numpy")
-def volume_rates(v1: float, v2: float, S1: float, S2: float, S3: float, S4: float):  # type: ignore[no-untyped-def]
-    """Displacement flows of Eqs. 21 and 23 [m^3/s]: ``dV1/dt = v1 S1 + v2 S3``, ``dV2/dt = -v1 (S2 - S4) - v2 S4``."""
-    return v1 * S1 + v2 * S3, -v1 * (S2 - S4) - v2 * S4
+def displacement_flows(v: NDArray[np.float64], piston: NDArray[np.float64], annulus: NDArray[np.float64]):  # type: ignore[no-untyped-def]
+    """Rates of the chamber volumes [m^3/s] (Eqs. 21 and 23 for N stages).
+
+    ``dV1/dt = sum_k v_k A_k``, ``dV2/dt = -sum_k (v_k - v_(k-1)) C_k = -sum_k v_k (C_k - C_(k+1))``
+    (``C_(N+1) = 0``); for N = 2 ``v1 S1 + v2 S3`` and ``-v1 (S2 - S4) - v2 S4``.
+    """
+    n = v.shape[0]
+    d1 = 0.0
+    d2 = 0.0
+    for k in range(n):
+        inner = annulus[k + 1] if k + 1 < n else 0.0
+        d1 += v[k] * piston[k]
+        d2 -= v[k] * (annulus[k] - inner)
+    return d1, d2
+
+
+@njit(cache=True, error_model="numpy")
+def hydraulic_force(k: int, p1: float, p2: float, piston: NDArray[np.float64], annulus: NDArray[np.float64]) -> float:
+    """Pressure force on stage ``k`` (0-based) [N], positive outward (Eqs. 1-2 for N stages).
+
+    ``p1 A_k - p2 C_k + p2 C_(k+1)``; for N = 2 stage 1 ``p1 S1 + p2 (S4 - S2)``, stage 2
+    ``p1 S3 - p2 S4``.
+    """
+    inner = annulus[k + 1] if k + 1 < annulus.shape[0] else 0.0
+    return p1 * piston[k] + p2 * (inner - annulus[k])
 
 
 @njit(cache=True, error_model="numpy")
@@ -138,12 +334,3 @@ def stop_force(x: float, v: float, x_max: float, K: float, c: float, delta_c: fl
         f = K * d - c * min(1.0, d / delta_c) * v
         return f if f > 0.0 else 0.0
     return 0.0
-
-
-@njit(cache=True, error_model="numpy")
-def hydraulic_forces(p1: float, p2: float, S1: float, S2: float, S3: float, S4: float):  # type: ignore[no-untyped-def]
-    """Pressure forces on stage 1 and stage 2 [N], positive outward (Eqs. 1-2).
-
-    Stage 1: ``p1 S1 + p2 S4 - p2 S2``; stage 2: ``p1 S3 - p2 S4``.
-    """
-    return p1 * S1 + p2 * (S4 - S2), p1 * S3 - p2 * S4
