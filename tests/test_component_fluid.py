@@ -1,6 +1,7 @@
 """dathc.model.components.fluid: the effective bulk modulus law and FluidParameters.
 
-beta_eff(p) = beta (eps + (1 - eps) s(x)), x = (p - p_low) / dp_low, s = 3x^2 - 2x^3 on [0, 1]
+beta_eff(p) = beta (eps + (1 - eps) s(x)), x = (p - p_low) / dp_low, s = 3x^2 - 2x^3 on [0, 1], and
+below p_low eps beta (p + p_atm) / (p_low + p_atm), zero at absolute vacuum
 (module docstring; docs/model.md "Low pressure"). Defaults: beta = 1.2 GPa, p_low = -0.09 MPa,
 dp_low = 1 MPa, eps = 1e-3, so beta_eff = beta from p_low + dp_low = 0.91 MPa up.
 """
@@ -33,11 +34,37 @@ def test_full_bulk_modulus_at_operating_pressures(p: float) -> None:
     assert beff(p) == 1.2e9
 
 
-@pytest.mark.parametrize("p", [-0.09e6, -0.095e6, -0.101325e6, -1e6])
-def test_cavitated_floor_at_and_below_p_low(p: float) -> None:
-    # x <= 0: beta_eff = eps beta = 1e-3 * 1.2e9 = 1.2e6 Pa
-    assert beff(p) == pytest.approx(1e-3 * 1.2e9, rel=1e-15)
-    assert beff(p) == pytest.approx(1.2e6, rel=1e-15)
+@pytest.mark.parametrize(
+    ("p", "expected"),
+    [
+        (-0.09e6, 1.2e6),  # at p_low: eps beta = 1e-3 * 1.2e9
+        (-0.095e6, 1.2e6 * 6325.0 / 11325.0),  # absolute 6325 Pa of p_low's 11 325 Pa: 6.7020e5 Pa
+        (-0.1e6, 1.2e6 * 1325.0 / 11325.0),  # 1.4040e5 Pa
+        (-0.101325e6, 0.0),  # absolute vacuum
+        (-1e6, 0.0),  # below it (a numerical overshoot): no further fall
+    ],
+)
+def test_below_p_low_a_cavity_whose_modulus_is_its_absolute_pressure(p: float, expected: float) -> None:
+    # x <= 0: beta_eff = eps beta (p + 101325) / (p_low + 101325), zero at and below absolute vacuum
+    assert beff(p) == pytest.approx(expected, rel=1e-12, abs=1e-9)
+
+
+def test_an_emptying_chamber_never_reaches_vacuum() -> None:
+    """A sealed chamber whose volume grows: dp/dt = -beta_eff(p) / V dV/dt. Integrated with the exact
+    law the absolute pressure decays exponentially once below p_low and stays positive; with the old
+    constant floor eps beta it fell below absolute zero."""
+    from scipy.integrate import solve_ivp
+
+    V0, rate = 1e-3, 1e-3  # 1 L growing at 1 L/s (a runaway's stroke rate)
+
+    def dpdt(t: float, y: list[float]) -> list[float]:
+        return [-beff(y[0]) / (V0 + rate * t) * rate]
+
+    sol = solve_ivp(dpdt, (0.0, 2.0), [0.5e6], rtol=1e-10, atol=1e-6, method="LSODA")
+    assert sol.success and sol.y[0].min() > -101325.0 - 1e-6  # at most the solver's absolute tolerance below
+    assert sol.y[0][-1] < -0.1e6  # close to vacuum: the cavity has formed
+    old = solve_ivp(lambda t, y: [-1.2e6 / (V0 + rate * t) * rate], (0.0, 2.0), [0.5e6], rtol=1e-10, atol=1e-6)
+    assert old.y[0][-1] < -0.5e6  # the old constant floor: far below absolute zero
 
 
 def test_midpoint_of_the_transition() -> None:
@@ -71,8 +98,10 @@ def test_c1_at_both_ends_of_the_transition(p_edge: float) -> None:
         step = abs(beff(p_edge + inside * h) - beff(p_edge))
         assert step == pytest.approx(expected_step, rel=1e-4)
         assert step / h < 1200.0 * 3.1 * r  # secant slope -> 0 linearly in h
-        # the constant side: exactly flat
-        assert beff(p_edge - inside * h) == beff(p_edge)
+        if p_edge > 0:  # the constant side above: exactly flat
+            assert beff(p_edge - inside * h) == beff(p_edge)
+        else:  # the cavity side below: linear in the absolute pressure, eps beta / 11 325 Pa = 106 Pa/Pa
+            assert beff(p_edge - inside * h) == pytest.approx(1.2e6 * (1 - h / 11325.0), rel=1e-9)
     assert beff(p_edge) == pytest.approx(1.2e9 if p_edge > 0 else 1.2e6, rel=1e-12)
 
 
@@ -88,7 +117,7 @@ def test_monotone_non_decreasing_in_pressure() -> None:
     ps = [P_LOW - 0.5e6 + k * 1e3 for k in range(2500)]
     vals = [beff(p) for p in ps]
     assert all(b >= a for a, b in zip(vals, vals[1:], strict=False))
-    assert vals[0] == pytest.approx(1.2e6) and vals[-1] == 1.2e9
+    assert vals[0] == 0.0 and vals[-1] == 1.2e9
 
 
 def test_other_parameters_shift_the_transition() -> None:

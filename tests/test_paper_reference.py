@@ -1,9 +1,11 @@
 """The paper's 48 runs do not move: x1(t) and x2(t) within 0.01 mm of the reference data.
 
 ``tests/data/paper_runs_x.npz`` holds both stage positions of every run at every 10 ms output
-sample, in micrometres (int32, delta-encoded), recorded with the two-stage core before the
-N-stage rebuild (commit in the file's ``commit`` entry). Regenerating it is a deliberate act:
-it is the record of what the paper's reproduction showed.
+sample, in micrometres (int32, delta-encoded). It was recorded with the two-stage core before the
+N-stage rebuild, which kept every run within 0.0005 mm of it (commit 01d8547), and re-recorded once
+the cavity law stopped chambers falling below vacuum (issue 10; that moved the runaways' ends by up
+to 0.04 mm); the commit it was recorded on is the file's ``commit`` entry. Regenerating it is a
+deliberate act: it is the record of what the paper's reproduction shows.
 """
 
 from __future__ import annotations

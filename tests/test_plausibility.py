@@ -112,8 +112,8 @@ def test_peak_pressures() -> None:
 
 
 def test_a_real_runaway_says_so() -> None:
-    """Case 3 / F1 runs away: p1 peaks near 70 MPa and p2 falls below vacuum (a known limitation of
-    today's model); the warnings say so from the run's own peaks, and a healthy run has none."""
+    """Case 3 / F1 runs away: p1 peaks near 70 MPa (the end of a runaway, issue 10); the warning says
+    so from the run's own peak; p2 stays above vacuum (the cavity law); a healthy run has none."""
     from dathc.paper import run
 
     res = run(3, "F1")
@@ -121,10 +121,10 @@ def test_a_real_runaway_says_so() -> None:
     p1 = float(res.data["p1"].max())
     p2 = float(res.data["p2"].min())
     assert s["peak_pressures"]["p1"] == p1 and s["relief_pressure"] == 21e6
-    assert s["plausible"] is False and len(s["warnings"]) == 2
+    assert s["plausible"] is False and len(s["warnings"]) == 1
     assert s["warnings"][0].startswith(f"p1 peaked at {p1 / 1e6:.3g} MPa") and f"{p1 / 21e6:.1f}x" in s["warnings"][0]
     assert p1 > 60e6
-    assert s["warnings"][1].startswith(f"p2 fell to {p2 / 1e6:.3f} MPa gauge") and p2 < -0.102e6
+    assert -101325.0 - 1.0 < p2 < -0.1e6  # a cavity at vacuum, not below it
     healthy = run(8, "F1").summary
     assert healthy["warnings"] == [] and healthy["plausible"] is True
 

@@ -402,8 +402,11 @@ def rhs_audit(
     b2 = effective_bulk_modulus(y[c + P2], p[K_BETA], p[K_PLOW], p[K_DPLOW], p[K_EPS])
     res[ns + 0] = out[ns + O_Q1]
     res[ns + 1] = out[ns + O_Q2]
-    res[ns + 2] = V1c / b1 * out[c + P1]
-    res[ns + 3] = V2c / b2 * out[c + P2]
+    # compression volume rate V / beta_eff dp/dt; in a cavity at vacuum (beta_eff = 0, dp/dt = 0) the
+    # volume the oil does not fill, q - dV/dt (the same number wherever beta_eff > 0)
+    dV1, dV2 = cyl.displacement_flows(y[1:c:2], _block(p, B_PIST, n), _block(p, B_ANN, n))
+    res[ns + 2] = V1c / b1 * out[c + P1] if b1 > 0.0 else out[ns + O_Q1] - dV1
+    res[ns + 3] = V2c / b2 * out[c + P2] if b2 > 0.0 else out[ns + O_Q2] - dV2
     return res
 
 

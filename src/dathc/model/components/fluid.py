@@ -3,7 +3,14 @@
 The pressure-build-up equation ``dp/dt = beta_eff(p) / V (q_in - dV/dt)`` is used by every
 volume node (Eqs. 10, 12, 20, 21, 23). Near and below zero gauge pressure entrained air and
 cavitation make oil very compliant; ``beta_eff`` falls smoothly from ``beta`` at
-``p_low + dp_low`` to ``eps beta`` at ``p_low`` so that no node is driven far below vapour pressure.
+``p_low + dp_low`` to ``eps beta`` at ``p_low``. Below ``p_low`` the node holds a cavity of
+released gas and vapour, whose isothermal bulk modulus is its absolute pressure: ``beta_eff``
+falls in proportion to the absolute pressure and is zero at absolute vacuum. So
+``dp/dt`` vanishes there and no node can be driven below vacuum, however fast its volume grows
+(the vapour pressure of mineral oil, well under 1 kPa at working temperatures, is taken as zero).
+
+Before dathc 0.2 ``beta_eff`` stayed at ``eps beta`` below ``p_low``; a fast-growing chamber was
+then driven below absolute zero (13 of the paper's 48 runs, down to -0.199 MPa gauge).
 """
 
 from __future__ import annotations
@@ -58,13 +65,16 @@ class FluidParameters:
 
 @njit(cache=True, error_model="numpy")
 def effective_bulk_modulus(p: float, beta: float, p_low: float, dp_low: float, eps: float) -> float:
-    """``beta_eff(p) = beta (eps + (1 - eps) s(x))``, ``x = (p - p_low)/dp_low`` [Pa].
+    """``beta_eff(p) = beta (eps + (1 - eps) s(x))``, ``x = (p - p_low)/dp_low`` [Pa], above ``p_low``.
 
-    ``s`` is the cubic smoothstep ``3x^2 - 2x^3`` clipped to [0, 1], so ``beta_eff`` is C1.
+    ``s`` is the cubic smoothstep ``3x^2 - 2x^3`` clipped to [0, 1], so ``beta_eff`` is C1 there.
+    Below ``p_low``: ``eps beta (p + p_atm) / (p_low + p_atm)``, proportional to the absolute
+    pressure (a gas-filled cavity), continuous at ``p_low`` and zero at and below absolute vacuum.
     """
     x = (p - p_low) / dp_low
     if x >= 1.0:
         return beta
     if x <= 0.0:
-        return eps * beta
+        a = (p + ATMOSPHERE) / (p_low + ATMOSPHERE)
+        return eps * beta * a if a > 0.0 else 0.0
     return beta * (eps + (1.0 - eps) * x * x * (3.0 - 2.0 * x))
