@@ -25,7 +25,7 @@ def report(tmp_path_factory: pytest.TempPathFactory) -> dict:  # type: ignore[ty
 
 def test_every_figure_is_a_valid_png(report: dict) -> None:  # type: ignore[type-arg]
     figs = report["figures"]
-    assert set(figs) == {f.stem for f in FIGURES}  # cases 3 and 8 under F1 feed every figure
+    assert set(figs) == {f.stem for f in FIGURES} | {"fig21_three_stage"}  # cases 3 and 8 under F1 feed every figure
     for path in figs.values():
         data = Path(path).read_bytes()
         assert data.startswith(PNG) and len(data) > 5000

@@ -282,7 +282,10 @@ def build_report(
     if three_stage:
         from dathc.report import three_stage as ts
 
-        page = dataclasses.replace(page, three_stage=ts.build(fig_dir))
+        section = ts.build(fig_dir)
+        page = dataclasses.replace(page, three_stage=section)
+        if section.figure is not None:
+            figs = {**figs, section.figure.stem: section.figure}
     md_path, html_path = out / "report.md", out / "report.html"
     md_text, html_text = markdown(page), html(page)
     atomic_write(md_path, lambda p: p.write_text(md_text, encoding="utf-8"))
