@@ -108,7 +108,7 @@ def test_limits_of_the_paper_rig() -> None:
 def test_peak_pressures() -> None:
     d = _calm()
     d["p2"][10] = 30e6
-    assert peak_pressures(d) == {"p1": 21.5e6, "p2": 30e6, "p_supply": 21.5e6}
+    assert peak_pressures(d) == {"p1": 21.5e6, "p2": 30e6, "p_supply": 21.5e6, "p_A": 21.5e6, "p_B": 21.5e6}
 
 
 def test_a_real_runaway_says_so() -> None:
@@ -134,3 +134,25 @@ def test_explain_prints_the_warnings() -> None:
 
     text = explain_summary({"erected": True, "overspeed_descent": False, "warnings": ["p1 peaked at 69.5 MPa"]})
     assert text.splitlines()[-1] == "Warning: p1 peaked at 69.5 MPa"
+
+
+def test_rebound_of_the_innermost_stage() -> None:
+    """Worked: during the retraction x2 - x1 falls 0.5 -> 0.1 m, then is thrown back to 0.35 m: 0.25 m."""
+    from dathc.simulation.plausibility import rebound
+
+    t = np.linspace(0.0, 4.0, 9)
+    u = np.array([1.0, 1.0, -0.2, -0.2, -0.2, -0.2, -0.2, -0.2, -0.2])
+    x1 = np.full(9, 0.9)
+    x2 = x1 + np.array([0.5, 0.5, 0.5, 0.3, 0.1, 0.35, 0.2, 0.0, 0.0])
+    data = {"t": t, "u": u, "x1": x1, "x2": x2}
+    assert rebound(data, 2) == pytest.approx(0.25, rel=1e-12)
+    assert rebound({**data, "u": np.ones(9)}, 2) == 0.0  # no retraction, no rebound
+
+
+def test_summary_reports_rebound_and_every_peak_pressure() -> None:
+    from dathc.paper import run
+
+    bad, good = run(3, "F1").summary, run(8, "F1").summary
+    assert set(bad["peak_pressures"]) == {"p1", "p2", "p_supply", "p_A", "p_B"}
+    assert bad["rebound"] > 0.3  # the beam thrown back up by ~390 mm after stage 2 bottoms
+    assert good["rebound"] < 5e-3  # an end stop's bounce

@@ -75,6 +75,8 @@ _HEAD = (
     "peak speed [mm/s]",
     "steady speed [mm/s]",
     "onset [s]",
+    "peak p1 [MPa]",
+    "rebound [mm]",
     "warnings",
 )
 
@@ -82,6 +84,11 @@ _HEAD = (
 def _warnings(summary: Mapping[str, Any]) -> list[str]:
     """The simulation's plausibility warnings of a run (one line each)."""
     return [str(w) for w in summary.get("warnings", []) or []]
+
+
+def _number(v: Any, scale: float, fmt: str) -> str:
+    """``fmt`` of ``v * scale``, or an empty cell when ``v`` is not a number (older summaries)."""
+    return fmt.format(v * scale) if isinstance(v, int | float) and not isinstance(v, bool) else ""
 
 
 def _cells(row: dict[str, Any]) -> tuple[list[str], str, str]:
@@ -97,7 +104,7 @@ def _cells(row: dict[str, Any]) -> tuple[list[str], str, str]:
     meets = meets_constraint(lam)
     base = [str(row["case"]), row["load"], *(f"{v * 1e3:g}" for v in d), f"{lam:.2f}", "meets" if meets else "violates"]
     if "error" in row:
-        return [*base, "run failed", "", "", "", "", ""], "ok" if meets else "bad", "fail"
+        return [*base, "run failed", "", "", "", "", "", "", ""], "ok" if meets else "bad", "fail"
     s = row["summary"]
     onset = s.get("onset_time")
     erected = s.get("erected") is not False
@@ -115,6 +122,8 @@ def _cells(row: dict[str, Any]) -> tuple[list[str], str, str]:
         speed("peak_retraction_speed") if erected else "",
         speed("steady_retraction_speed"),
         "" if onset is None or not erected else f"{onset:.2f}",
+        _number(s.get("peak_pressures", {}).get("p1"), 1e-6, "{:.1f}"),
+        _number(s.get("rebound"), 1e3, "{:.0f}") if erected else "",
         str(n_warn) if n_warn else "",
     ]
     sim = "bad" if overspeed else ("ok" if erected else "fail")
@@ -201,7 +210,8 @@ def _html_verdicts(rows: list[dict[str, Any]]) -> list[str]:
         cells, ccls, scls = _cells(r)
         tds = []
         for i, c in enumerate(cells):
-            cls = ccls if i == 7 else scls if i == 8 else ("bad" if c == "NO" else "fail" if i == 13 and c else "")
+            warn = i == len(_HEAD) - 1
+            cls = ccls if i == 7 else scls if i == 8 else ("bad" if c == "NO" else "fail" if warn and c else "")
             tds.append(f'<td class="{cls}">{h(c)}</td>' if cls else f"<td>{h(c)}</td>")
         body.append("<tr>" + "".join(tds) + "</tr>")
     body.append("</table>")

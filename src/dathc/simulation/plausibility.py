@@ -117,8 +117,24 @@ def limits(sp: SystemParameters, pressure_factor: float = 1.5) -> PlausibilityLi
 
 
 def peak_pressures(data: Mapping[str, NDArray[np.float64]]) -> dict[str, float]:
-    """Largest ``p1``, ``p2`` and ``p_supply`` of a run [Pa, gauge]."""
-    return {name: float(np.max(data[name])) for name in ("p1", "p2", "p_supply")}
+    """Largest pressure of every chamber group and line of a run [Pa, gauge]: ``p1``, ``p2`` (the
+    cylinder's cap and rod sides), ``p_supply``, ``p_A``, ``p_B`` (the PDCV's ports)."""
+    return {name: float(np.max(data[name])) for name in ("p1", "p2", "p_supply", "p_A", "p_B")}
+
+
+def rebound(data: Mapping[str, NDArray[np.float64]], n_stages: int) -> float:
+    """How far the innermost stage is thrown back out of the stage outside it during the retraction [m]:
+    the largest rise of its relative stroke ``xN - x(N-1)`` above the lowest value it had reached since
+    the retract command (``u < 0``); 0 without a retraction. An end-of-stroke impact after a runaway
+    shows here (the beam thrown back up)."""
+    u = np.asarray(data["u"])
+    idx = np.flatnonzero(u < 0.0)
+    if idx.size == 0:
+        return 0.0
+    rel = np.asarray(data[f"x{n_stages}"])[idx]
+    if n_stages > 1:
+        rel = rel - np.asarray(data[f"x{n_stages - 1}"])[idx]
+    return float(np.max(rel - np.minimum.accumulate(rel)))
 
 
 def _mpa(p: float) -> str:

@@ -55,7 +55,8 @@ def simulate(
         Time series (``.to_frame()``), summary, events. Besides the detector's verdict
         (:func:`dathc.simulation.detect.detect`) the summary holds ``lambda`` (Eq. 9), ``not_erected_reason``
         (only when the beam was not erected: what limited the run), ``relief_pressure`` [Pa] (the
-        run's ``supply.p_k3``), ``peak_pressures`` (``{"p1", "p2", "p_supply"}`` maxima [Pa]),
+        run's ``supply.p_k3``), ``peak_pressures`` (``{"p1", "p2", "p_supply", "p_A", "p_B"}`` maxima
+        [Pa]), ``rebound`` [m] (:func:`dathc.simulation.plausibility.rebound`),
         ``warnings`` (one line per implausible finding, :func:`dathc.simulation.plausibility.check`) and
         ``plausible`` (no warning).
 
@@ -84,6 +85,7 @@ def simulate(
         summary["not_erected_reason"] = _stall_reason(data, sp)
     summary["relief_pressure"] = sp.supply.p_k3
     summary["peak_pressures"] = plausibility.peak_pressures(data)
+    summary["rebound"] = plausibility.rebound(data, cy.n_stages)
     found = plausibility.check(data, plausibility.limits(sp))
     summary["warnings"] = found
     summary["plausible"] = not found
