@@ -58,7 +58,7 @@ def test_oil_volume_balance(case_number: int, load: str) -> None:
     t, Y, D = integrate(sp, audit=True, dt_out=0.001)
     vols = [chamber_volumes(y[0:4:2].copy(), arr["bore"], arr["annulus"], cy.V10, cy.V20) for y in Y]
     V1, V2 = np.array(vols).T
-    Q1, Q2, C1, C2 = Y[:, N_STATES:].T
+    Q1, Q2, C1, C2 = Y[:, N_STATES : N_STATES + 4].T
     for Q, V, C, p, col in ((Q1, V1, C1, Y[:, P1], "q1"), (Q2, V2, C2, Y[:, P2], "q2")):
         throughput = np.trapezoid(np.abs(D[:, LAY.output(col)]), t)
         assert throughput > 1e-3  # litres of oil moved, so the check is not vacuous

@@ -90,7 +90,7 @@ def test_oil_volume_balance_with_three_stages() -> None:
     arr = cy.stage_arrays()
     t, Y, D = integrate(sp, audit=True, dt_out=0.005, t_end=120.0)
     vols = np.array([chamber_volumes(y[0:6:2].copy(), arr["bore"], arr["annulus"], cy.V10, cy.V20) for y in Y])
-    Q1, Q2, C1, C2 = Y[:, lay.n_states :].T
+    Q1, Q2, C1, C2 = Y[:, lay.n_states : lay.n_states + 4].T
     for Q, V, C, col in ((Q1, vols[:, 0], C1, "q1"), (Q2, vols[:, 1], C2, "q2")):
         throughput = np.trapezoid(np.abs(D[:, lay.output(col)]), t)
         assert throughput > 1e-2

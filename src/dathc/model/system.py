@@ -376,40 +376,6 @@ def outputs(
     return res
 
 
-N_AUDIT = 4
-AUDIT_NAMES = ("Q1", "Q2", "C1", "C2")
-"""Audit quadratures: oil volume through ports 1 and 2 [m^3] and compression volumes [m^3]."""
-
-
-@njit(cache=True, error_model="numpy")
-def rhs_audit(
-    t: float, y: NDArray[np.float64], p: NDArray[np.float64], tc: NDArray[np.float64], uc: NDArray[np.float64]
-) -> NDArray[np.float64]:
-    """Right-hand side extended by four audit quadratures (for the oil-volume balance check).
-
-    ``dQ1/dt = q1``, ``dQ2/dt = q2`` (flows into ports 1 and 2) and ``dC/dt = V/beta_eff(p) dp/dt``
-    for each chamber group; the model's states are ``y[:n_states]`` and do not depend on them.
-    """
-    ns, total = packed_sizes(p)
-    n = int(p[K_N])
-    c = 2 * n
-    out = np.empty(total)
-    evaluate(t, y[:ns], p, tc, uc, out)
-    res = np.empty(ns + N_AUDIT)
-    res[:ns] = out[:ns]
-    V1c, V2c = cyl.chamber_volumes(y[0:c:2], _block(p, B_BORE, n), _block(p, B_ANN, n), p[K_V10], p[K_V20])
-    b1 = effective_bulk_modulus(y[c + P1], p[K_BETA], p[K_PLOW], p[K_DPLOW], p[K_EPS])
-    b2 = effective_bulk_modulus(y[c + P2], p[K_BETA], p[K_PLOW], p[K_DPLOW], p[K_EPS])
-    res[ns + 0] = out[ns + O_Q1]
-    res[ns + 1] = out[ns + O_Q2]
-    # compression volume rate V / beta_eff dp/dt; in a cavity at vacuum (beta_eff = 0, dp/dt = 0) the
-    # volume the oil does not fill, q - dV/dt (the same number wherever beta_eff > 0)
-    dV1, dV2 = cyl.displacement_flows(y[1:c:2], _block(p, B_PIST, n), _block(p, B_ANN, n))
-    res[ns + 2] = V1c / b1 * out[c + P1] if b1 > 0.0 else out[ns + O_Q1] - dV1
-    res[ns + 3] = V2c / b2 * out[c + P2] if b2 > 0.0 else out[ns + O_Q2] - dV2
-    return res
-
-
 def initial_state(sp: SystemParameters) -> NDArray[np.float64]:
     """Beam at rest on its support, cylinder fully retracted, circuit at tank pressure, valves shut.
 

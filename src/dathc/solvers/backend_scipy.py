@@ -15,7 +15,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
-from dathc.model.system import N_AUDIT, jacobian, rhs, rhs_audit
+from dathc.model.audit import AUDIT_SCALES, N_AUDIT, rhs_audit
+from dathc.model.system import jacobian, rhs
 from dathc.solvers.base import IntegrationFailure, Problem, Stats
 
 
@@ -39,7 +40,7 @@ class ScipyBackend:
         fun: Callable[..., Any] = rhs
         if audit:
             fun = rhs_audit
-            atol = np.concatenate([atol, np.full(N_AUDIT, rtol * 1e-6)])
+            atol = np.concatenate([atol, rtol * np.asarray(AUDIT_SCALES)])
             base_jac = jacobian
 
             def jacobian_audit(t, yy, p, tc, uc, scale):  # type: ignore[no-untyped-def]

@@ -54,7 +54,7 @@ class Problem:
     max_step: float
     """Largest step [s]."""
     audit: bool = False
-    """Integrate the audit quadratures of :func:`dathc.model.system.rhs_audit` alongside and return them
+    """Integrate the audit quadratures of :func:`dathc.model.audit.rhs_audit` alongside and return them
     as the last columns of ``Y`` (backends with :attr:`SolverBackend.supports_audit` only)."""
     monitor: Callable[[float], None] | None = None
     """Called with the simulated time reached, often enough for progress reports; may raise to stop."""

@@ -225,7 +225,7 @@ def integrate(
     max_step : float
         Largest integrator step [s].
     audit : bool
-        Integrate the four audit quadratures of :func:`dathc.model.system.rhs_audit` alongside (LSODA
+        Integrate the audit quadratures of :func:`dathc.model.audit.rhs_audit` alongside (LSODA
         by default; also radau) and append them to ``Y`` as its last columns.
     method : str, optional
         A name in :data:`BACKENDS`: ``"cvode"`` (default where the SUNDIALS libraries load),
