@@ -23,6 +23,7 @@ LAYERS = {
     "io": 4,
     "paper": 5,
     "design": 5,
+    "sweep": 5,
     "report": 6,
     "cli": 7,
 }

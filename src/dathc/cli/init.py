@@ -9,7 +9,8 @@ EXAMPLE = """examples:
   dathc init rig.toml             then edit it and run `dathc simulate rig.toml --out run`
   dathc init --stages 3 r3.toml   the three-stage verification rig (a cylinder of 3 stages)
   dathc init --design req.toml    then `dathc design req.toml`
-  dathc init --design req3.toml --stages 3   requirements for a three-stage cylinder"""
+  dathc init --design req3.toml --stages 3   requirements for a three-stage cylinder
+  dathc init --sweep sweep.toml   then `dathc sweep sweep.toml --out store`"""
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -28,6 +29,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     )
     p.add_argument("path", nargs="?", type=Path, default=None, help="file to write (default: system.toml)")
     p.add_argument("--design", type=Path, default=None, metavar="PATH", help="write the design requirements example")
+    p.add_argument("--sweep", type=Path, default=None, metavar="PATH", help="write an example sweep file (dathc sweep)")
     p.add_argument(
         "--stages",
         type=int,
@@ -43,6 +45,16 @@ def run(args: argparse.Namespace) -> int:
     from dathc.io.config_write import check_example_stages
     from dathc.io.outputs import atomic_write, check_file
 
+    if args.sweep is not None:
+        if args.path is not None or args.design is not None or args.stages is not None:
+            raise ValueError("init: --sweep PATH writes a sweep file alone; leave out PATH, --design and --stages")
+        from dathc.sweep.example import example_sweep_text
+
+        path = check_file(args.sweep, force=args.force, option="--sweep", suffixes=(".toml",))
+        text = example_sweep_text(path.name)
+        atomic_write(path, lambda p: p.write_text(text, encoding="utf-8"))
+        print(f"wrote {path}; run `dathc sweep {path} --out store`")
+        return 0
     if args.design is not None:
         if args.path is not None:
             raise ValueError("init: give either PATH or --design PATH, not both")

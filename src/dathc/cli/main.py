@@ -37,14 +37,14 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from dathc.cli import check, design, explain, init, plot, reproduce, simulate
+    from dathc.cli import check, design, explain, init, plot, reproduce, simulate, sweep
 
     parser = _Parser(
         prog="dathc", description=DESCRIPTION, epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--version", action="store_true", help="print the version and exit")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser, metavar="COMMAND")
-    for module in (check, simulate, explain, plot, reproduce, init, design):
+    for module in (check, simulate, explain, plot, reproduce, sweep, init, design):
         module.register(sub)
     return parser
 

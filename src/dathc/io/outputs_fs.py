@@ -83,6 +83,16 @@ def read_marker(d: Path) -> dict[str, Any] | None:
     return data if isinstance(data, dict) and data.get("kind") in ("run", "study") else None
 
 
+def _marker_kind(d: Path) -> str | None:
+    """The ``kind`` a marker names, whatever the kind (``"sweep"`` for a sweep store), or None."""
+    try:
+        data = json.loads((d / MARKER).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError):
+        return None
+    kind = data.get("kind") if isinstance(data, dict) else None
+    return kind if isinstance(kind, str) else None
+
+
 def _foreign_entries(path: Path, kind: Kind) -> list[str]:
     """Entries of ``path`` that a dathc output of ``kind`` does not hold; links are always foreign."""
     out = []
@@ -110,7 +120,8 @@ def inspect(path: Path) -> Existing:
         foreign = _foreign_entries(path, marker["kind"])
         return Existing("foreign", tuple(foreign)) if foreign else Existing(marker["kind"], marker=marker)
     if MARKER in names:
-        return Existing("foreign", (f"an unreadable {MARKER}",))
+        what = "a dathc sweep store (only `dathc sweep` writes there)" if _marker_kind(path) == "sweep" else None
+        return Existing("foreign", (what or f"an unreadable {MARKER}",))
     legacy: dict[Kind, bool] = {
         "run": "summary.json" in names and any(n.startswith("timeseries.") for n in names),
         "study": "summary.json" in names and any(_STUDY_RUN.match(n) for n in names),

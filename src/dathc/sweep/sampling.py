@@ -1,0 +1,74 @@
+"""Sampling designs: points in the unit hypercube, and the full grid.
+
+``random`` draws independent uniform points; ``lhs`` is a Latin hypercube (each factor's range cut
+into ``n`` equal strata, one point in each); ``sobol`` a scrambled Sobol' sequence (balanced best
+when ``n`` is a power of two). The same seed gives the same points; nothing global is touched (each
+design has its own generator).
+"""
+
+from __future__ import annotations
+
+import itertools
+import warnings
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+METHODS = ("grid", "random", "lhs", "sobol")
+"""The sampling methods of a sweep file."""
+MAX_RUNS = 10_000_000
+"""Most runs in one sweep."""
+
+
+def _qmc(cls: Any, d: int, seed: int) -> Any:
+    """A scipy.stats.qmc engine with its own generator (the keyword is ``rng`` from scipy 1.15 on)."""
+    rng = np.random.default_rng(seed)
+    try:
+        return cls(d=d, scramble=True, rng=rng)
+    except TypeError:  # pragma: no cover - scipy before 1.15
+        return cls(d=d, scramble=True, seed=rng)
+
+
+def unit_points(method: str, n: int, d: int, seed: int) -> NDArray[np.float64]:
+    """``n`` points in [0, 1)^d of the design ``method`` (``random``, ``lhs`` or ``sobol``).
+
+    Parameters
+    ----------
+    method : str
+        The design.
+    n, d : int
+        Number of points and of factors.
+    seed : int
+        Seed of the design's own generator.
+
+    Returns
+    -------
+    ndarray
+        Shape ``(n, d)``.
+    """
+    if method == "random":
+        return np.random.default_rng(seed).random((n, d))
+    from scipy.stats import qmc
+
+    if method == "lhs":
+        return np.asarray(_qmc(qmc.LatinHypercube, d, seed).random(n), dtype=float)
+    if method == "sobol":
+        with warnings.catch_warnings():  # balance is best at a power of two; any n is allowed
+            warnings.filterwarnings("ignore", message=".*balance properties of Sobol.*")
+            return np.asarray(_qmc(qmc.Sobol, d, seed).random(n), dtype=float)
+    raise ValueError(f"method: {method!r} is not a sampling design (choose {', '.join(METHODS[1:])})")
+
+
+def grid_size(levels: Sequence[Sequence[float]]) -> int:
+    """Number of points of the full grid over ``levels``."""
+    size = 1
+    for lv in levels:
+        size *= len(lv)
+    return size
+
+
+def grid_points(levels: Sequence[Sequence[float]]) -> list[tuple[float, ...]]:
+    """Every combination of the levels, the last factor varying fastest."""
+    return [tuple(p) for p in itertools.product(*levels)]

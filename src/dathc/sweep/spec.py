@@ -1,0 +1,277 @@
+"""The sweep file: a base system, a sampling method and the factors that vary.
+
+```toml
+base = "rig.toml"            # a system file, relative to this file; omitted: the paper's rig
+method = "lhs"               # grid | random | lhs | sobol
+samples = 200                # random / lhs / sobol
+seed = 7                     # default 0
+[factors]
+"cylinder.d2" = { values = ["180 mm", "190 mm", "200 mm"] }
+"beam.G" = { low = "40 kN", high = "80 kN" }
+"cylinder.coulomb_friction" = { distribution = "normal", mean = "3 kN", sd = "0.4 kN" }
+"cylinder.diameters[3]" = { series = "GB/T 2348", low = "100 mm", high = "140 mm" }
+[scenario]
+t_end = "70 s"               # overrides the base's [solver] t_end
+```
+
+Errors raise :class:`dathc.errors.ConfigError` with one line naming the key and the rule (the
+nearest name for a typo), as a system file's do.
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from dathc.errors import ConfigError
+from dathc.io.config import system_file_from_dict
+from dathc.io.config_keys import SOLVER
+from dathc.io.tomlfile import quote_key, read_toml
+from dathc.sweep.factors import Factor, read_factor
+from dathc.sweep.keys import Base, parse_key, slots
+from dathc.sweep.sampling import MAX_RUNS, METHODS, grid_size
+from dathc.units import format_value, show
+
+TOP_KEYS = ("base", "method", "samples", "seed", "factors", "scenario")
+SCENARIO_KEYS = ("t_end", "command")
+MAX_SEED = 2**63 - 1
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """A sweep file as read.
+
+    Attributes
+    ----------
+    base : Base
+        The base system (scenario applied) that every run starts from.
+    base_path : Path or None
+        The base system file; None for the paper's rig.
+    method : str
+        ``grid``, ``random``, ``lhs`` or ``sobol``.
+    samples : int
+        Number of runs (for a grid, the number of combinations).
+    seed : int
+        Seed of the sampling design.
+    factors : tuple of Factor
+        The factors, in file order.
+    scenario : dict
+        The ``[scenario]`` table as given (checked).
+    """
+
+    base: Base
+    base_path: Path | None
+    method: str
+    samples: int
+    seed: int
+    factors: tuple[Factor, ...]
+    scenario: dict[str, Any]
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        """The factors' keys, the store's factor columns."""
+        return tuple(f.key for f in self.factors)
+
+    @property
+    def base_hash(self) -> str:
+        """SHA-256 of the base system file as parsed, scenario included (not of its path)."""
+        text = json.dumps(self.base.raw, sort_keys=True, default=str, ensure_ascii=False)
+        return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+    def resolved(self) -> dict[str, Any]:
+        """The sweep as resolved: what identifies its plan (compared when a store is resumed)."""
+        from dathc._version import __version__
+
+        solver = self.base.raw.get("solver", {})
+        return {
+            "dathc": __version__,
+            "base": "" if self.base_path is None else str(self.base_path),
+            "base_sha256": self.base_hash,
+            "method": self.method,
+            "samples": self.samples,
+            "seed": self.seed,
+            "t_end": solver.get("t_end", ""),
+            "factors": {f.key: f.resolved() for f in self.factors},
+        }
+
+
+def load_sweep(path: str | os.PathLike[str]) -> Sweep:
+    """Read a sweep file.
+
+    Raises
+    ------
+    ConfigError
+        One line naming the key and the rule; the base system file's own errors prefixed ``base:``.
+    """
+    p = Path(path)
+    data = read_toml(p, "sweep file", "the format in docs/sweep.md")
+    return sweep_from_dict(data, p.parent)
+
+
+def sweep_from_dict(data: dict[str, Any], root: Path = Path(".")) -> Sweep:
+    """A sweep from its parsed file; ``root`` is the directory relative paths start from.
+
+    Raises
+    ------
+    ConfigError
+        One line naming the key and the rule.
+    """
+    for k in data:
+        if k not in TOP_KEYS:
+            raise ConfigError(f"{quote_key(str(k))}: not a key of a sweep file{_nearest(k, TOP_KEYS)}")
+    method = data.get("method", "grid")
+    if method not in METHODS:
+        choose = ", ".join(f'"{m}"' for m in METHODS)
+        raise ConfigError(
+            f"method: {show(method)} is not a sampling method (choose {choose}){_nearest(method, METHODS)}"
+        )
+    base, base_path = _base(data, root)
+    factors = _factors(data.get("factors"), base)
+    samples = _samples(data, method, factors)
+    seed = data.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_SEED:
+        raise ConfigError(f"seed: expected a whole number from 0 to 2^63 - 1, got {show(seed)}")
+    scenario = data.get("scenario") or {}
+    return Sweep(base, base_path, method, samples, seed, factors, dict(scenario))
+
+
+def _nearest(name: Any, choices: tuple[str, ...]) -> str:
+    near = difflib.get_close_matches(str(name).lower()[:64], choices, n=1, cutoff=0.5)
+    return f'; did you mean "{near[0]}"?' if near else f" (known: {', '.join(choices)})"
+
+
+def _base(data: dict[str, Any], root: Path) -> tuple[Base, Path | None]:
+    """The base system file (the paper's rig when omitted) with the scenario put in, checked once."""
+    given = data.get("base")
+    raw: dict[str, Any] = {}
+    path = None
+    if given is not None:
+        if not isinstance(given, str) or not given.strip():
+            raise ConfigError(f'base: expected the name of a system file such as "rig.toml", got {show(given)}')
+        path = (root / given).resolve()
+        try:
+            raw = read_toml(path, "system file", f"dathc init {given}")
+        except ConfigError as exc:
+            raise ConfigError(f"base: {exc}") from None
+    raw = _scenario(data.get("scenario"), raw)
+    try:
+        loaded = system_file_from_dict(raw)
+    except ConfigError as exc:
+        where = f"base {given}" if given is not None else "scenario"
+        raise ConfigError(f"{where}: {exc}") from None
+    return Base(raw, loaded), path
+
+
+def _scenario(table: Any, raw: dict[str, Any]) -> dict[str, Any]:
+    """The base with the scenario's overrides: ``t_end`` into ``[solver]``, ``command`` into ``[command]``."""
+    from dathc.solvers.tolerances import DEFAULT_DT_OUT, MAX_SAMPLES
+    from dathc.units import read_value
+
+    if table is None:
+        return raw
+    if not isinstance(table, dict):
+        raise ConfigError(f'scenario: expected a table such as [scenario] t_end = "70 s", got {show(table)}')
+    out = dict(raw)
+    for k, v in table.items():
+        if k not in SCENARIO_KEYS:
+            raise ConfigError(f"scenario.{quote_key(str(k))}: not a key of [scenario]{_nearest(k, SCENARIO_KEYS)}")
+        if k == "t_end":
+            t_end = read_value(v, SOLVER["t_end"], "scenario.t_end")
+            if t_end > MAX_SAMPLES * DEFAULT_DT_OUT:
+                raise ConfigError(
+                    f"scenario.t_end: {show(v)} is longer than the longest run, {MAX_SAMPLES * DEFAULT_DT_OUT:g} s"
+                )
+            solver = out.get("solver")
+            out["solver"] = {
+                **(solver if isinstance(solver, dict) else {}),
+                "t_end": format_value(t_end, SOLVER["t_end"]),
+            }
+        else:
+            out["command"] = {"points": v}
+    return out
+
+
+def _factors(table: Any, base: Base) -> tuple[Factor, ...]:
+    if table is None or table == {}:
+        raise ConfigError(
+            'factors: give at least one factor, e.g. [factors] "beam.G" = { low = "40 kN", high = "80 kN" }'
+        )
+    if not isinstance(table, dict):
+        raise ConfigError(f"factors: expected a table of factors, got {show(table)}")
+    out: list[Factor] = []
+    taken: dict[tuple[str, int | str], str] = {}
+    for key, spec in table.items():
+        target = parse_key(key)
+        for slot in slots(target, base):
+            if slot in taken:
+                raise ConfigError(
+                    f"factors.{show(key)}: sets the same value as factors.{show(taken[slot])}; give each value once"
+                )
+            taken[slot] = key
+        out.append(read_factor(target, spec))
+    return tuple(out)
+
+
+def _samples(data: dict[str, Any], method: str, factors: tuple[Factor, ...]) -> int:
+    n = data.get("samples")
+    if method == "grid":
+        if n is not None:
+            raise ConfigError(
+                "samples: a grid runs every combination of the factors' levels; leave samples out, or choose "
+                'method = "random", "lhs" or "sobol"'
+            )
+        size = grid_size([f.grid() for f in factors])
+        if size > MAX_RUNS:
+            raise ConfigError(f"factors: the grid has {size} combinations, at most {MAX_RUNS}; use fewer levels")
+        return size
+    if n is None:
+        raise ConfigError(f'samples: give the number of runs for method = "{method}", e.g. samples = 200')
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_RUNS:
+        raise ConfigError(f"samples: expected a whole number from 1 to {MAX_RUNS}, got {show(n)}")
+    return n
+
+
+def _toml_inline(value: Any) -> str:
+    """A TOML value of the resolved file: a string, a whole number or a list or table of them."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int | float):
+        return repr(value)
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml_inline(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{ " + ", ".join(f"{quote_key(str(k))} = {_toml_inline(v)}" for k, v in value.items()) + " }"
+    return json.dumps(str(value), ensure_ascii=False)
+
+
+def resolved_text(sweep: Sweep) -> str:
+    """The resolved sweep file (``STORE/sweep.toml``): every factor in its display unit, exact, so that
+    running it again gives the same plan."""
+    r = sweep.resolved()
+    lines = [
+        f"# The sweep as resolved by dathc {r['dathc']}: running it again gives the same {sweep.samples} runs.",
+        f"# base system (as parsed, scenario included): sha256 {r['base_sha256']}",
+    ]
+    if sweep.base_path is not None:
+        lines.append(f"base = {_toml_inline(str(sweep.base_path))}")
+    lines.append(f"method = {_toml_inline(sweep.method)}")
+    lines.append(f"samples = {sweep.samples}" if sweep.method != "grid" else f"# samples: {sweep.samples} (the grid)")
+    lines += [f"seed = {sweep.seed}", "", "[factors]"]
+    lines += [f"{json.dumps(k)} = {_toml_inline(v)}" for k, v in r["factors"].items()]
+    if sweep.scenario:
+        lines += ["", "[scenario]"]
+        for k, v in sweep.scenario.items():
+            text = format_value(float(_t_end(v)), SOLVER["t_end"]) if k == "t_end" else v
+            lines.append(f"{k} = {_toml_inline(text)}")
+    return "\n".join(lines) + "\n"
+
+
+def _t_end(value: Any) -> float:
+    from dathc.units import read_value
+
+    return read_value(value, SOLVER["t_end"], "scenario.t_end")

@@ -1,0 +1,296 @@
+"""The sweep store: a directory of dathc's holding the resolved sweep and its results.
+
+``STORE/results/`` is a Parquet dataset (``pandas.read_parquet(STORE / "results")``): one part file
+per finished batch, each written whole through a temporary name and renamed into place, so a store
+killed at any moment (SIGKILL included) holds only whole parts, and every finished run exactly once.
+``STORE/sweep.toml`` is the resolved sweep; ``STORE/.dathc.json`` the marker of
+:mod:`dathc.io.outputs` (kind ``"sweep"``, with the resolved sweep), locked while a command writes.
+
+The rules are those of every dathc output: a new path is created, an empty directory written into;
+an existing store is resumed only by the same sweep; anything else (a file, a directory holding
+anything dathc did not write, one holding the sweep's input files, a store being written by another
+process) is refused in one line, :class:`dathc.errors.OutputError`. Only dathc's own temporary
+files are ever removed.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import json
+import os
+import re
+import secrets
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from dathc.errors import OutputError
+from dathc.io.outputs import MARKER, atomic_write, read_marker, resolve
+from dathc.safefile import make_parents, remove_empty, write_new
+
+KIND = "sweep"
+RESULTS = "results"
+SWEEP_FILE = "sweep.toml"
+_PART = re.compile(r"^part-\d{8}-[0-9a-f]{8}\.parquet$")
+_TEMP = re.compile(r"^\..+\.tmp-[0-9a-f]{8}$")
+
+
+def _own(name: str) -> bool:
+    return name in (MARKER, SWEEP_FILE) or bool(_TEMP.match(name))
+
+
+def _marker(path: Path) -> dict[str, Any] | None:
+    """The marker of a directory (any kind), None where there is none or it does not parse."""
+    try:
+        data = json.loads((path / MARKER).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def foreign_entries(path: Path) -> list[str]:
+    """Entries of a store that dathc did not write (links always count as foreign)."""
+    out = []
+    for p in sorted(path.iterdir()):
+        if p.is_symlink():
+            out.append(p.name)
+        elif p.name == RESULTS and p.is_dir():
+            out += [f"{RESULTS}/{q.name}" for q in sorted(p.iterdir()) if q.is_symlink() or not _own_part(q)]
+        elif not (p.is_file() and _own(p.name)):
+            out.append(p.name)
+    return out
+
+
+def _own_part(q: Path) -> bool:
+    return q.is_file() and bool(_PART.match(q.name) or _TEMP.match(q.name))
+
+
+def _describe(names: Sequence[str]) -> str:
+    shown = ", ".join(repr(n) for n in names[:3])
+    return shown + (f" and {len(names) - 3} more" if len(names) > 3 else "")
+
+
+@dataclass
+class Store:
+    """An open store (made by :func:`open_store`); ``resumed`` when it held a previous attempt.
+
+    Close it (or use it as a context manager) to release the lock.
+    """
+
+    path: Path
+    resumed: bool
+    columns: tuple[str, ...] = ()
+    created: list[Path] = field(default_factory=list)
+    lock_fd: int | None = None
+
+    @property
+    def results(self) -> Path:
+        """The Parquet dataset's directory."""
+        return self.path / RESULTS
+
+    def finished(self) -> dict[int, str]:
+        """Every run the store holds: sample -> run_id."""
+        import pyarrow.parquet as pq
+
+        out: dict[int, str] = {}
+        for part in sorted(self.results.glob("part-*.parquet")):
+            if not _PART.match(part.name):
+                continue
+            try:
+                table = pq.read_table(part, columns=["sample", "run_id"])
+            except (OSError, ValueError) as exc:
+                raise OutputError(
+                    f"{part}: an unreadable part of the store ({str(exc).splitlines()[0]}); move it away and run again"
+                ) from None
+            out.update(zip(table.column("sample").to_pylist(), table.column("run_id").to_pylist(), strict=True))
+        return out
+
+    def write(self, rows: Sequence[dict[str, Any]], schema: Any) -> Path | None:
+        """Write rows as one new part (whole or not at all); returns its path (None for no rows)."""
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        if not rows:
+            return None
+        table = pa.Table.from_pylist(list(rows), schema=schema)
+        part = self.results / f"part-{int(rows[0]['sample']):08d}-{secrets.token_hex(4)}.parquet"
+        atomic_write(part, lambda tmp: pq.write_table(table, tmp))
+        return part
+
+    def discard_if_empty(self) -> None:
+        """Remove a store this command created where no run finished (a failed start leaves nothing)."""
+        if self.resumed or any(self.results.glob("part-*.parquet")):
+            return
+        for name in (SWEEP_FILE, MARKER):
+            p = self.path / name
+            if p.is_file() and not p.is_symlink():
+                p.unlink()
+        with contextlib.suppress(OSError):
+            self.results.rmdir()
+        remove_empty(self.created)
+
+    def close(self) -> None:
+        """Release the store's lock."""
+        if self.lock_fd is not None:
+            os.close(self.lock_fd)
+            self.lock_fd = None
+
+    def __enter__(self) -> Store:
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+
+def _check(target: Path, shown: str, option: str, settings: dict[str, Any], inputs: Iterable[Path | None]) -> bool:
+    """Refuse what may not be written; True when ``target`` is a store of this sweep (to resume)."""
+    where = f"{option} {shown}"
+    for f in inputs:
+        if f is not None:
+            real = Path(os.path.realpath(f))
+            if real == target or target in real.parents:
+                raise OutputError(f"{where}: holds the input file {f}; write the store to another directory")
+    if not target.exists():
+        return False
+    if not target.is_dir():
+        raise OutputError(f"{where}: is an existing file; give a new directory name")
+    if not any(target.iterdir()):
+        return False
+    marker = _marker(target)
+    if marker is None or marker.get("kind") != KIND:
+        other = read_marker(target)
+        if other is not None:
+            raise OutputError(f"{where}: holds a dathc {other['kind']}, not a sweep store; give a new directory name")
+        names = sorted(p.name for p in target.iterdir())
+        raise OutputError(
+            f"{where}: exists and is not a dathc sweep store (it holds {_describe(names)}); "
+            "dathc never writes over files it did not write: give a new directory name"
+        )
+    foreign = foreign_entries(target)
+    if foreign:
+        raise OutputError(
+            f"{where}: a sweep store that also holds files dathc did not write ({_describe(foreign)}); "
+            "move them away or give a new directory name"
+        )
+    _same_sweep(marker.get("settings"), settings, where)
+    return True
+
+
+def _same_sweep(before: Any, now: dict[str, Any], where: str) -> None:
+    if not isinstance(before, dict):
+        raise OutputError(f"{where}: holds a sweep store whose sweep is unknown; give a new directory name")
+    for k in now:
+        if before.get(k) != now[k]:
+            if k == "factors" and isinstance(before.get(k), dict):
+                keys = sorted(set(before[k]) | set(now[k]))
+                diff = next(f for f in keys if before[k].get(f) != now[k].get(f))
+                what = f"other factors (factors.{json.dumps(diff)} differs)"
+            else:
+                what = f"{k} = {json.dumps(before.get(k))}, this sweep has {k} = {json.dumps(now[k])}"
+            raise OutputError(
+                f"{where}: holds a different sweep ({what}); a store holds one sweep: give a new directory name"
+            )
+
+
+def open_store(
+    out: str | os.PathLike[str],
+    settings: dict[str, Any],
+    sweep_text: str,
+    *,
+    inputs: Iterable[Path | None] = (),
+    option: str = "--out",
+) -> Store:
+    """Open a store for writing: create it, or resume a store of the same sweep.
+
+    Parameters
+    ----------
+    out : path
+        The store's directory.
+    settings : dict
+        The resolved sweep (:meth:`dathc.sweep.spec.Sweep.resolved`), kept in the marker.
+    sweep_text : str
+        The resolved sweep file, written as ``STORE/sweep.toml``.
+    inputs : paths
+        The sweep file and its base; a store holding one is refused.
+    option : str
+        The option's name, for messages.
+
+    Raises
+    ------
+    OutputError
+        One line naming the option and what to change.
+    """
+    from dathc._version import __version__
+
+    shown = os.fspath(out)
+    target = resolve(out, option)
+    resumed = _check(target, shown, option, settings, list(inputs))
+    created = [] if resumed else make_parents(target.parent, option)
+    store = Store(target, resumed, created=created)
+    try:
+        if not target.exists():
+            target.mkdir()
+            created.append(target)
+        if not resumed:
+            body = {"kind": KIND, "version": __version__, "id": secrets.token_hex(8), "settings": settings}
+            try:
+                write_new(target / MARKER, json.dumps(body, indent=2) + "\n")
+            except FileExistsError:
+                raise OutputError(f"{option} {shown}: another dathc process is creating it; try again") from None
+        store.lock_fd = _lock(target / MARKER)
+        if store.lock_fd is None:
+            raise OutputError(f"{option} {shown}: another dathc process is writing it now; wait for it to finish")
+        _clean_temps(target)
+        store.results.mkdir(exist_ok=True)
+        if not (target / SWEEP_FILE).is_file():
+            atomic_write(target / SWEEP_FILE, lambda tmp: tmp.write_text(sweep_text, encoding="utf-8"))
+    except OSError as exc:
+        store.close()
+        remove_empty(created)
+        raise OutputError(f"{option} {shown}: cannot write there ({exc.strerror})") from None
+    except BaseException:
+        store.close()
+        raise
+    return store
+
+
+def _lock(path: Path) -> int | None:
+    """A non-blocking exclusive lock on ``path``: the open descriptor, or None when another process holds it."""
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        os.close(fd)
+        return None
+    return fd
+
+
+def _clean_temps(target: Path) -> None:
+    """Temporary files of a writer that was killed (the lock is held: none is being written now)."""
+    for d in (target, target / RESULTS):
+        if d.is_dir() and not d.is_symlink():
+            for p in d.iterdir():
+                if _TEMP.match(p.name) and p.is_file() and not p.is_symlink():
+                    p.unlink()
+
+
+def load(store: str | os.PathLike[str]) -> Any:
+    """The results of a store as a DataFrame, one row per finished run, ordered by ``sample``.
+
+    Raises
+    ------
+    OutputError
+        When ``store`` is not a sweep store.
+    """
+    import pandas as pd
+
+    path = Path(store)
+    marker = _marker(path) if path.is_dir() else None
+    if marker is None or marker.get("kind") != KIND:
+        raise OutputError(f"{store}: not a dathc sweep store (write one with `dathc sweep SWEEP.toml --out {store}`)")
+    if not any((path / RESULTS).glob("part-*.parquet")):
+        return pd.DataFrame()
+    frame = pd.read_parquet(path / RESULTS)
+    return frame.sort_values("sample", kind="stable").reset_index(drop=True)
