@@ -15,7 +15,14 @@ EXAMPLE = """examples:
   dathc sweep sweep.toml --out store                      again: resumes, runs only what is missing
   dathc sweep sweep.toml --out store --scheduler local:4  a Dask LocalCluster of 4 workers
   dathc sweep sweep.toml --out store --scheduler tcp://head:8786   a running Dask cluster
+  dathc sweep summarize store                          fault probability, what matters most
+  dathc sweep summarize store --by beam.G --bins 5 --report summary   by factor, and summary/report.html
 then: python -c "import pandas; print(pandas.read_parquet('store/results'))\""""
+USAGE = """dathc sweep SWEEP.toml --out STORE [--scheduler WHERE] [--jobs N] [--batch N] [--quiet]
+       dathc sweep summarize STORE [--by KEY] [--bins N] [--report DIR [--force]]"""
+SUMMARIZE = "summarize"
+"""The first argument that makes ``dathc sweep`` summarize a store (a sweep file so named: ``./summarize``)."""
+_SUMMARY_OPTIONS = ("by", "bins", "report", "force")
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -25,12 +32,17 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         description="Run every run a sweep file plans (docs/sweep.md: a base system, grid/random/lhs/sobol, "
         "the factors) and write STORE/results/ (a Parquet dataset, one row per run, SI), STORE/sweep.toml "
         "(the resolved sweep). The same command again resumes: finished runs are kept, the rest are run. "
-        "Ctrl-C (or SIGTERM) stops and keeps what finished. STORE must be new, empty or a store of the same sweep.",
+        "Ctrl-C (or SIGTERM) stops and keeps what finished. STORE must be new, empty or a store of the same sweep. "
+        "`dathc sweep summarize STORE` prints the fault probability (overspeed descent among erected ok runs, "
+        "95 %% Wilson interval), by a factor with --by, the factors that matter most (Spearman rank correlation), "
+        "and with --report DIR writes DIR/report.html.",
+        usage=USAGE,
         epilog=EXAMPLE,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("sweep_file", metavar="SWEEP.toml", help="the sweep file")
-    p.add_argument("--out", required=True, metavar="STORE", help="the store's directory")
+    p.add_argument("sweep_file", metavar="SWEEP.toml", help="the sweep file, or `summarize`")
+    p.add_argument("store", nargs="?", default=None, metavar="STORE", help="with summarize: the store to summarize")
+    p.add_argument("--out", default=None, metavar="STORE", help="the store's directory (required to run a sweep)")
     p.add_argument(
         "--scheduler",
         default=None,
@@ -41,7 +53,38 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--jobs", type=int, default=None, help="local processes without --scheduler (default: all cores)")
     p.add_argument("--batch", type=int, default=None, help="runs per batch (default: about 8 batches per worker)")
     p.add_argument("--quiet", action="store_true", help="no progress bar (for scripts)")
-    p.set_defaults(func=run)
+    p.add_argument("--by", default=None, metavar="KEY", help="summarize: the fault probability by this factor")
+    p.add_argument("--bins", type=int, default=None, metavar="N", help="summarize: bins of a continuous factor (5)")
+    p.add_argument("--report", default=None, metavar="DIR", help="summarize: write DIR/report.html")
+    p.add_argument("--force", action="store_true", help="summarize: replace an existing DIR/report.html")
+    p.set_defaults(func=dispatch)
+
+
+def dispatch(args: argparse.Namespace) -> int:
+    """``summarize STORE ...`` or ``SWEEP.toml --out STORE ...``: each with only its own options.
+
+    Raises
+    ------
+    ValueError
+        One line, for an option or argument of the other form, or one that is missing.
+    """
+    if args.sweep_file == SUMMARIZE:
+        if args.store is None:
+            raise ValueError("dathc sweep summarize: give the store, e.g. dathc sweep summarize store")
+        wrong = [o for o in ("out", "scheduler", "jobs", "batch") if getattr(args, o) is not None]
+        if wrong:
+            raise ValueError(
+                f"dathc sweep summarize: --{wrong[0]} runs a sweep; summarize takes --by, --bins, --report"
+            )
+        return summarize(args.store, by=args.by, bins=args.bins, report=args.report, force=args.force)
+    if args.store is not None:
+        raise ValueError(f"dathc sweep: unrecognized arguments: {args.store} (the store goes after --out)")
+    wrong = [o for o in _SUMMARY_OPTIONS if getattr(args, o) not in (None, False)]
+    if wrong:
+        raise ValueError(f"dathc sweep: --{wrong[0]} is an option of `dathc sweep summarize STORE`")
+    if args.out is None:
+        raise ValueError("dathc sweep: the following arguments are required: --out")
+    return run(args)
 
 
 def _progress(quiet: bool) -> Any:
@@ -164,4 +207,109 @@ def _tell(out: str, state: Any, elapsed: float) -> int:
             file=sys.stderr,
         )
         return 2
+    return 0
+
+
+def _factor_key(key: str, keys: list[str]) -> str:
+    """``--by``'s key, checked against the store's factors (the nearest name for a typo)."""
+    import difflib
+
+    if key in keys:
+        return key
+    lower = {k.lower(): k for k in keys}
+    near = difflib.get_close_matches(key.lower(), list(lower), n=1, cutoff=0.4)
+    hint = f'; did you mean "{lower[near[0]]}"?' if near else f" (factors: {', '.join(keys)})"
+    raise ValueError(f"--by {key}: not a factor of this sweep{hint}")
+
+
+def _report_path(report: str, store: str, force: bool) -> Any:
+    """``DIR/report.html``, checked before any work: never inside the store, never over a file without --force."""
+    import os
+    from pathlib import Path
+
+    from dathc.io.outputs import check_file
+
+    d = Path(report)
+    if d.exists() and not d.is_dir():
+        raise ValueError(f"--report {report}: is a file; give a directory name")
+    real, home = Path(os.path.realpath(d)), Path(os.path.realpath(store))
+    if real == home or home in real.parents:
+        raise ValueError(f"--report {report}: is inside the store {store}; give a directory outside it")
+    return check_file(d / "report.html", force=force, option="--report")
+
+
+def _print_summary(frame: Any, store: str, by: str | None, bins: int, discrete: bool) -> list[Any]:
+    """Print the overall probability, the groups of ``by`` and the factors' correlations; returns them."""
+    from dathc.sweep.summary import by_factor, display, estimate, influences
+
+    e = estimate(frame)
+    counts = frame["status"].value_counts().to_dict()
+    print(
+        f"{store}: {len(frame)} runs ({counts.get('ok', 0)} ok, {counts.get('rejected', 0)} rejected, "
+        f"{counts.get('failed', 0)} failed), {e.runs} ok and erected"
+    )
+    print(f"fault probability (overspeed descent): {_estimate_text(e)}")
+    if by is not None:
+        how = "each value" if discrete else f"{bins} equal-width bins"
+        print(f"\nby {by} ({how}):")
+        print(f"  {by:<28} {'runs':>6} {'faults':>6} {'p':>7}   95 % interval")
+        for g in by_factor(frame, by, bins, discrete):
+            span = display(by, g.low) if g.low == g.high else f"{display(by, g.low)} - {display(by, g.high)}"
+            x = g.estimate
+            print(f"  {span:<28} {x.runs:>6} {x.faults:>6} {_pct(x.p):>7}   {_pct(x.low)} to {_pct(x.high)}")
+    infl = influences(frame)
+    print("\nfactors that matter most (Spearman rank correlation, strongest first):")
+    print(f"  {'factor':<28} {'with the fault':>22} {'with peak retraction speed':>28}")
+    for i in infl:
+        print(f"  {i.key:<28} {_rho(i.rho_fault, i.p_fault):>22} {_rho(i.rho_speed, i.p_speed):>28}")
+    return infl
+
+
+def _pct(v: float) -> str:
+    return "-" if v != v else f"{100 * v:.1f} %"
+
+
+def _rho(v: float, p: float) -> str:
+    return "- (constant)" if v != v else f"{v:+.3f} (p = {p:.2g})"
+
+
+def _estimate_text(e: Any) -> str:
+    if e.runs == 0:
+        return "no ok erected runs: no estimate"
+    return f"{e.faults} of {e.runs} = {_pct(e.p)} (95 % Wilson interval {_pct(e.low)} to {_pct(e.high)})"
+
+
+def summarize(store: str, *, by: str | None, bins: int | None, report: str | None, force: bool = False) -> int:
+    """``dathc sweep summarize STORE``: print the fault probability and what matters; ``--report DIR``.
+
+    Raises
+    ------
+    ValueError
+        One line: a missing store or one that is not a sweep store, an unknown ``--by`` factor,
+        ``--bins`` below 1, a report place that may not be written.
+    """
+    from pathlib import Path
+
+    from dathc.sweep.store import load, settings
+    from dathc.sweep.summary import factor_keys
+
+    n_bins = 5 if bins is None else bins
+    if n_bins < 1:
+        raise ValueError(f"--bins: {n_bins} must be at least 1")
+    if not Path(store).exists():
+        raise ValueError(f"{store}: no such store (write one with `dathc sweep SWEEP.toml --out {store}`)")
+    frame = load(store)
+    if len(frame) == 0:
+        raise ValueError(f"{store}: the store holds no finished run yet (run its sweep again to fill it)")
+    keys = factor_keys(frame)
+    key = None if by is None else _factor_key(by, keys)
+    factors = settings(store).get("factors", {})
+    discrete = key is not None and "values" in (factors.get(key) or {})
+    target = _report_path(report, store, force) if report is not None else None
+    _print_summary(frame, store, key, n_bins, discrete)
+    if target is not None:
+        from dathc.report.sweep_report import report_html, write_report
+
+        write_report(target, report_html(frame, title=store, by=key, bins=n_bins, discrete=discrete))
+        print(f"\nreport: {target}")
     return 0

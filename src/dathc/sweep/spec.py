@@ -5,6 +5,7 @@ base = "rig.toml"            # a system file, relative to this file; omitted: th
 method = "lhs"               # grid | random | lhs | sobol
 samples = 200                # random / lhs / sobol
 seed = 7                     # default 0
+keep = "faults"              # time series kept: "none" (default) | "faults" | "all"
 [factors]
 "cylinder.d2" = { values = ["180 mm", "190 mm", "200 mm"] }
 "beam.G" = { low = "40 kN", high = "80 kN" }
@@ -37,7 +38,9 @@ from dathc.sweep.keys import Base, parse_key, slots
 from dathc.sweep.sampling import MAX_RUNS, METHODS, grid_size
 from dathc.units import format_value, show
 
-TOP_KEYS = ("base", "method", "samples", "seed", "factors", "scenario")
+TOP_KEYS = ("base", "method", "samples", "seed", "keep", "factors", "scenario")
+KEEP = ("none", "faults", "all")
+"""Which runs' time series a store keeps: none, the ok runs with an overspeed descent, every ok run."""
 SCENARIO_KEYS = ("t_end", "command")
 MAX_SEED = 2**63 - 1
 
@@ -62,6 +65,8 @@ class Sweep:
         The factors, in file order.
     scenario : dict
         The ``[scenario]`` table as given (checked).
+    keep : str
+        Whose time series the store keeps (:data:`KEEP`).
     """
 
     base: Base
@@ -71,6 +76,7 @@ class Sweep:
     seed: int
     factors: tuple[Factor, ...]
     scenario: dict[str, Any]
+    keep: str = "none"
 
     @property
     def keys(self) -> tuple[str, ...]:
@@ -88,7 +94,7 @@ class Sweep:
         from dathc._version import __version__
 
         solver = self.base.raw.get("solver", {})
-        return {
+        out = {
             "dathc": __version__,
             "base": "" if self.base_path is None else str(self.base_path),
             "base_sha256": self.base_hash,
@@ -98,6 +104,9 @@ class Sweep:
             "t_end": solver.get("t_end", ""),
             "factors": {f.key: f.resolved() for f in self.factors},
         }
+        if self.keep != "none":  # a store written before keep existed resolves as it did
+            out["keep"] = self.keep
+        return out
 
 
 def load_sweep(path: str | os.PathLike[str]) -> Sweep:
@@ -137,7 +146,11 @@ def sweep_from_dict(data: dict[str, Any], root: Path = Path(".")) -> Sweep:
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_SEED:
         raise ConfigError(f"seed: expected a whole number from 0 to 2^63 - 1, got {show(seed)}")
     scenario = data.get("scenario") or {}
-    return Sweep(base, base_path, method, samples, seed, factors, dict(scenario))
+    keep = data.get("keep", "none")
+    if keep not in KEEP:
+        choose = ", ".join(f'"{k}"' for k in KEEP)
+        raise ConfigError(f"keep: {show(keep)} is not a choice (choose {choose}){_nearest(keep, KEEP)}")
+    return Sweep(base, base_path, method, samples, seed, factors, dict(scenario), keep)
 
 
 def _nearest(name: Any, choices: tuple[str, ...]) -> str:
@@ -261,7 +274,10 @@ def resolved_text(sweep: Sweep) -> str:
         lines.append(f"base = {_toml_inline(str(sweep.base_path))}")
     lines.append(f"method = {_toml_inline(sweep.method)}")
     lines.append(f"samples = {sweep.samples}" if sweep.method != "grid" else f"# samples: {sweep.samples} (the grid)")
-    lines += [f"seed = {sweep.seed}", "", "[factors]"]
+    lines.append(f"seed = {sweep.seed}")
+    if sweep.keep != "none":
+        lines.append(f"keep = {_toml_inline(sweep.keep)}")
+    lines += ["", "[factors]"]
     lines += [f"{json.dumps(k)} = {_toml_inline(v)}" for k, v in r["factors"].items()]
     if sweep.scenario:
         lines += ["", "[scenario]"]

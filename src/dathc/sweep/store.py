@@ -3,7 +3,10 @@
 ``STORE/results/`` is a Parquet dataset (``pandas.read_parquet(STORE / "results")``): one part file
 per finished batch, each written whole through a temporary name and renamed into place, so a store
 killed at any moment (SIGKILL included) holds only whole parts, and every finished run exactly once.
-``STORE/sweep.toml`` is the resolved sweep; ``STORE/.dathc.json`` the marker of
+``STORE/timeseries/<sample>.parquet`` holds the time series of a kept run (the sweep's ``keep``),
+each written whole through a temporary name before the part that holds its row, so a store killed
+at any moment holds each kept run's file once and complete (a file whose row was lost is written
+again, identical, when the run is). ``STORE/sweep.toml`` is the resolved sweep; ``STORE/.dathc.json`` the marker of
 :mod:`dathc.io.outputs` (kind ``"sweep"``, with the resolved sweep), locked while a command writes.
 
 The rules are those of every dathc output: a new path is created, an empty directory written into;
@@ -32,9 +35,13 @@ from dathc.safefile import make_parents, remove_empty, write_new
 
 KIND = "sweep"
 RESULTS = "results"
+TIMESERIES = "timeseries"
 SWEEP_FILE = "sweep.toml"
 _PART = re.compile(r"^part-\d{8}-[0-9a-f]{8}\.parquet$")
 _TEMP = re.compile(r"^\..+\.tmp-[0-9a-f]{8}$")
+_DEFAULTS = {"keep": "none"}
+"""Settings a resolved sweep leaves out at their default (a store written before they existed)."""
+_SERIES = re.compile(r"^\d{1,12}\.parquet$")
 
 
 def _own(name: str) -> bool:
@@ -58,6 +65,8 @@ def foreign_entries(path: Path) -> list[str]:
             out.append(p.name)
         elif p.name == RESULTS and p.is_dir():
             out += [f"{RESULTS}/{q.name}" for q in sorted(p.iterdir()) if q.is_symlink() or not _own_part(q)]
+        elif p.name == TIMESERIES and p.is_dir():
+            out += [f"{TIMESERIES}/{q.name}" for q in sorted(p.iterdir()) if q.is_symlink() or not _own_series(q)]
         elif not (p.is_file() and _own(p.name)):
             out.append(p.name)
     return out
@@ -65,6 +74,10 @@ def foreign_entries(path: Path) -> list[str]:
 
 def _own_part(q: Path) -> bool:
     return q.is_file() and bool(_PART.match(q.name) or _TEMP.match(q.name))
+
+
+def _own_series(q: Path) -> bool:
+    return q.is_file() and bool(_SERIES.match(q.name) or _TEMP.match(q.name))
 
 
 def _describe(names: Sequence[str]) -> str:
@@ -119,10 +132,31 @@ class Store:
         atomic_write(part, lambda tmp: pq.write_table(table, tmp))
         return part
 
+    @property
+    def timeseries(self) -> Path:
+        """The directory of the kept runs' time series."""
+        return self.path / TIMESERIES
+
+    def write_timeseries(self, sample: int, data: bytes) -> Path:
+        """Write a kept run's time series (Parquet bytes) as ``timeseries/<sample>.parquet``, whole.
+
+        Called before the part holding the run's row, so a row's file is always there; a file left by
+        a killed attempt (its row lost) is replaced by the same run's identical file.
+        """
+        path = self.timeseries / f"{int(sample)}.parquet"
+        atomic_write(path, lambda tmp: tmp.write_bytes(data))
+        return path
+
     def discard_if_empty(self) -> None:
         """Remove a store this command created where no run finished (a failed start leaves nothing)."""
         if self.resumed or any(self.results.glob("part-*.parquet")):
             return
+        if self.timeseries.is_dir() and not self.timeseries.is_symlink():
+            for p in self.timeseries.iterdir():
+                if _own_series(p) and not p.is_symlink():
+                    p.unlink()
+            with contextlib.suppress(OSError):
+                self.timeseries.rmdir()
         for name in (SWEEP_FILE, MARKER):
             p = self.path / name
             if p.is_file() and not p.is_symlink():
@@ -181,7 +215,10 @@ def _check(target: Path, shown: str, option: str, settings: dict[str, Any], inpu
 def _same_sweep(before: Any, now: dict[str, Any], where: str) -> None:
     if not isinstance(before, dict):
         raise OutputError(f"{where}: holds a sweep store whose sweep is unknown; give a new directory name")
-    for k in now:
+    keys = list(now) + [k for k in before if k not in now]  # a key only one side has differs too
+    before = {k: before.get(k, _DEFAULTS.get(k)) for k in keys}
+    now = {k: now.get(k, _DEFAULTS.get(k)) for k in keys}
+    for k in keys:
         if before.get(k) != now[k]:
             if k == "factors" and isinstance(before.get(k), dict):
                 keys = sorted(set(before[k]) | set(now[k]))
@@ -269,11 +306,19 @@ def _lock(path: Path) -> int | None:
 
 def _clean_temps(target: Path) -> None:
     """Temporary files of a writer that was killed (the lock is held: none is being written now)."""
-    for d in (target, target / RESULTS):
+    for d in (target, target / RESULTS, target / TIMESERIES):
         if d.is_dir() and not d.is_symlink():
             for p in d.iterdir():
                 if _TEMP.match(p.name) and p.is_file() and not p.is_symlink():
                     p.unlink()
+
+
+def settings(store: str | os.PathLike[str]) -> dict[str, Any]:
+    """The resolved sweep a store holds (its marker's settings; ``{}`` where unknown)."""
+    path = Path(store)
+    marker = _marker(path) if path.is_dir() else None
+    found = marker.get("settings") if marker is not None and marker.get("kind") == KIND else None
+    return found if isinstance(found, dict) else {}
 
 
 def load(store: str | os.PathLike[str]) -> Any:

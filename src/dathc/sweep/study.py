@@ -19,7 +19,7 @@ from dathc.sweep.execute import Cluster, Outcome, check_scheduler, run_dask, run
 from dathc.sweep.plan import Run, batch_size, batches, make_plan
 from dathc.sweep.spec import Sweep, load_sweep, resolved_text
 from dathc.sweep.store import Store, open_store
-from dathc.sweep.worker import BatchJob, results_schema
+from dathc.sweep.worker import TIMESERIES, BatchJob, results_schema
 
 
 @dataclass
@@ -141,6 +141,10 @@ def _fill(
     def take(rows: list[dict[str, Any]]) -> None:
         rows = [r for r in rows if r["sample"] not in seen]  # a batch a cluster delivered twice
         seen.update(r["sample"] for r in rows)
+        for r in rows:  # each kept run's file before the part that records the run
+            data = r.pop(TIMESERIES, None)
+            if data is not None:
+                store.write_timeseries(r["sample"], data)
         store.write(rows, schema)
         progress.ran += len(rows)
         if on_rows is not None:
@@ -162,7 +166,7 @@ def _execute(
 
     def make(workers: int) -> list[BatchJob]:
         size = batch or batch_size(len(todo), workers)
-        return [BatchJob(sweep.base, targets, b) for b in batches(todo, size)]
+        return [BatchJob(sweep.base, targets, b, keep=sweep.keep) for b in batches(todo, size)]
 
     if not todo:
         return Outcome()

@@ -52,12 +52,33 @@ class BatchJob:
         The runs of the batch.
     max_wall_time : float
         Wall-time budget of one run [s].
+    keep : str
+        Whose time series come back (``"none"``, ``"faults"``, ``"all"``): as Parquet bytes under
+        :data:`TIMESERIES`, which the driver takes out of the row and writes into the store.
     """
 
     base: Base
     targets: tuple[Target, ...]
     runs: list[Run]
     max_wall_time: float = 600.0
+    keep: str = "none"
+
+
+TIMESERIES = "_timeseries"
+"""The key of a row holding a kept run's time series (Parquet bytes); never a column of the store."""
+
+
+def timeseries_bytes(res: Any) -> bytes:
+    """A run's time series as the bytes of a Parquet file (:func:`dathc.io.rundir.write_timeseries`)."""
+    import tempfile
+    from pathlib import Path
+
+    from dathc.io.rundir import write_timeseries
+
+    with tempfile.TemporaryDirectory(prefix="dathc-ts-") as d:
+        path = Path(d) / "timeseries.parquet"
+        write_timeseries(res, path, "parquet")
+        return path.read_bytes()
 
 
 def run_batch(job: BatchJob) -> list[dict[str, Any]]:
@@ -101,6 +122,8 @@ def _one(job: BatchJob, run: Run) -> dict[str, Any]:
     row = _row(run, job, "ok", None)
     row.update(summary_fields(res.summary))
     row["wall_time"] = time.perf_counter() - start
+    if job.keep == "all" or (job.keep == "faults" and row["overspeed_descent"]):
+        row[TIMESERIES] = timeseries_bytes(res)
     return row
 
 

@@ -1,0 +1,89 @@
+"""Benchmark: ``dathc sweep`` of the paper's rig on the local default and on a Dask LocalCluster of 1 and 2 workers.
+
+The sweep: an LHS of ``--runs`` runs (default 2000) over ``beam.G`` (40-80 kN) and
+``cylinder.coulomb_friction`` (2-4 kN) of the paper's rig, each into a new store. The reference is
+the single-run time measured in the same process (``--probe`` runs of the same plan in this
+process, after a warm-up): ``cores / single-run time`` is the most a sweep on ``cores`` workers can
+do. Reported: runs per second, the overhead against that ideal (goal: under 15 %), and the
+2-worker / 1-worker ratio of the LocalCluster (goal: at least 1.8).
+
+Run: ``.venv/bin/python benchmarks/bench_sweep.py [--runs 2000] [--probe 40]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import tempfile
+import time
+from pathlib import Path
+
+SWEEP = """method = "lhs"
+samples = {runs}
+seed = 1
+[factors]
+"beam.G" = {{ low = "40 kN", high = "80 kN" }}
+"cylinder.coulomb_friction" = {{ low = "2 kN", high = "4 kN" }}
+"""
+
+
+def single_run_time(sweep_file: Path, probe: int) -> float:
+    """Mean wall time of one run of the plan in this process [s] (after one warm-up run)."""
+    from dathc.sweep.plan import make_plan
+    from dathc.sweep.spec import load_sweep
+    from dathc.sweep.worker import BatchJob, run_batch
+
+    sweep = load_sweep(sweep_file)
+    plan = make_plan(sweep)
+    targets = tuple(f.target for f in sweep.factors)
+    run_batch(BatchJob(sweep.base, targets, plan[:1]))  # warm-up: imports, compilation cache
+    t0 = time.perf_counter()
+    run_batch(BatchJob(sweep.base, targets, plan[:probe]))
+    return (time.perf_counter() - t0) / probe
+
+
+def timed_sweep(sweep_file: Path, store: Path, scheduler: str | None) -> float:
+    """Wall time of a whole sweep into a new store [s] (start-up of the workers or cluster included)."""
+    from dathc.sweep.study import run_sweep
+
+    t0 = time.perf_counter()
+    progress = run_sweep(sweep_file, store, scheduler=scheduler)
+    elapsed = time.perf_counter() - t0
+    assert progress.ran == progress.planned, f"{progress.ran} of {progress.planned} runs"
+    return elapsed
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+    ap.add_argument("--runs", type=int, default=2000, help="runs per sweep (default 2000)")
+    ap.add_argument("--probe", type=int, default=40, help="runs timed in this process for the single-run time")
+    args = ap.parse_args()
+    cores = os.cpu_count() or 1
+    print(
+        f"machine: {platform.machine()}, {cores} cores, {platform.processor() or platform.platform()}, "
+        f"Python {platform.python_version()}; {args.runs} runs per sweep"
+    )
+    with tempfile.TemporaryDirectory() as tmp:
+        f = Path(tmp) / "sweep.toml"
+        f.write_text(SWEEP.format(runs=args.runs))
+        t1 = single_run_time(f, min(args.probe, args.runs))
+        print(f"single run (in this process, mean of {min(args.probe, args.runs)}): {t1 * 1e3:.1f} ms")
+        cases = {"local default": (None, cores), "LocalCluster 1 worker": ("local:1", 1)}
+        cases["LocalCluster 2 workers"] = ("local:2", 2)
+        rates: dict[str, float] = {}
+        for i, (label, (scheduler, workers)) in enumerate(cases.items()):
+            elapsed = timed_sweep(f, Path(tmp) / f"store{i}", scheduler)
+            rates[label] = args.runs / elapsed
+            ideal = workers / t1
+            print(
+                f"  {label:24s} {elapsed:7.1f} s  {rates[label]:7.1f} runs/s  ideal {ideal:7.1f} runs/s "
+                f"({workers} / single-run time)  overhead {100 * (1 - rates[label] / ideal):5.1f} %"
+            )
+    ratio = rates["LocalCluster 2 workers"] / rates["LocalCluster 1 worker"]
+    print(f"LocalCluster 2 workers / 1 worker: {ratio:.2f} (goal >= 1.8)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
