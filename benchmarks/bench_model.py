@@ -142,7 +142,7 @@ def main() -> None:
 
     # dathc at the loosest tolerance that is at least as accurate as the baseline
     matched = None
-    for rtol in (3e-6, 1e-6, 3e-7, 1e-7, 1e-8):
+    for rtol in (1e-6, 3e-7, 1e-7, 1e-8):  # the converged range ends at 1e-6 (RTOL_MAX)
         _dathc_run(rtol=rtol)
         ts, x2r = [], None
         for _ in range(args.repeats):

@@ -16,10 +16,16 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from dathc.design.labels import OBJECTIVE_HEADS as _OBJ_FMT
-from dathc.design.labels import OBJECTIVE_LEGEND as _OBJ_LEGEND
-from dathc.design.labels import chain, legend, rule, short, tree_line
 from dathc.units import parse_length
+
+
+def _lb() -> Any:
+    """The design labels, imported on first use: ``dathc --help`` and every other command start
+    without loading the design package (numba, pint)."""
+    from dathc.design import labels
+
+    return labels
+
 
 VERIFY_WALL_TIME = 120.0
 """Wall-time budget of each --verify run [s] (a run of the paper's rig takes about 0.05 s)."""
@@ -46,7 +52,7 @@ exit status: 0 feasible designs found, 1 no feasible design, 2 bad input."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
-    from dathc.design import OBJECTIVES
+    from dathc.design.objectives import OBJECTIVES
 
     p = sub.add_parser(
         "design",
@@ -106,21 +112,23 @@ def _least(v: Any) -> str:
     if not margins:
         return "-"
     c = min(margins, key=lambda c: c.margin)
-    return f"{short(c.name, v.n_stages)} {_margin(c.name, c.margin)}"
+    return f"{_lb().short(c.name, v.n_stages)} {_margin(c.name, c.margin)}"
 
 
 def _legend(names: list[str], objective: str, req: Any, wide: bool, show_fails: bool) -> str:
     n, lambda_max = req.n_stages, req.constraint.lambda_max
-    parts = [_OBJ_LEGEND[objective]]
+    parts = [_lb().OBJECTIVE_LEGEND[objective]]
     if n == 2:
         parts.append(f"lambda: structural parameter (Eq. 9), must be < {lambda_max:g}")
     else:
         parts += [
             f"design: d1/d2/.../d{2 * n}, barrel bore to stage-{n} rod",
-            f"pair margin: the smallest C(k+1) - C(k), must be > 0 for the constraint {chain(n)} (docs/constraint.md)",
+            f"pair margin: the smallest C(k+1) - C(k), must be > 0 for the constraint {_lb().chain(n)} "
+            "(docs/constraint.md)",
         ]
     if wide:
-        parts += [f"{short(m, n)}: {legend(m, n)}" for m in names if legend(m, n)]
+        lb = _lb()
+        parts += [f"{lb.short(m, n)}: {lb.legend(m, n)}" for m in names if lb.legend(m, n)]
     elif show_fails:
         parts.append("fails: the checks it fails, with their margins")
     else:
@@ -162,10 +170,10 @@ def _table(title: str, verdicts: list[Any], objective: str, req: Any, show_fails
     from rich.markup import escape
     from rich.table import Table
 
-    from dathc.design import OBJECTIVES
+    from dathc.design.objectives import OBJECTIVES
 
     n = req.n_stages
-    head, scale, fmt = _OBJ_FMT[objective]
+    head, scale, fmt = _lb().OBJECTIVE_HEADS[objective]
     print(title)
     t = Table()
     if n == 2:
@@ -177,7 +185,7 @@ def _table(title: str, verdicts: list[Any], objective: str, req: Any, show_fails
     names = [c.name for c in verdicts[0].checks] if verdicts else []
     margins = [m for m in names if m != "lambda"] if wide else []
     for m in margins:
-        t.add_column(short(m, n), justify="right")
+        t.add_column(_lb().short(m, n), justify="right")
     if show_fails:
         t.add_column("fails", justify="left")
     elif not wide:
@@ -323,8 +331,8 @@ def _titles(req: Any, s: Any, found: _Found, objective: str) -> tuple[str, str]:
         return f"no feasible design: none of the {len(s)} standard designs passes every check", (
             "closest designs and the checks they fail"
         )
-    kept = rule(n, req.constraint.lambda_max, req.constraint.annulus_margin_min)
-    tree = textwrap.fill(f"({tree_line(s.space, req.walls.tube_min, kept)})", width=80) if s.space else ""
+    kept = _lb().rule(n, req.constraint.lambda_max, req.constraint.annulus_margin_min)
+    tree = textwrap.fill(f"({_lb().tree_line(s.space, req.walls.tube_min, kept)})", width=80) if s.space else ""
     if found.best:
         n_ok = int(s.feasible.sum())
         head = f"{n_ok} of {len(s)} {n}-stage designs that meet {kept} pass every check; best {len(found.best)}"

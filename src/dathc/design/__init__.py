@@ -10,10 +10,32 @@ from __future__ import annotations
 import shlex
 from importlib import resources
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
-from dathc.design.requirements import Requirements, StageRequirements, load_requirements, requirements_from_dict
-from dathc.design.screen import CHECKS, OBJECTIVES, CheckOutcome, DesignVerdict, Screen, candidates, screen, why
-from dathc.io.outputs import atomic_write
+from dathc.design.objectives import OBJECTIVES
+
+if TYPE_CHECKING:
+    from dathc.design.requirements import Requirements, StageRequirements, load_requirements, requirements_from_dict
+    from dathc.design.screen import CHECKS, CheckOutcome, DesignVerdict, Screen, candidates, screen, why
+
+_LAZY = {
+    **dict.fromkeys(
+        ("Requirements", "StageRequirements", "load_requirements", "requirements_from_dict"), "requirements"
+    ),
+    **dict.fromkeys(("CHECKS", "CheckOutcome", "DesignVerdict", "Screen", "candidates", "screen", "why"), "screen"),
+}
+
+
+def __getattr__(name: str) -> Any:
+    """The package's names, their modules loaded on first use (so a command's start stays light)."""
+    if name in _LAZY:
+        from importlib import import_module
+
+        value = getattr(import_module(f"{__name__}.{_LAZY[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "CHECKS",
@@ -75,6 +97,8 @@ def write_example_requirements(path: str | Path, overwrite: bool = False, stages
     p = Path(path)
     if p.exists() and not overwrite:
         raise FileExistsError(f"{p}: already exists (not overwritten)")
+    from dathc.io.outputs import atomic_write
+
     text = example_requirements_text(p.name, stages)
     atomic_write(p, lambda tmp: tmp.write_text(text, encoding="utf-8"))
     return p

@@ -22,6 +22,7 @@ from dathc.design import checks as ck
 from dathc.design import nscreen
 from dathc.design.details import stage_detail, two_stage_detail
 from dathc.design.margins import CheckSpec, passes, ratio_margin
+from dathc.design.objectives import OBJECTIVES
 from dathc.design.requirements import Requirements, StageRequirements
 from dathc.design.stages import StageLoads, column_segments, stage_loads
 from dathc.errors import DesignError
@@ -58,8 +59,6 @@ CHECKS: tuple[CheckSpec, ...] = (
     CheckSpec("lower_time", "times", "lowering time at the commanded flow <= lower_max"),
 )
 CHECK_NAMES = tuple(c.name for c in CHECKS)
-OBJECTIVES = {"mass": "mass", "outer_diameter": "barrel_outer", "erect_time": "t_erect"}
-"""Objective name -> table column [kg, m, s]; smaller is better."""
 
 
 def candidates(tube_min: float = 0.0) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
