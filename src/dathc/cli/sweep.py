@@ -259,9 +259,9 @@ def _print_summary(frame: Any, store: str, by: str | None, bins: int, discrete: 
             print(f"  {span:<28} {x.runs:>6} {x.faults:>6} {_pct(x.p):>7}   {_pct(x.low)} to {_pct(x.high)}")
     infl = influences(frame)
     print("\nfactors that matter most (Spearman rank correlation, strongest first):")
-    print(f"  {'factor':<28} {'with the fault':>22} {'with peak retraction speed':>28}")
+    print(f"  {'factor':<28} {'with the fault':<24} {'with peak retraction speed'}")
     for i in infl:
-        print(f"  {i.key:<28} {_rho(i.rho_fault, i.p_fault):>22} {_rho(i.rho_speed, i.p_speed):>28}")
+        print(f"  {i.key:<28} {_rho(i.rho_fault, i.p_fault):<24} {_rho(i.rho_speed, i.p_speed)}")
     return infl
 
 
