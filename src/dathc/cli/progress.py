@@ -55,8 +55,9 @@ def restore_signal_handlers(previous: dict[int, Any]) -> None:
         signal.signal(s, h)
 
 
-def make_progress(label: str, quiet: bool) -> Any:
-    """A rich progress bar: label, bar, n/N, failures, elapsed, rate and time left (on stderr)."""
+def make_progress(label: str, quiet: bool, counts: str = "{task.fields[failed]} failed", rate: bool = False) -> Any:
+    """A rich progress bar on stderr: label, bar, n/N, the ``counts`` of the task's fields (failures),
+    the task's ``rate`` field when asked, elapsed and time left."""
     from rich.console import Console
     from rich.progress import (
         BarColumn,
@@ -71,7 +72,8 @@ def make_progress(label: str, quiet: bool) -> Any:
         TextColumn(f"[bold]{label}"),
         BarColumn(),
         MofNCompleteColumn(),
-        TextColumn("{task.fields[failed]} failed"),
+        TextColumn(counts),
+        *([TextColumn("{task.fields[rate]}")] if rate else []),
         TimeElapsedColumn(),
         TextColumn("left"),
         TimeRemainingColumn(),

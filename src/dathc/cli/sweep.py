@@ -8,7 +8,7 @@ import sys
 import time
 from typing import Any
 
-from dathc.cli.progress import interrupted_status
+from dathc.cli.progress import interrupted_status, make_progress
 
 EXAMPLE = """examples:
   dathc sweep sweep.toml --out store                      all local cores
@@ -87,39 +87,13 @@ def dispatch(args: argparse.Namespace) -> int:
     return run(args)
 
 
-def _progress(quiet: bool) -> Any:
-    """A progress bar: runs done of those to run, rejected and failed, rate, elapsed and time left."""
-    from rich.console import Console
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
-
-    return Progress(
-        TextColumn("[bold]runs"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TextColumn("{task.fields[rejected]} rejected, {task.fields[failed]} failed"),
-        TextColumn("{task.fields[rate]}"),
-        TimeElapsedColumn(),
-        TextColumn("left"),
-        TimeRemainingColumn(),
-        disable=quiet,
-        transient=False,
-        console=Console(stderr=True),
-    )
-
-
 class _Bar:
     """The bar and its counters, fed by the engine's callbacks."""
 
     def __init__(self, quiet: bool, out: str) -> None:
         self.quiet, self.out = quiet, out
-        self.bar = _progress(quiet)
+        counts = "{task.fields[rejected]} rejected, {task.fields[failed]} failed"
+        self.bar = make_progress("runs", quiet, counts=counts, rate=True)
         self.task: Any = None
         self.start = time.monotonic()
         self.counts = {"rejected": 0, "failed": 0}

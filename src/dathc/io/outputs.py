@@ -51,11 +51,11 @@ from dathc.io.outputs_fs import (
     _dir_lock,
     _exchange,
     _held,
-    _try_lock,
     inspect,
     read_marker,
     remove_output,
     remove_report,
+    try_lock,
 )
 from dathc.safefile import atomic_write, check_file, make_parents, remove_empty, temp_name
 
@@ -72,6 +72,7 @@ __all__ = [
     "read_marker",
     "remove_output",
     "remove_report",
+    "try_lock",
 ]
 
 
@@ -346,7 +347,7 @@ def _open_in_place(
             write_new(target / MARKER, _marker_text(kind, settings))
         except FileExistsError:
             raise OutputError(f"{where}: another dathc process is creating it; try again") from None
-    fd = _try_lock(target / MARKER)
+    fd = try_lock(target / MARKER)
     if fd is None:
         raise OutputError(f"{where}: another dathc process is writing it now; wait for it to finish")
     for p in target.iterdir():  # temporary files of an earlier writer that was killed (we hold the lock)

@@ -146,7 +146,7 @@ def _dir_lock(directory: Path) -> Iterator[None]:
         os.close(fd)
 
 
-def _try_lock(path: Path) -> int | None:
+def try_lock(path: Path) -> int | None:
     """A non-blocking exclusive lock on ``path``; returns the open descriptor, or None if held."""
     try:
         fd = os.open(path, os.O_RDONLY)
@@ -164,7 +164,7 @@ def _held(path: Path) -> bool:
     """Whether another process holds the lock on ``path`` (a study's marker while it is written)."""
     if not path.is_file():
         return False
-    fd = _try_lock(path)
+    fd = try_lock(path)
     if fd is None:
         return True
     os.close(fd)
@@ -242,7 +242,7 @@ def _clean_stale(parent: Path, name: str) -> None:
                 if state in ("run", "study", "empty"):
                     remove_output(p, "study" if state == "study" else "run")
                 continue
-            fd = _try_lock(tag)
+            fd = try_lock(tag)
             if fd is None:
                 continue  # its process is still running
             try:

@@ -9,7 +9,6 @@ design has its own generator).
 from __future__ import annotations
 
 import itertools
-import warnings
 from collections.abc import Sequence
 from typing import Any
 
@@ -55,9 +54,10 @@ def unit_points(method: str, n: int, d: int, seed: int) -> NDArray[np.float64]:
     if method == "lhs":
         return np.asarray(_qmc(qmc.LatinHypercube, d, seed).random(n), dtype=float)
     if method == "sobol":
-        with warnings.catch_warnings():  # balance is best at a power of two; any n is allowed
-            warnings.filterwarnings("ignore", message=".*balance properties of Sobol.*")
-            return np.asarray(_qmc(qmc.Sobol, d, seed).random(n), dtype=float)
+        # the first n points of the 2^m-point sequence (m the least with 2^m >= n): the same points that
+        # random(n) draws, without its warning that balance is best at a power of two
+        m = (n - 1).bit_length() if n > 0 else 0
+        return np.asarray(_qmc(qmc.Sobol, d, seed).random_base2(m)[:n], dtype=float)
     raise ValueError(f"method: {method!r} is not a sampling design (choose {', '.join(METHODS[1:])})")
 
 

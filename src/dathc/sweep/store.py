@@ -19,7 +19,6 @@ files are ever removed.
 from __future__ import annotations
 
 import contextlib
-import fcntl
 import json
 import os
 import re
@@ -30,7 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from dathc.errors import OutputError
-from dathc.io.outputs import MARKER, atomic_write, read_marker, resolve
+from dathc.io.outputs import MARKER, atomic_write, read_marker, resolve, try_lock
 from dathc.safefile import make_parents, remove_empty, write_new
 
 KIND = "sweep"
@@ -276,7 +275,7 @@ def open_store(
                 write_new(target / MARKER, json.dumps(body, indent=2) + "\n")
             except FileExistsError:
                 raise OutputError(f"{option} {shown}: another dathc process is creating it; try again") from None
-        store.lock_fd = _lock(target / MARKER)
+        store.lock_fd = try_lock(target / MARKER)
         if store.lock_fd is None:
             raise OutputError(f"{option} {shown}: another dathc process is writing it now; wait for it to finish")
         _clean_temps(target)
@@ -291,17 +290,6 @@ def open_store(
         store.close()
         raise
     return store
-
-
-def _lock(path: Path) -> int | None:
-    """A non-blocking exclusive lock on ``path``: the open descriptor, or None when another process holds it."""
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except OSError:
-        os.close(fd)
-        return None
-    return fd
 
 
 def _clean_temps(target: Path) -> None:

@@ -14,7 +14,6 @@ rank correlation needs no model and is unaffected by the factors' units or monot
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -165,9 +164,7 @@ def _spearman(x: Any, y: Any) -> tuple[float, float]:
     x, y = x[ok], y[ok]
     if x.size < 3 or np.ptp(x) == 0 or np.ptp(y) == 0:
         return math.nan, math.nan
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        res = spearmanr(x, y)
+    res = spearmanr(x, y)  # constant input, the one case scipy warns of, is answered above
     return float(res.statistic), float(res.pvalue)
 
 
