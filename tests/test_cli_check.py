@@ -15,7 +15,7 @@ def _run(*args: str) -> subprocess.CompletedProcess[str]:
 
 def test_case1_json() -> None:
     r = _run("check", "220", "180", "140", "125", "--json")
-    assert r.returncode == 0, r.stderr
+    assert r.returncode == 1, r.stderr  # the constraint fails: exit 1, in JSON too
     out = json.loads(r.stdout)
     assert round(out["lambda"], 2) == 1.06
     assert out["meets_constraint"] is False
@@ -90,7 +90,7 @@ load run away (overspeed descent). Enlarge S4 (thinner rod 2 or larger d3) or sh
 
 def test_two_stage_text_is_unchanged() -> None:
     r = _run("check", "220", "180", "140", "125")
-    assert r.returncode == 0 and r.stderr == ""
+    assert r.returncode == 1 and r.stderr == ""
     assert r.stdout == TWO_STAGE_TEXT
 
 
@@ -118,7 +118,7 @@ def test_three_stage_acceptance() -> None:
 
 def test_three_stage_violation_names_the_term() -> None:
     r = _run("check", "250", "240", "200", "190mm", "0.15m", "120")
-    assert r.returncode == 0, r.stderr
+    assert r.returncode == 1, r.stderr
     assert "term 1-2: C2 - C1 =    -7.85 cm^2, lambda_12 = -0.54 (Eq. 9 on d1-d4)  FAILS under tension" in r.stdout
     assert "term 2-3: C3 - C2 =   +32.99 cm^2, lambda_23 = -1.67 (Eq. 9 on d3-d6)  meets" in r.stdout
     assert "verdict: VIOLATES the 3-stage constraint" in r.stdout
@@ -150,7 +150,7 @@ def test_six_stages() -> None:
     assert text.count("\nterm ") == 5 and "verdict: MEETS the 6-stage constraint C1 < C2 < C3 < C4 < C5 < C6" in text
     fails = ["480", "470", "420", "405", "360", "340", "300", "280", "240", "215", "180", "140"]
     r = _run("check", *fails)
-    assert r.returncode == 0 and "verdict: VIOLATES the 6-stage constraint" in r.stdout
+    assert r.returncode == 1 and "verdict: VIOLATES the 6-stage constraint" in r.stdout
     failing = [ln.split(":")[0] for ln in r.stdout.splitlines() if ln.startswith("term ") and "FAILS" in ln]
     assert failing == ["term 3-4", "term 4-5"]
     assert "violates term 3-4: " in r.stdout and "; term 4-5: " in r.stdout

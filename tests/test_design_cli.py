@@ -111,7 +111,8 @@ def test_help_has_examples_and_exit_status() -> None:
     assert r.returncode == 0, r.stderr
     assert "%%" not in r.stdout and "+25% = 25% to spare" in r.stdout
     assert "dathc design req.toml --top 5" in r.stdout
-    assert "exit status: 0 feasible designs found, 1 no feasible design, 2 bad input" in r.stdout
+    text = " ".join(r.stdout.split())
+    assert "exit status: 0 feasible designs found, 1 no feasible design (with --why: the design fails a check)" in text
 
 
 def test_json_top_k(example: Path) -> None:
@@ -126,7 +127,7 @@ def test_json_top_k(example: Path) -> None:
 
 def test_why_reports_failures(example: Path) -> None:
     r = _run(str(example), "--why", "220", "200", "110", "70")  # Table 3 case 6, lambda = -0.94
-    assert r.returncode == 0, r.stderr
+    assert r.returncode == 1, r.stderr  # not feasible: exit 1, as for a violated constraint
     assert "FAIL  overspeed lambda" in r.stdout and "fails by 0.06" in r.stdout
     assert "pass  force     push1" in r.stdout
     assert "NOT FEASIBLE, fails 2 check(s): lambda, annulus" in r.stdout
@@ -134,6 +135,7 @@ def test_why_reports_failures(example: Path) -> None:
 
 def test_why_json_and_bad_diameters(example: Path) -> None:
     r = _run(str(example), "--why", "220", "200", "140", "80", "--json")
+    assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
     assert out["feasible"] is True and out["checks"]["lambda"]["margin"] == pytest.approx(0.2475, abs=1e-4)
     msg = _one_line_error(_run(str(example), "--why", "220", "200", "210", "80"))

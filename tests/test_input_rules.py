@@ -141,7 +141,7 @@ def test_shipped_examples_give_every_dimensional_value_a_unit() -> None:
 
 def test_cli_diameters_keep_bare_millimetres(capsys: pytest.CaptureFixture[str]) -> None:
     rc, out, _ = _cli(capsys, "check", "220", "180", "140", "125")
-    assert rc == 0 and "lambda = 1.06" in out
+    assert rc == 1 and "lambda = 1.06" in out  # read as mm; the design violates the constraint (exit 1)
     rc, _, err = _cli(capsys, "check", "220,5", "180", "140", "125")
     assert rc == 2 and err.count("\n") == 1 and 'd1: "220,5" contains a comma; use a decimal point ("220.5")' in err
 

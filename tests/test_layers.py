@@ -24,8 +24,10 @@ LAYERS = {
     "paper": 5,
     "design": 5,
     "sweep": 5,
+    "assess": 5,
     "report": 6,
     "cli": 7,
+    "web": 7,
 }
 
 

@@ -4,7 +4,7 @@ and its output must match what the README shows; every ```pycon block runs as a 
 In a console block, ``$ dathc ...`` lines are commands and the lines after them their output (stdout
 and stderr together). A line ``...`` stands for any number of lines; a line ending in ``...`` matches
 any line that starts with the rest. A command shown without output must succeed; one that shows
-``dathc: error:`` must exit 2.
+``dathc: error:`` must exit 2; one whose comment says ``# exits N`` must exit N.
 """
 
 from __future__ import annotations
@@ -27,11 +27,13 @@ def _blocks(kind: str) -> list[str]:
     return [m.group(2) for m in BLOCK.finditer(README.read_text(encoding="utf-8")) if m.group(1) == kind]
 
 
-def _commands(block: str) -> list[tuple[str, list[str]]]:
-    out: list[tuple[str, list[str]]] = []
+def _commands(block: str) -> list[tuple[str, list[str], int | None]]:
+    out: list[tuple[str, list[str], int | None]] = []
     for line in block.splitlines():
         if line.startswith("$ "):
-            out.append((line[2:].split("  #")[0].strip(), []))
+            cmd, _, comment = line[2:].partition("  #")
+            status = re.search(r"\bexits (\d+)", comment)
+            out.append((cmd.strip(), [], int(status.group(1)) if status else None))
         elif out:
             out[-1][1].append(line.rstrip())
     return out
@@ -56,7 +58,7 @@ def test_readme_has_examples() -> None:
 def test_console_examples_are_real_output(tmp_path: Path) -> None:
     env = {**os.environ, "COLUMNS": "100", "NO_COLOR": "1", "TERM": "dumb"}
     for block in _blocks("console"):
-        for cmd, expected in _commands(block):
+        for cmd, expected, status in _commands(block):
             argv = shlex.split(cmd)
             assert argv[0] == "dathc", cmd
             r = subprocess.run(
@@ -69,7 +71,8 @@ def test_console_examples_are_real_output(tmp_path: Path) -> None:
             )
             actual = [line.rstrip() for line in (r.stdout + r.stderr).splitlines()]
             wants_error = any(line.startswith("dathc: error:") for line in expected)
-            assert r.returncode == (2 if wants_error else 0), f"{cmd}\n{r.stdout}{r.stderr}"
+            want = status if status is not None else (2 if wants_error else 0)
+            assert r.returncode == want, f"{cmd}\n{r.stdout}{r.stderr}"
             shown, got = "\n".join(expected), "\n".join(actual)
             assert _matches(expected, actual) if expected else True, (
                 f"README output of `{cmd}` is stale.\nREADME:\n{shown}\nactual:\n{got}"

@@ -68,8 +68,27 @@ def test_not_erected_runs_are_headlined_and_have_no_peak_speed(report: dict) -> 
     page = Path(report["html"]).read_text()
     html_row = next(r for r in page.split("<tr>") if r.startswith("<td>3</td><td>F2</td>"))
     tds = re.findall(r"<td[^>]*>(.*?)</td>", html_row)
-    assert tds[8].startswith("not erected: stage 2 stalled") and tds[10] == ""
+    assert tds[8].startswith("not erected: stage 2 stalled") and tds[12] == ""
+    assert row["level"] == "at risk"  # never erected: its descent was not tested
     assert '<td class="fail">not erected: ' in html_row
+
+
+def test_levels_and_the_disagreements_are_named(tmp_path: Path) -> None:
+    """The verdict column shows each run's level; every erected run where the constraint and the simulation
+    disagree is named with the envelope's reason (case 6: lambda = -0.94 fails, yet it is safe on this rig)."""
+    runs = {k: record(run(*k, t_end=65.0)) for k in ((3, "F1"), (8, "F1"), (6, "F1"))}
+    md = Path(build_report(tmp_path, runs, failures={})["md"]).read_text()
+    head = _cells(next(line for line in md.splitlines() if line.startswith("| case |")))
+    table = md.split("## Verdicts", 1)[1].split("\n## ", 1)[0]
+    lines = [line for line in table.splitlines() if line.startswith("| ") and not line.startswith("| case |")]
+    rows = [dict(zip(head, _cells(line), strict=True)) for line in lines]
+    levels = {(r["case"], r["load"]): r["level"] for r in rows}
+    assert levels[("6", "F1")] == "safe for this rig" and levels[("8", "F1")] == "safe by design"
+    assert levels[("3", "F1")] == "runs away"
+    section = md.split("## Where the constraint and the simulation disagree", 1)[1].split("\n## ", 1)[0]
+    named = re.findall(r"- case (\d+), load (F\d)", section)
+    assert ("6", "F1") in named and all(c == "6" for c, _ in named), named
+    assert "envelope margin" in section and "stage 2 starts first" in section
 
 
 def test_warnings_are_listed(report: dict) -> None:  # type: ignore[type-arg]

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from typing import Any
 
 from dathc.model.constraint import CheckResult, check
 from dathc.model.nstage import STAGES_MAX, STAGES_MIN, NStageResult, check_stages, diameter_names
@@ -17,7 +18,11 @@ EXAMPLE = """examples:
   dathc check 0.22m 200mm 140 80 --json
   dathc check 250 240 200 185 150 120  three stages: barrel bore, then each stage's outer
                                        diameter and bore, the last rod (docs/constraint.md)
-  dathc check --paper                  the twelve designs of the paper's Table 3"""
+  dathc check --paper                  the twelve designs of the paper's Table 3
+  dathc check --rig rig.toml           the rig's diameters, and the envelope criterion on that rig
+  dathc check 200 180 125 90 --rig rig.toml   these diameters in that rig
+Exit status: 0 the constraint holds, 1 it fails (also with --rig: the envelope is evidence,
+`dathc assess` gives the verdict for a rig), 2 bad input; --paper always 0."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -35,6 +40,13 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("diameters", nargs="*", metavar="D", help="d1 d2 d3 d4, or d1 .. d2N for N stages (mm by default)")
     p.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
     p.add_argument("--paper", action="store_true", help="check the twelve designs of the paper's Table 3")
+    p.add_argument(
+        "--rig",
+        type=str,
+        default=None,
+        metavar="SYSTEM.toml",
+        help="also evaluate the envelope criterion on this rig (its diameters unless D are given)",
+    )
     p.set_defaults(func=run)
 
 
@@ -59,6 +71,9 @@ def run(args: argparse.Namespace) -> int:
         if args.diameters:
             raise ValueError("check: give either --paper or the diameters, not both")
         return _paper(args.json)
+    rig = _rig(args.rig) if args.rig else None
+    if rig is not None and not args.diameters:
+        args.diameters = [f"{d * 1e3:g}" for d in rig.cylinder.diameters]
     count = len(args.diameters)
     if count % 2 or not 2 * STAGES_MIN <= count <= 2 * STAGES_MAX:
         raise ValueError(
@@ -67,13 +82,67 @@ def run(args: argparse.Namespace) -> int:
         )
     names = diameter_names(count // 2)
     d = [parse_length(text, field=name) for name, text in zip(names, args.diameters, strict=True)]
+    if rig is not None:
+        rig = _with_diameters(rig, d, args.rig)
     if count == 4:
         result = check(*d)
-        print(json.dumps(result.to_dict(), indent=2) if args.json else _format(result))
-        return 0
-    nres = check_stages(d)
-    print(json.dumps(nres.to_dict(), indent=2) if args.json else _format_stages(nres))
-    return 0
+        meets, data, text = result.meets_constraint, result.to_dict(), _format(result)
+    else:
+        nres = check_stages(d)
+        meets, data, text = nres.meets_constraint, nres.to_dict(), _format_stages(nres)
+    if rig is not None:
+        env = envelope_evidence(rig)
+        data["envelope"] = env
+        text = _insert_envelope(text, env, args.rig)
+    print(json.dumps(data, indent=2) if args.json else text)
+    return 0 if meets else 1
+
+
+def _rig(path: str) -> Any:
+    """The system of the rig file."""
+    from dathc.io.config import load_system
+
+    return load_system(path)[0]
+
+
+def _with_diameters(rig: Any, d: list[float], path: str) -> Any:
+    """The rig with the diameters checked (its own when none were given)."""
+    from dataclasses import replace
+
+    if len(d) != len(rig.cylinder.diameters):
+        raise ValueError(
+            f"check: {path} has {rig.cylinder.n_stages} stages; give {len(rig.cylinder.diameters)} diameters or none"
+        )
+    return replace(rig, cylinder=replace(rig.cylinder, diameters=tuple(d)))
+
+
+def envelope_evidence(rig: Any) -> dict[str, Any]:
+    """The envelope's verdict, margin [N] and where, for the JSON and the text line."""
+    from dathc.model.envelope import envelope
+
+    env = envelope(rig)
+    w = env.worst.get("retract")
+    where = None if w is None else {"phi": w.phi, "seated": w.seated, "seat": w.seat, "p1": w.p1, "p2": w.p2}
+    return {"cannot_float": env.cannot_float, "margin": None if w is None else w.margin, "where": where}
+
+
+def _insert_envelope(text: str, env: dict[str, Any], path: str) -> str:
+    """The envelope line, after lambda (or after the terms for N stages)."""
+    import math
+
+    w = env["where"]
+    if w is None:
+        line = f"envelope on {path}: no seated stage to judge"
+    else:
+        state = "cannot float" if env["cannot_float"] else "CAN FLOAT"
+        line = (
+            f"envelope on {path}: {state}, smallest contact force of the retraction {env['margin'] / 1e3:+.1f} kN "
+            f"at {math.degrees(w['phi']):.1f} deg (stage {w['seated']} on its {w['seat']} seat; "
+            "docs/constraint.md section 11)"
+        )
+    lines = text.split("\n")
+    at = next(i for i, ln in enumerate(lines) if ln.startswith("verdict:"))
+    return "\n".join([*lines[:at], line, *lines[at:]])
 
 
 def _format_stages(r: NStageResult) -> str:

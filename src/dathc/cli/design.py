@@ -48,7 +48,7 @@ examples:
   dathc design req3.toml --why 250 220 200 160 140 63   a 3-stage design (stages = 3)
   (write req.toml with: dathc init --design req.toml)
 
-exit status: 0 feasible designs found, 1 no feasible design, 2 bad input."""
+exit status: 0 feasible designs found, 1 no feasible design (with --why: the design fails a check), 2 bad input."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -228,7 +228,7 @@ def _why(req: Any, texts: list[str], as_json: bool) -> int:
     v = why(req, *d)
     if as_json:
         print(json.dumps(v.to_dict(), indent=2))
-        return 0
+        return 0 if v.feasible else 1
     shown = ", ".join(f"d{i} = {x * 1e3:g} mm" for i, x in enumerate(v.diameters, 1))
     print(shown if n == 2 else f"{n} stages: {shown}")
     width = max(11, *(len(c.name) for c in v.checks))
@@ -242,7 +242,7 @@ def _why(req: Any, texts: list[str], as_json: bool) -> int:
         print(f"verdict: NOT FEASIBLE, fails {len(v.failed)} check(s): {', '.join(c.name for c in v.failed)}")
     for w in v.warnings:
         print(f"warning: {w}")
-    return 0
+    return 0 if v.feasible else 1
 
 
 def run(args: argparse.Namespace) -> int:

@@ -10,7 +10,8 @@ EXAMPLE = """examples:
   dathc init --stages 3 r3.toml   the three-stage verification rig (a cylinder of 3 stages)
   dathc init --design req.toml    then `dathc design req.toml`
   dathc init --design req3.toml --stages 3   requirements for a three-stage cylinder
-  dathc init --sweep sweep.toml   then `dathc sweep sweep.toml --out store`"""
+  dathc init --sweep sweep.toml   then `dathc sweep sweep.toml --out store`
+  dathc init --uncertainty u.toml --rig rig.toml   the default uncertainty of a rig for `dathc assess`"""
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -37,14 +38,44 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         metavar="N",
         help="stages of the example cylinder: 2, the paper's rig (default), or 3, the three-stage verification rig",
     )
+    p.add_argument(
+        "--uncertainty",
+        type=Path,
+        default=None,
+        metavar="PATH",
+        help="write the default uncertainty file of a rig (dathc assess), around --rig's values",
+    )
+    p.add_argument(
+        "--rig", type=Path, default=None, metavar="SYSTEM.toml", help="the rig of --uncertainty (default: the paper's)"
+    )
     p.add_argument("--force", action="store_true", help="replace an existing file")
     p.set_defaults(func=run)
+
+
+def _uncertainty(args: argparse.Namespace) -> int:
+    from dathc.assess.uncertainty import default_text
+    from dathc.io.config import load_system_file, system_file_from_dict
+    from dathc.io.outputs import atomic_write, check_file
+
+    if args.path is not None or args.design is not None or args.sweep is not None or args.stages is not None:
+        raise ValueError("init: --uncertainty PATH writes an uncertainty file alone; give only --rig with it")
+    loaded = load_system_file(args.rig) if args.rig is not None else system_file_from_dict({})
+    path = check_file(args.uncertainty, force=args.force, option="--uncertainty", suffixes=(".toml",))
+    name = str(args.rig) if args.rig is not None else "SYSTEM.toml"
+    text = default_text(loaded, name)
+    atomic_write(path, lambda p: p.write_text(text, encoding="utf-8"))
+    print(f"wrote {path}; run `dathc assess {name} --uncertainty {path}`")
+    return 0
 
 
 def run(args: argparse.Namespace) -> int:
     from dathc.io.config_write import check_example_stages
     from dathc.io.outputs import atomic_write, check_file
 
+    if args.uncertainty is not None:
+        return _uncertainty(args)
+    if args.rig is not None:
+        raise ValueError("init: --rig goes with --uncertainty PATH")
     if args.sweep is not None:
         if args.path is not None or args.design is not None or args.stages is not None:
             raise ValueError("init: --sweep PATH writes a sweep file alone; leave out PATH, --design and --stages")

@@ -231,10 +231,19 @@ def _rows(runs: Mapping[tuple[int, str], RunRecord], failures: Mapping[tuple[int
         row: dict[str, Any] = {"case": key[0], "load": key[1], "d": [c.d1, c.d2, c.d3, c.d4]}
         if key in runs:
             row["summary"] = runs[key].summary
+            row["assessment"] = _assessment(key, runs[key].summary)
         else:
             row["error"] = failures[key]
         rows.append(row)
     return rows
+
+
+def _assessment(key: tuple[int, str], summary: Mapping[str, Any]) -> Any:
+    """The run's level (no Monte Carlo): constraint, envelope and the run itself (:mod:`dathc.assess`)."""
+    from dathc.assess.verdict import assess
+    from dathc.paper import system
+
+    return assess(system(*key), dict(summary))
 
 
 def build_report(
@@ -334,7 +343,20 @@ def _page(
         missing=[f.title for f in FIGURES if f.stem not in figs],
         explanations={(r["case"], r["load"]): explain_summary(r["summary"]) for r in failing},
         failures=failures,
+        disagreements=_disagreements(rows),
     )
+
+
+def _disagreements(rows: list[dict[str, Any]]) -> dict[tuple[int, str], str]:
+    """Every erected run where the constraint and the simulation disagree, with the reason."""
+    from dathc.assess.words import disagreement
+
+    out = {}
+    for r in rows:
+        text = disagreement(r["assessment"]) if "assessment" in r else None
+        if text is not None:
+            out[(r["case"], r["load"])] = text
+    return out
 
 
 __all__ = [

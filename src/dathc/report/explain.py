@@ -120,4 +120,25 @@ def explain_run_dir(run_dir: str | Path) -> str:
     from dathc.io.rundir import load_run
 
     _, summary = load_run(Path(run_dir))
-    return explain_summary(summary)
+    text = explain_summary(summary)
+    system = _system_of(Path(run_dir), summary)
+    if system is None:
+        return text
+    from dathc.assess.verdict import assess
+
+    a = assess(system, summary)
+    return text + f"\nLevel: {a.level.upper()}: {a.why} (`dathc assess` adds the Monte Carlo)."
+
+
+def _system_of(run_dir: Path, summary: Mapping[str, Any]) -> Any:
+    """The run's system: its resolved ``system.toml``, or the paper's case and load; None if neither."""
+    from dathc.io.config import load_system
+
+    resolved = run_dir / "system.toml"
+    if resolved.is_file():
+        return load_system(resolved)[0]
+    if summary.get("case") is not None and summary.get("load") is not None:
+        from dathc.paper import system
+
+        return system(int(summary["case"]), str(summary["load"]))
+    return None

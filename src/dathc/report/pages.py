@@ -13,7 +13,7 @@ from __future__ import annotations
 import base64
 import html as _html
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -59,6 +59,7 @@ class Page:
     explanations: Mapping[tuple[int, str], str]
     failures: Mapping[tuple[int, str], str]
     three_stage: ThreeStageSection | None = None
+    disagreements: Mapping[tuple[int, str], str] = field(default_factory=dict)
 
 
 _HEAD = (
@@ -71,6 +72,8 @@ _HEAD = (
     "lambda",
     "constraint",
     "simulation",
+    "envelope [kN]",
+    "level",
     "erected",
     "peak speed [mm/s]",
     "steady speed [mm/s]",
@@ -104,7 +107,7 @@ def _cells(row: dict[str, Any]) -> tuple[list[str], str, str]:
     meets = meets_constraint(lam)
     base = [str(row["case"]), row["load"], *(f"{v * 1e3:g}" for v in d), f"{lam:.2f}", "meets" if meets else "violates"]
     if "error" in row:
-        return [*base, "run failed", "", "", "", "", "", "", ""], "ok" if meets else "bad", "fail"
+        return [*base, "run failed", "", "", "", "", "", "", "", "", ""], "ok" if meets else "bad", "fail"
     s = row["summary"]
     onset = s.get("onset_time")
     erected = s.get("erected") is not False
@@ -115,9 +118,12 @@ def _cells(row: dict[str, Any]) -> tuple[list[str], str, str]:
         return f"{v * 1e3:.0f}" if isinstance(v, int | float) else ""
 
     n_warn = len(_warnings(s))
+    a = row.get("assessment")
     cells = [
         *base,
         headline(s),
+        "" if a is None else f"{a.envelope.margin / 1e3:+.1f}",
+        "" if a is None else a.level,
         "yes" if erected else "NO",
         speed("peak_retraction_speed") if erected else "",
         speed("steady_retraction_speed"),
@@ -162,6 +168,10 @@ def markdown(page: Page) -> str:
     if page.missing:
         md += ["Not drawn (their runs were not in this study): " + "; ".join(page.missing) + ".", ""]
     md += _three_stage_md(page.three_stage)
+    if page.disagreements:
+        md += ["## Where the constraint and the simulation disagree", ""]
+        md += [f"- case {c}, load {ld}: {text}" for (c, ld), text in page.disagreements.items()]
+        md.append("")
     if page.explanations:
         md += ["## Why the failing runs fail", ""]
         for (c, ld), text in page.explanations.items():
@@ -242,6 +252,10 @@ def html(page: Page) -> str:
     if page.missing:
         body.append("<p>Not drawn (their runs were not in this study): " + h("; ".join(page.missing)) + ".</p>")
     body += _three_stage_html(page.three_stage)
+    if page.disagreements:
+        body.append("<h2>Where the constraint and the simulation disagree</h2><ul>")
+        body += [f"<li>case {c}, load {h(ld)}: {h(text)}</li>" for (c, ld), text in page.disagreements.items()]
+        body.append("</ul>")
     if page.explanations:
         body.append("<h2>Why the failing runs fail</h2>")
         for (c, ld), text in page.explanations.items():

@@ -96,7 +96,7 @@ class Factor:
         return {"distribution": "normal", "mean": format_value(self.mean, spec), "sd": format_value(self.sd, spec)}
 
 
-def read_factor(target: Target, table: Any) -> Factor:
+def read_factor(target: Target, table: Any, *, most_values: int = MAX_LEVELS) -> Factor:
     """A factor from its table in ``[factors]``.
 
     Raises
@@ -123,7 +123,9 @@ def read_factor(target: Target, table: Any) -> Factor:
     if len(forms) != 1:
         what = "several: " + " and ".join(forms) if forms else "none"
         raise ConfigError(f"{where}: give exactly one of values, low and high, distribution or series (got {what})")
-    reader = {"values": _values, "range": _range, "distribution": _distribution, "series": _series}[forms[0]]
+    if forms[0] == "values":
+        return _values(target, table, where, most_values)
+    reader = {"range": _range, "distribution": _distribution, "series": _series}[forms[0]]
     return reader(target, table, where)
 
 
@@ -139,13 +141,13 @@ def _read(table: dict[str, Any], name: str, target: Target, where: str, *, check
     return read_value(table[name], target.spec, f"{where}.{name}", check=check)
 
 
-def _values(target: Target, table: dict[str, Any], where: str) -> Factor:
+def _values(target: Target, table: dict[str, Any], where: str, most: int) -> Factor:
     _allow(table, where, ("values",), "a discrete factor")
     raw = table["values"]
     if not isinstance(raw, list) or not raw:
         raise ConfigError(f'{where}.values: expected a list of values such as ["180 mm", "190 mm"], got {show(raw)}')
-    if len(raw) > MAX_LEVELS:
-        raise ConfigError(f"{where}.values: {len(raw)} values, at most {MAX_LEVELS}")
+    if len(raw) > most:
+        raise ConfigError(f"{where}.values: {len(raw)} values, at most {most}")
     values = tuple(read_value(v, target.spec, f"{where}.values[{i}]") for i, v in enumerate(raw))
     return Factor(target, "values", values=values)
 

@@ -44,6 +44,8 @@ def run_id(version: str, base_hash: str, keys: Sequence[str], values: Sequence[f
 
 def design_values(sweep: Sweep) -> np.ndarray:
     """The factors' values of every run [SI], shape ``(samples, factors)``."""
+    if sweep.method == "list":
+        return np.column_stack([np.asarray(f.values, dtype=float) for f in sweep.factors])
     if sweep.method == "grid":
         return np.asarray(grid_points([f.grid() for f in sweep.factors]), dtype=float).reshape(
             sweep.samples, len(sweep.factors)

@@ -15,8 +15,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-METHODS = ("grid", "random", "lhs", "sobol")
-"""The sampling methods of a sweep file."""
+METHODS = ("grid", "random", "lhs", "sobol", "list")
+"""The sampling methods of a sweep file: ``list`` runs the rows of the factors' value lists as given."""
 MAX_RUNS = 10_000_000
 """Most runs in one sweep."""
 

@@ -33,7 +33,7 @@ from dathc.errors import ConfigError
 from dathc.io.config import system_file_from_dict
 from dathc.io.config_keys import SOLVER
 from dathc.io.tomlfile import quote_key, read_toml
-from dathc.sweep.factors import Factor, read_factor
+from dathc.sweep.factors import MAX_LEVELS, Factor, read_factor
 from dathc.sweep.keys import Base, parse_key, slots
 from dathc.sweep.sampling import MAX_RUNS, METHODS, grid_size
 from dathc.units import format_value, show
@@ -122,8 +122,13 @@ def load_sweep(path: str | os.PathLike[str]) -> Sweep:
     return sweep_from_dict(data, p.parent)
 
 
-def sweep_from_dict(data: dict[str, Any], root: Path = Path(".")) -> Sweep:
+def sweep_from_dict(
+    data: dict[str, Any], root: Path = Path("."), *, base_system: dict[str, Any] | None = None
+) -> Sweep:
     """A sweep from its parsed file; ``root`` is the directory relative paths start from.
+
+    ``base_system``, a parsed system file, is the base instead of the file's ``base`` (for callers
+    that hold the system in memory, such as ``dathc assess --case``).
 
     Raises
     ------
@@ -139,8 +144,13 @@ def sweep_from_dict(data: dict[str, Any], root: Path = Path(".")) -> Sweep:
         raise ConfigError(
             f"method: {show(method)} is not a sampling method (choose {choose}){_nearest(method, METHODS)}"
         )
-    base, base_path = _base(data, root)
-    factors = _factors(data.get("factors"), base)
+    if base_system is not None:
+        if "base" in data:
+            raise ConfigError("base: the base system is given by the caller; leave base out")
+        base, base_path = _base_of(base_system, data, "scenario"), None
+    else:
+        base, base_path = _base(data, root)
+    factors = _factors(data.get("factors"), base, method)
     samples = _samples(data, method, factors)
     seed = data.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_SEED:
@@ -171,13 +181,17 @@ def _base(data: dict[str, Any], root: Path) -> tuple[Base, Path | None]:
             raw = read_toml(path, "system file", f"dathc init {given}")
         except ConfigError as exc:
             raise ConfigError(f"base: {exc}") from None
+    return _base_of(raw, data, f"base {given}" if given is not None else "scenario"), path
+
+
+def _base_of(raw: dict[str, Any], data: dict[str, Any], where: str) -> Base:
+    """The base from a parsed system file with the sweep's scenario put in, checked once."""
     raw = _scenario(data.get("scenario"), raw)
     try:
         loaded = system_file_from_dict(raw)
     except ConfigError as exc:
-        where = f"base {given}" if given is not None else "scenario"
         raise ConfigError(f"{where}: {exc}") from None
-    return Base(raw, loaded), path
+    return Base(raw, loaded)
 
 
 def _scenario(table: Any, raw: dict[str, Any]) -> dict[str, Any]:
@@ -209,7 +223,7 @@ def _scenario(table: Any, raw: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _factors(table: Any, base: Base) -> tuple[Factor, ...]:
+def _factors(table: Any, base: Base, method: str) -> tuple[Factor, ...]:
     if table is None or table == {}:
         raise ConfigError(
             'factors: give at least one factor, e.g. [factors] "beam.G" = { low = "40 kN", high = "80 kN" }'
@@ -226,12 +240,14 @@ def _factors(table: Any, base: Base) -> tuple[Factor, ...]:
                     f"factors.{show(key)}: sets the same value as factors.{show(taken[slot])}; give each value once"
                 )
             taken[slot] = key
-        out.append(read_factor(target, spec))
+        out.append(read_factor(target, spec, most_values=MAX_RUNS if method == "list" else MAX_LEVELS))
     return tuple(out)
 
 
 def _samples(data: dict[str, Any], method: str, factors: tuple[Factor, ...]) -> int:
     n = data.get("samples")
+    if method == "list":
+        return _list_rows(n, factors)
     if method == "grid":
         if n is not None:
             raise ConfigError(
@@ -247,6 +263,23 @@ def _samples(data: dict[str, Any], method: str, factors: tuple[Factor, ...]) -> 
     if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_RUNS:
         raise ConfigError(f"samples: expected a whole number from 1 to {MAX_RUNS}, got {show(n)}")
     return n
+
+
+def _list_rows(n: Any, factors: tuple[Factor, ...]) -> int:
+    """The runs of a ``list`` sweep: the rows of the factors' value lists, all of one length."""
+    if n is not None:
+        raise ConfigError('samples: a list sweep runs the rows of the factors\' values; leave samples out')
+    for f in factors:
+        if f.kind != "values":
+            raise ConfigError(f'factors.{show(f.key)}: a list sweep takes values = [...] for every factor, one per run')
+    first = factors[0]
+    for f in factors[1:]:
+        if len(f.values) != len(first.values):
+            raise ConfigError(
+                f"factors.{show(f.key)}: {len(f.values)} values, but factors.{show(first.key)} has "
+                f"{len(first.values)}; a list sweep needs one value per run in every factor"
+            )
+    return len(first.values)
 
 
 def _toml_inline(value: Any) -> str:
@@ -273,7 +306,10 @@ def resolved_text(sweep: Sweep) -> str:
     if sweep.base_path is not None:
         lines.append(f"base = {_toml_inline(str(sweep.base_path))}")
     lines.append(f"method = {_toml_inline(sweep.method)}")
-    lines.append(f"samples = {sweep.samples}" if sweep.method != "grid" else f"# samples: {sweep.samples} (the grid)")
+    if sweep.method in ("grid", "list"):
+        lines.append(f"# samples: {sweep.samples} (the {'grid' if sweep.method == 'grid' else 'rows of the lists'})")
+    else:
+        lines.append(f"samples = {sweep.samples}")
     lines.append(f"seed = {sweep.seed}")
     if sweep.keep != "none":
         lines.append(f"keep = {_toml_inline(sweep.keep)}")

@@ -33,6 +33,11 @@ SUMMARY_COLUMNS: tuple[tuple[str, str, str], ...] = (
     ("lambda", "float64", "structural parameter of Eq. 9 (two stages), null otherwise"),
     ("meets_condition", "bool", "meets lambda < -1 (two stages) or the generalised condition (N stages)"),
     ("plausible", "bool", "the run's self-check found nothing implausible"),
+    (
+        "envelope_margin",
+        "float64",
+        "the envelope criterion's margin [N] (docs/constraint.md section 11), from the system alone, not the run",
+    ),
     ("wall_time", "float64", "wall time of the run on its worker [s]"),
 )
 """The summary columns of a store row: name, Arrow type, meaning (units SI)."""
@@ -111,6 +116,7 @@ def _one(job: BatchJob, run: Run) -> dict[str, Any]:
         loaded = system_file_from_dict(apply(job.base, values))
     except (ConfigError, ValueError) as exc:
         return _row(run, job, "rejected", _first_line(exc))
+    margin = _envelope_margin(loaded.system)
     start = time.perf_counter()
     try:
         s = loaded.settings
@@ -121,10 +127,19 @@ def _one(job: BatchJob, run: Run) -> dict[str, Any]:
         return row
     row = _row(run, job, "ok", None)
     row.update(summary_fields(res.summary))
+    row["envelope_margin"] = margin
     row["wall_time"] = time.perf_counter() - start
     if job.keep == "all" or (job.keep == "faults" and row["overspeed_descent"]):
         row[TIMESERIES] = timeseries_bytes(res)
     return row
+
+
+def _envelope_margin(system: Any) -> float | None:
+    """The envelope's margin [N] of a run's system; None where it has no seated contact to judge."""
+    from dathc.model.envelope import envelope
+
+    m = envelope(system).margin
+    return None if math.isnan(m) else m
 
 
 def summary_fields(summary: dict[str, Any]) -> dict[str, Any]:

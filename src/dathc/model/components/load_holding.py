@@ -59,6 +59,15 @@ def opening_rate(kind: int, chi: float, p_c: float, p_v: float, p_pilot: float, 
 
 
 @njit(cache=True, error_model="numpy")
+def static_opening(kind: int, p_c: float, p_v: float, p_pilot: float, blk: NDArray[np.float64]) -> float:
+    """The opening [-] the valve settles to at steady pressures: Eq. 18 for the counterbalance valve,
+    the pilot-check law otherwise (arguments as :func:`opening_rate`)."""
+    if kind == 0:
+        return cbv.static_opening(p_c, p_pilot, blk[0], blk[1], blk[2])
+    return poc.static_opening(p_c, p_v, p_pilot, blk[0], blk[1], blk[2])
+
+
+@njit(cache=True, error_model="numpy")
 def valve_flow(chi: float, p_v: float, p_c: float, blk: NDArray[np.float64]) -> float:
     """Eq. 15 from valve port (``p_v``) to cylinder port (``p_c``) [m^3/s], for every kind."""
     return cbv.valve_flow(chi, p_v, p_c, blk[4], blk[5], blk[6], blk[7])

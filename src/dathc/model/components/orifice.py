@@ -36,6 +36,22 @@ def flow(K: float, dp: float, p_tr: float) -> float:
     return K * signed_sqrt(dp, p_tr)
 
 
+@njit(cache=True, error_model="numpy")
+def pressure_drop(K: float, q: float, p_tr: float) -> float:
+    """The pressure drop [Pa] at which :func:`flow` passes ``q`` [m^3/s]: its inverse.
+
+    ``(q/K)^2`` above the transition; below it the cubic ``x (5 - x^2)/4 = q / (K sqrt(p_tr))``,
+    ``x = dp/p_tr``, solved by Newton's method from ``x = 4 r / 5`` (monotone on [-1, 1]).
+    """
+    r = q / (K * math.sqrt(p_tr))
+    if abs(r) >= 1.0:
+        return math.copysign((q / K) ** 2, q)
+    x = 0.8 * r
+    for _ in range(30):
+        x -= (x * (5.0 - x * x) - 4.0 * r) / (5.0 - 3.0 * x * x)
+    return x * p_tr
+
+
 def coefficient_from_rating(q_rated: float, dp_rated: float) -> float:
     """Flow coefficient K [m^3/(s Pa^0.5)] of an edge that passes ``q_rated`` at ``dp_rated``."""
     return q_rated / math.sqrt(dp_rated)

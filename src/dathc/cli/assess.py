@@ -1,0 +1,102 @@
+"""``dathc assess``: one safety verdict for a rig, with the evidence behind it (docs/assess.md)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+EXAMPLE = """examples:
+  dathc assess rig.toml                      the verdict, the evidence and a 64-run Monte Carlo
+  dathc assess rig.toml --samples 0          no Monte Carlo: constraint, envelope and the nominal run
+  dathc assess --case 6 --load F3            one of the paper's designs under one of its loads
+  dathc init --uncertainty u.toml --rig rig.toml   write the default uncertainty ranges to edit
+  dathc assess rig.toml --uncertainty u.toml --samples 400 --json
+
+levels (the first that applies):
+  runs away          the nominal simulation shows an overspeed descent
+  at risk            the Monte Carlo finds runs that run away, or nothing proves the rig safe
+  safe by design     the constraint holds (lambda < -1; C1 < ... < CN for N stages)
+  safe for this rig  the constraint fails, the envelope's margin is positive over the whole
+                     retraction and the nominal simulation confirms it
+Exit status: 0 safe (either level), 1 at risk or runs away, 2 bad input."""
+
+
+def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = sub.add_parser(
+        "assess",
+        help="one safety verdict for a rig: constraint, envelope, simulation and Monte Carlo",
+        description="Assess the rig in SYSTEM.toml against overspeed descent: the design constraint "
+        "(lambda < -1), the envelope criterion (the paper's inequality (4) with this rig's load, friction, "
+        "weights and valve pressures at every angle, docs/constraint.md section 11), the nominal simulation, "
+        "and a Monte Carlo over what you do not know (--uncertainty; default ranges in docs/assess.md). "
+        "Prints one level and the evidence in words with numbers.",
+        epilog=EXAMPLE,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("system", type=Path, nargs="?", default=None, metavar="SYSTEM.toml", help="system file of the rig")
+    p.add_argument("--case", type=int, default=None, help="Table 3 case, 1-12 (instead of a system file)")
+    p.add_argument("--load", default=None, help="Table 4 load: F1, F2, F3 or F4 (with --case)")
+    p.add_argument("--uncertainty", type=Path, default=None, metavar="U.toml", help="uncertainty file")
+    p.add_argument("--samples", type=int, default=None, help="Monte Carlo runs (default: the file's, or 64; 0: none)")
+    p.add_argument("--jobs", type=int, default=None, help="local processes for the Monte Carlo (default: all cores)")
+    p.add_argument("--json", action="store_true", help="print everything as one JSON object (SI units)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from dathc.assess.uncertainty import monte_carlo, read_uncertainty
+    from dathc.assess.verdict import assess, to_dict
+    from dathc.simulation.run import simulate
+
+    if args.jobs is not None and args.jobs < 1:
+        raise ValueError(f"--jobs: {args.jobs} must be at least 1")
+    raw, name, loaded = _rig(args)
+    table = read_uncertainty(args.uncertainty, loaded, args.samples)
+    s = loaded.settings
+    res = simulate(loaded.system, rtol=s.rtol, dt_out=s.dt_out, t_end=s.t_end)
+    mc = monte_carlo(raw, table, jobs=args.jobs) if table["samples"] > 0 else None
+    a = assess(loaded.system, res.summary, mc)
+    if args.json:
+        print(json.dumps({"system": name, **to_dict(a)}, indent=2, default=_jsonable))
+    else:
+        print(_text(name, a))
+    return 0 if a.safe else 1
+
+
+def _rig(args: argparse.Namespace) -> tuple[dict[str, Any], str, Any]:
+    """The parsed system file of the rig, its name and the system as read: the file, or the paper's
+    case under a load."""
+    from dathc.assess.uncertainty import case_system
+    from dathc.io.config import load_system_file, system_file_from_dict
+    from dathc.io.tomlfile import read_toml
+    from dathc.model.tables import canonical_load, case
+
+    if args.system is not None:
+        if args.case is not None or args.load is not None:
+            raise ValueError("assess: give either SYSTEM.toml or --case and --load, not both")
+        loaded = load_system_file(args.system)
+        return read_toml(args.system, "system file", "dathc init rig.toml"), str(args.system), loaded
+    if args.case is None or args.load is None:
+        raise ValueError("assess: give a SYSTEM.toml file, or both --case and --load")
+    case(args.case)  # refuses a case outside 1-12 with its one line
+    load = canonical_load(args.load)
+    raw = case_system(args.case, load)
+    return raw, f"case {args.case} under {load}", system_file_from_dict(raw)
+
+
+def _jsonable(x: Any) -> Any:
+    if hasattr(x, "tolist"):
+        return x.tolist()
+    return str(x)
+
+
+def _text(path: str, a: Any) -> str:
+    from dathc.assess.words import evidence
+
+    lines = [f"{path}: {a.level.upper()}", f"  {a.why}"]
+    width = max(len(label) for label, _ in evidence(a))
+    for label, line in evidence(a):
+        lines.append(f"  {label:<{width}}  {line}")
+    return "\n".join(lines)

@@ -1,0 +1,268 @@
+"""Requests to library calls: diameters, a system file's text, the rig of a simulation.
+
+No physics and no rule of its own: values are read by :func:`dathc.units.parse_length` (the CLI's
+reader: mm unless a unit is given), diameters checked by :func:`dathc.model.nstage.validate_diameters`,
+system files by :func:`dathc.io.config.system_file_from_dict`; their one-line messages are passed on
+with the request field they concern (:class:`InputError`). Only the web's own limits
+(:mod:`dathc.web.limits`) are checked here. Nothing here reads or writes a file: a system file
+arrives as text, and a system file has no key that names a path.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import tomllib
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+from dathc.errors import ConfigError, DesignError, one_line
+from dathc.io.config import EXAMPLE_CASE, EXAMPLE_LOAD, SolverSettings, system_file_from_dict
+from dathc.model.nstage import validate_diameters
+from dathc.model.system import SystemParameters
+from dathc.model.tables import THREE_STAGE, canonical_load, cases
+from dathc.units import parse_length
+from dathc.web.limits import MAX_SAMPLES, MAX_SYSTEM_TEXT, T_END_MAX
+
+_NAMED = re.compile(r"^(d(\d+))(?: = |: )")
+_KEY = re.compile(r"^([A-Za-z_][\w.\[\]]*): ")
+
+
+class InputError(ConfigError):
+    """A bad request value: a one-line message and the request field it concerns.
+
+    Attributes
+    ----------
+    field : str
+        The request field, e.g. ``"diameters[2]"``, ``"system"``, ``"t_end"``.
+    key : str or None
+        For a system file, the key path the message names (``"cylinder.d4"``), where it names one.
+    """
+
+    def __init__(self, field: str, message: str, key: str | None = None) -> None:
+        super().__init__(one_line(message))
+        self.field = field
+        self.key = key
+
+
+def read_diameters(values: Sequence[Any]) -> tuple[float, ...]:
+    """2N diameters [m] from the request: numbers are mm, text may carry a unit (``"0.22 m"``).
+
+    Raises
+    ------
+    InputError
+        For the first value that does not read (field ``diameters[i]``), a count other than 4 to 12
+        (field ``diameters``) or the first diameter that breaks the nesting or the range.
+    """
+    names = [f"d{i + 1}" for i in range(len(values))]
+    out = []
+    for i, (name, value) in enumerate(zip(names, values, strict=True)):
+        if isinstance(value, str) and not value.strip():
+            raise InputError(f"diameters[{i}]", f'{name}: empty; give the diameter in mm (or with a unit, "220 mm")')
+        try:
+            out.append(parse_length(value, field=name))
+        except ConfigError as exc:
+            raise InputError(f"diameters[{i}]", str(exc)) from None
+    try:
+        validate_diameters(out)
+    except DesignError as exc:
+        msg = str(exc)
+        m = _NAMED.match(msg)
+        where = f"diameters[{int(m.group(2)) - 1}]" if m and int(m.group(2)) <= len(out) else "diameters"
+        raise InputError(where, msg) from None
+    return tuple(out)
+
+
+def parse_system_text(text: str) -> dict[str, Any]:
+    """A system file given as text, parsed; the messages of :func:`dathc.io.tomlfile.read_toml`
+    with ``system`` in place of the file name.
+
+    Raises
+    ------
+    InputError
+        Too long (:data:`~dathc.web.limits.MAX_SYSTEM_TEXT`), malformed TOML (with line and column),
+        nested too deeply, an integer with too many digits.
+    """
+    if len(text) > MAX_SYSTEM_TEXT:
+        raise InputError(
+            "system",
+            f"system: {len(text)} characters, at most {MAX_SYSTEM_TEXT} (a system file of `dathc init` has about 9000)",
+        )
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError("system", f"system: malformed TOML: {one_line(str(exc))}") from None
+    except RecursionError:
+        raise InputError("system", "system: malformed TOML: arrays or tables nested too deeply") from None
+    except ValueError as exc:
+        msg = "an integer has too many digits" if "digits" in str(exc) else one_line(str(exc))
+        raise InputError(
+            "system", f"system: malformed TOML: {msg}; write large values with an exponent and a unit"
+        ) from None
+
+
+@dataclass(frozen=True)
+class Rig:
+    """A validated erecting system to simulate.
+
+    Attributes
+    ----------
+    system : SystemParameters
+        The system, SI.
+    settings : SolverSettings
+        Solver settings (``t_end`` None: the end of the command).
+    origin : dict
+        The paper run it is (``{"case": 3, "load": "F1"}``, either part where known).
+    source : str
+        Where it came from, in words (for the resolved file's comment and the page).
+    """
+
+    system: SystemParameters
+    settings: SolverSettings
+    origin: dict[str, Any] = field(default_factory=dict)
+    source: str = ""
+
+    @property
+    def t_end(self) -> float:
+        """Stop time [s]: the settings' ``t_end``, else the end of the command."""
+        return self.system.command.t_end if self.settings.t_end is None else self.settings.t_end
+
+    @property
+    def samples(self) -> int:
+        """Output samples of the run."""
+        return int(self.t_end / self.settings.dt_out) + 1
+
+
+def _case_of(d: tuple[float, ...]) -> int | None:
+    """The Table 3 case with exactly these diameters, if any."""
+    return next((n for n, c in cases().items() if (c.d1, c.d2, c.d3, c.d4) == d), None)
+
+
+def paper_rig(diameters: tuple[float, ...], load: str) -> Rig:
+    """The paper's rig (Tables 1-4) with these diameters [m] and Table 4's ``load``; for three stages
+    the three-stage verification rig (:data:`dathc.model.tables.THREE_STAGE`, load F1 only).
+
+    Raises
+    ------
+    InputError
+        A load not in Table 4 (field ``load``), a three-stage rig under another load than F1, a
+        cylinder of four or more stages (no rig of the paper has one: give a system file).
+    """
+    from dathc.model.components.beam import BeamParameters
+    from dathc.model.components.cylinder import CylinderParameters
+    from dathc.model.tables import load_geometry
+
+    try:
+        name = canonical_load(load)
+    except ValueError as exc:
+        raise InputError("load", str(exc)) from None
+    n = len(diameters) // 2
+    try:
+        if n == 2:
+            sp = SystemParameters(
+                cylinder=CylinderParameters.two_stage(*diameters), beam=BeamParameters(**load_geometry(name))
+            )
+            case = _case_of(diameters)
+            origin: dict[str, Any] = {"case": case, "load": name} if case else {"load": name}
+            what = f"Table 3 case {case}" if case else "this cylinder"
+            return Rig(sp, SolverSettings(), origin, f"the paper's rig, {what}, load {name}")
+        if n == 3:
+            if name != THREE_STAGE.load:
+                raise InputError(
+                    "load",
+                    f"load: the three-stage rig carries load {THREE_STAGE.load} only (its barrel hinge is moved "
+                    f"for that beam); choose {THREE_STAGE.load}, or give a system file for another beam",
+                )
+            from dathc.paper import three_stage_system
+
+            sp = three_stage_system(diameters)
+            return Rig(sp, SolverSettings(), {"load": name}, "the three-stage rig, load F1")
+    except DesignError as exc:
+        raise InputError("diameters", str(exc)) from None
+    raise InputError(
+        "diameters",
+        f"diameters: the paper's rigs have two or three stages, this cylinder {n}; give a system file with its "
+        "strokes and masses to simulate it (its check needs none)",
+    )
+
+
+def file_rig(text: str) -> Rig:
+    """The rig a system file describes, given as text.
+
+    Raises
+    ------
+    InputError
+        Field ``system``: the message :func:`dathc.io.config.system_file_from_dict` gives the CLI
+        (``cylinder.d4: 250 mm must be smaller than ...``), with the key path it names.
+    """
+    data = parse_system_text(text)
+    try:
+        loaded = system_file_from_dict(data)
+    except RecursionError:
+        raise InputError("system", "system: the input is nested too deeply") from None
+    except ValueError as exc:  # ConfigError, and DesignError from a component
+        msg = one_line(str(exc).splitlines()[0] if str(exc).strip() else type(exc).__name__)
+        m = _KEY.match(msg)
+        raise InputError("system", msg, key=m.group(1) if m else None) from None
+    return Rig(loaded.system, loaded.settings, dict(loaded.origin), "a system file given to the web checker")
+
+
+def _within_limits(rig: Rig, t_end: float | None, from_file: bool) -> Rig:
+    """The rig with the request's ``t_end`` [s] (if given); its stop time and samples within the web's limits."""
+    if t_end is not None:
+        if isinstance(t_end, bool) or not isinstance(t_end, int | float) or not math.isfinite(t_end) or t_end <= 0:
+            raise InputError("t_end", f"t_end: {t_end!r} must be a finite time in s greater than zero")
+        rig = replace(rig, settings=replace(rig.settings, t_end=float(t_end)))
+        field_, name = "t_end", "t_end"
+    elif rig.settings.t_end is not None:
+        field_, name = "system", "solver.t_end"
+    else:
+        field_, name = ("system", "command.points") if from_file else ("t_end", "t_end")
+    if rig.t_end > T_END_MAX:
+        what = "the command ends at " if name == "command.points" else ""
+        raise InputError(
+            field_,
+            f"{name}: {what}{rig.t_end:g} s, longer than the web checker simulates (at most {T_END_MAX:g} s)",
+            key=name if field_ == "system" else None,
+        )
+    if rig.samples > MAX_SAMPLES:
+        dt = rig.settings.dt_out
+        raise InputError(
+            "system" if from_file else field_,
+            f"solver.dt_out: {dt:g} s over {rig.t_end:g} s gives {rig.samples} samples, at most {MAX_SAMPLES}; "
+            f"give a dt_out of at least {rig.t_end / (MAX_SAMPLES - 1):.3g} s or a shorter time",
+            key="solver.dt_out" if from_file else None,
+        )
+    return rig
+
+
+def build_rig(load: str | None, diameters: Sequence[Any] | None, system: str | None, t_end: float | None = None) -> Rig:
+    """The rig of a request: a system file's text, or the paper's rig with a load and diameters.
+
+    Parameters
+    ----------
+    load : str or None
+        Table 4 load (default F1); not with ``system``.
+    diameters : sequence or None
+        2N diameters (mm, or text with a unit); default Table 3's case 8; not with ``system``.
+    system : str or None
+        A system file's text (TOML).
+    t_end : float or None
+        Stop time [s]; default the file's ``[solver] t_end``, else the end of the command.
+
+    Raises
+    ------
+    InputError
+        One line naming the field and the rule.
+    """
+    if system is not None:
+        if load is not None or diameters is not None:
+            raise InputError("system", "system: give either a system file or the load and diameters, not both")
+        return _within_limits(file_rig(system), t_end, True)
+    if diameters is None:
+        c = cases()[EXAMPLE_CASE]
+        d: tuple[float, ...] = (c.d1, c.d2, c.d3, c.d4)
+    else:
+        d = read_diameters(diameters)
+    return _within_limits(paper_rig(d, EXAMPLE_LOAD if load is None else load), t_end, False)
