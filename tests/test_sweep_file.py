@@ -92,6 +92,19 @@ BAD = [
     ),
     ('base = "missing.toml"\n[factors]\n"beam.G" = { values = ["50 kN"] }', "base: "),
     ('[factors\n"beam.G" = 1', "malformed TOML"),
+    (
+        'method = "list"\n[factors]\n"beam.G" = { values = ["50 kN", "60 kN"] }\n'
+        '"pump.speed" = { values = ["1500 rpm"] }',
+        'factors."pump.speed": 1 values, but factors."beam.G" has 2; a list sweep needs one value per run',
+    ),
+    (
+        'method = "list"\nsamples = 2\n[factors]\n"beam.G" = { values = ["50 kN"] }',
+        "samples: a list sweep runs the rows",
+    ),
+    (
+        'method = "list"\n[factors]\n"beam.G" = { low = "40 kN", high = "80 kN" }',
+        'factors."beam.G": a list sweep takes values = [...] for every factor',
+    ),
 ]
 
 
@@ -175,6 +188,19 @@ def _write(tmp_path: Path, top: dict[str, str], factors: dict[str, dict[str, lis
     p = tmp_path / "sweep.toml"
     p.write_text("\n".join(lines) + "\n")
     return p
+
+
+def test_a_list_sweep_runs_its_rows(tmp_path: Path) -> None:
+    """method = "list": run i takes value i of every factor, and its resolved file gives the same plan."""
+    p = tmp_path / "s.toml"
+    p.write_text('method = "list"\n[factors]\n"beam.G" = { values = ["50 kN", "60 kN", "70 kN"] }\n'
+                 '"cylinder.d4" = { values = ["70 mm", "80 mm", "90 mm"] }\n')  # fmt: skip
+    sweep = load_sweep(p)
+    plan = make_plan(sweep)
+    assert sweep.samples == 3 and [r.values for r in plan] == [(5e4, 0.07), (6e4, 0.08), (7e4, 0.09)]
+    again = tmp_path / "again.toml"
+    again.write_text(resolved_text(sweep))
+    assert [r.run_id for r in make_plan(load_sweep(again))] == [r.run_id for r in plan]
 
 
 def test_the_resolved_file_gives_the_same_plan(tmp_path: Path) -> None:

@@ -127,6 +127,7 @@ def test_a_simulation_is_the_clis_run_with_its_files(client: TestClient) -> None
     assert [e["kind"] for e in res["events"]] == [e.kind for e in expected.events]
     assert res["summary"]["onset_time"] == pytest.approx(expected.summary["onset_time"])
     assert res["headline"].startswith("OVERSPEED DESCENT")
+    assert res["level"]["level"] == "runs away" and res["level"]["safe"] is False and res["level"]["evidence"]
     series = res["series"]
     assert {"t", "x1", "x2", "v1", "v2", "phi", "p1", "p2", "margin4"} <= set(series)
     assert 100 < len(series["t"]) <= 2 * limits.PLOT_POINTS and res["samples"] == len(expected.data["t"])

@@ -42,7 +42,42 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--samples", type=int, default=None, help="Monte Carlo runs (default: the file's, or 64; 0: none)")
     p.add_argument("--jobs", type=int, default=None, help="local processes for the Monte Carlo (default: all cores)")
     p.add_argument("--json", action="store_true", help="print everything as one JSON object (SI units)")
+    g = p.add_argument_group("the envelope's proof at scale (docs/constraint.md section 11.6)")
+    g.add_argument("--proof", type=Path, default=None, metavar="DIR", help="run the proof into DIR (resumable)")
+    g.add_argument("--designs", type=int, default=10_000, help="designs of the sample, each under F1-F4")
+    g.add_argument("--seed", type=int, default=1, help="seed of the sample")
+    g.add_argument("--holdout-designs", type=int, default=2_500, help="designs of the held-out sample (0: none)")
+    g.add_argument("--holdout-seed", type=int, default=2, help="seed of the held-out sample")
     p.set_defaults(func=run)
+
+
+def _proof(args: argparse.Namespace) -> int:
+    """Run the proof's samples (``DIR/main``, ``DIR/holdout``) and write ``DIR/proof.md`` with its figures."""
+    from dathc.assess.proof import compare
+    from dathc.assess.proof import run as run_proof
+    from dathc.report.proof_report import write_proof_report
+
+    if args.system is not None or args.case is not None:
+        raise ValueError("assess: --proof runs its own designs; leave out SYSTEM.toml and --case")
+    for name in ("designs", "holdout_designs"):
+        if getattr(args, name) < (1 if name == "designs" else 0):
+            raise ValueError(f"--{name.replace('_', '-')}: {getattr(args, name)} is too few")
+    samples = [(f"Sample: {args.designs} designs, seed {args.seed}", ("main", args.designs, args.seed))]
+    if args.holdout_designs:
+        samples.append(
+            (f"Held out: {args.holdout_designs} designs, seed {args.holdout_seed}",
+             ("holdout", args.holdout_designs, args.holdout_seed))
+        )  # fmt: skip
+    frames = []
+    for label, (sub, n, seed) in samples:
+        frame = run_proof(n, seed, args.proof / sub, jobs=args.jobs)
+        frames.append((label, frame))
+        env = compare(frame)["envelope"]
+        print(f"{label}: {env.total} erected runs, envelope false safe {env.safe_fault}, "
+              f"false unsafe {env.unsafe_safe}")  # fmt: skip
+    paths = write_proof_report(args.proof, frames)
+    print(f"report: {paths['md']} (and {paths['html'].name}, {len(paths) - 2} figures)")
+    return 0
 
 
 def run(args: argparse.Namespace) -> int:
@@ -52,6 +87,8 @@ def run(args: argparse.Namespace) -> int:
 
     if args.jobs is not None and args.jobs < 1:
         raise ValueError(f"--jobs: {args.jobs} must be at least 1")
+    if args.proof is not None:
+        return _proof(args)
     raw, name, loaded = _rig(args)
     table = read_uncertainty(args.uncertainty, loaded, args.samples)
     s = loaded.settings

@@ -118,7 +118,9 @@ def _least(v: Any) -> str:
 def _legend(names: list[str], objective: str, req: Any, wide: bool, show_fails: bool) -> str:
     n, lambda_max = req.n_stages, req.constraint.lambda_max
     parts = [_lb().OBJECTIVE_LEGEND[objective]]
-    if n == 2:
+    if n == 2 and req.constraint.overspeed == "envelope":
+        parts.append("lambda: structural parameter (Eq. 9), shown only: the envelope rule decides (float check)")
+    elif n == 2:
         parts.append(f"lambda: structural parameter (Eq. 9), must be < {lambda_max:g}")
     else:
         parts += [
@@ -158,9 +160,9 @@ def _lead(v: Any) -> list[str]:
 def _constraint_cell(v: Any) -> str:
     if v.n_stages > 2:
         return _pair_cell(v)
-    lam = next(c for c in v.checks if c.name == "lambda")
+    lam = next((c for c in v.checks if c.name == "lambda"), None)
     cell = f"{v.metrics['lambda']:+.2f}"
-    return cell if lam.passed else f"[bold red]{cell}[/]"
+    return cell if lam is None or lam.passed else f"[bold red]{cell}[/]"  # no lambda check: the envelope rule
 
 
 def _table(title: str, verdicts: list[Any], objective: str, req: Any, show_fails: bool, wide: bool = False) -> None:

@@ -23,6 +23,11 @@ def two_stage_detail(name: str, r: dict[str, float], req: Requirements, load: ck
     deg = math.degrees
     if name == "lambda":
         return f"lambda = {r['lambda']:.3f}, must be < {req.constraint.lambda_max:.2f}"
+    if name == "float":
+        if math.isnan(r["float_force"]):
+            return "not evaluated: the design fails another check"
+        state = "no stage can leave its seat" if r["float_force"] > 0 else "a seat can open"
+        return f"envelope: smallest contact force of the retraction {r['float_force'] * kN:+.1f} kN: {state}"
     if name == "annulus":
         return (
             f"S4 - S2 = {r['S4'] * cm2:.1f} - {r['S2'] * cm2:.1f} = {r['annulus'] * cm2:+.1f} cm^2, "

@@ -191,10 +191,12 @@ class BucklingSection(_Section):
 
 class ConstraintSection(_Section):
     """Overspeed constraint: ``lambda < lambda_max`` (at most -1) and ``S4 - S2 > annulus_margin_min``
-    [m^2] in [0, 10000] cm^2."""
+    [m^2] in [0, 10000] cm^2; or, with ``overspeed = "envelope"`` (two stages), the envelope criterion on
+    the requirements' rig instead (:mod:`dathc.design.float_check`)."""
 
     lambda_max: Annotated[float, _own("constraint.lambda_max")] = -1.0
     annulus_margin_min: Annotated[float, _own("constraint.annulus_margin_min")] = 0.0
+    overspeed: Literal["constraint", "envelope"] = "constraint"
 
 
 class ObjectiveSection(_Section):

@@ -226,7 +226,8 @@ class Screen:
     def passes(self, name: str) -> NDArray[np.bool_]:
         """Boolean mask: candidates that pass check ``name``."""
         spec = next(c for c in self.checks if c.name == name)
-        return _passes(spec, self.columns[f"margin_{name}"])
+        m = self.columns[f"margin_{name}"]
+        return _passes(spec, m) | np.isnan(m)  # NaN: not evaluated (the float check, dathc.design.float_check)
 
     @property
     def n_failed(self) -> NDArray[np.int64]:
@@ -245,7 +246,7 @@ class Screen:
         """Sum of the failed checks' margins below zero [-]: how far a design is from feasible."""
         if len(self) == 0:
             return np.zeros(0)
-        m = np.stack([np.minimum(self.columns[f"margin_{n}"], 0.0) for n in self.check_names])
+        m = np.stack([np.fmin(self.columns[f"margin_{n}"], 0.0) for n in self.check_names])
         return np.asarray(-np.sum(m, axis=0), dtype=float)
 
     def ranked(self, objective: str | None = None) -> NDArray[np.int64]:
@@ -336,13 +337,23 @@ def screen(req: Requirements, *diameters: Any, near: int | None = None) -> Scree
     if diameters and len(diameters) != 2 * n:
         raise ValueError(f"diameters: expected {2 * n} arrays (d1 .. d{2 * n}) for {n} stages, got {len(diameters)}")
     if isinstance(req, StageRequirements):
+        if req.constraint.overspeed == "envelope":
+            raise DesignError(
+                f'constraint.overspeed: "envelope" takes two stages (stages = {n}); use "constraint", and '
+                "`dathc assess` on the rig of a chosen design"
+            )
         return _stage_screen(req, diameters, near)
     if not diameters:
         arrays = candidates(req.walls.tube_min)
     else:
         arrays = tuple(np.atleast_1d(np.asarray(v, dtype=float)) for v in diameters)  # type: ignore[assignment]
     load = ck.load_case(req.beam_parameters(), req.stroke.x1max)
-    return Screen(requirements=req, load=load, columns=_evaluate(req, load, *arrays))
+    s = Screen(requirements=req, load=load, columns=_evaluate(req, load, *arrays))
+    if req.constraint.overspeed == "envelope":
+        from dathc.design.float_check import with_envelope
+
+        return with_envelope(req, s)
+    return s
 
 
 def why(req: Requirements, *diameters: float) -> DesignVerdict:

@@ -232,12 +232,13 @@ def verify(
         results = [f.result() for f in futures]
     out = []
     for v, r, sp in zip(verdicts, results, rigs, strict=True):
-        lam = next(c for c in v.checks if c.name == "lambda")
+        lam = next((c for c in v.checks if c.name == "lambda"), None)
+        meets = lam.passed if lam is not None else bool(v.metrics["margin_lambda"] > 0)  # envelope rule
         out.append(
             Verification(
                 v.diameters,
                 screen_feasible=v.feasible,
-                screen_constraint=lam.passed,
+                screen_constraint=meets,
                 erected=r.get("erected"),
                 overspeed_descent=r.get("overspeed_descent"),
                 max_angle_deg=r.get("max_angle_deg"),

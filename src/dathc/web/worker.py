@@ -118,6 +118,8 @@ def run_simulation(
 
 def _answer(res: Any, system: SystemParameters, points: int) -> dict[str, Any]:
     """The page's answer for a run: verdict, events, the series decimated to about ``points`` samples."""
+    from dathc.assess.verdict import assess
+    from dathc.assess.words import evidence
     from dathc.io.rundir import run_summary, to_json
     from dathc.report.explain import explain_result
     from dathc.simulation.result import columns
@@ -128,8 +130,10 @@ def _answer(res: Any, system: SystemParameters, points: int) -> dict[str, Any]:
     data = {name: np.asarray(res.data[name], dtype=float) for name, _, _ in spec if name in res.data}
     idx = decimate(data, points)
     summary = json.loads(to_json(run_summary(res)))
+    a = assess(system, res.summary)
     return {
         "headline": headline(res.summary),
+        "level": {"level": a.level, "safe": a.safe, "why": a.why, "evidence": [line for _, line in evidence(a)]},
         "explain": explain_result(res),
         "summary": summary,
         "events": summary.pop("events"),

@@ -153,6 +153,10 @@
     const headline = $("headline");
     headline.className = `headline ${bad ? "bad" : r.summary.erected === false ? "" : "good"}`;
     headline.textContent = r.headline;
+    const level = $("level");
+    level.className = `level ${r.level.safe ? "good" : "bad"}`;
+    level.textContent = `${r.level.level.toUpperCase()}: ${r.level.why}`;
+    level.title = r.level.evidence.join("\n");
     $("events").replaceChildren(
       ...r.events.map((e) => {
         const li = document.createElement("li");

@@ -1,0 +1,170 @@
+"""The envelope's proof report: confusion matrices of lambda < -1 and of the envelope against the
+simulation, the counterexamples, and the safety maps (``dathc assess --proof``).
+
+Figures are :class:`matplotlib.figure.Figure` objects built directly (never pyplot). The page is
+written as ``proof.md`` (figures beside it as PNG) and ``proof.html`` (self-contained).
+"""
+
+from __future__ import annotations
+
+import html as _html
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from dathc.assess.proof import Confusion, compare
+from dathc.report.sweep_report import _png
+
+_CSS = (
+    "body{font-family:sans-serif;max-width:60em;margin:2em auto;padding:0 1em}"
+    "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:.2em .6em;text-align:right}"
+    "th{background:#f3f3f3}img{max-width:100%}"
+)
+
+
+def _erected(frame: Any) -> Any:
+    ok = frame[frame["status"] == "ok"]
+    return ok[ok["erected"].astype(bool) & ok["envelope_margin"].notna()]
+
+
+def safety_map(frame: Any) -> Any:
+    """The simulated verdict against lambda and the envelope margin: each erected run a point."""
+    from matplotlib.figure import Figure
+
+    e = _erected(frame)
+    fault = e["overspeed_descent"].astype(bool).to_numpy()
+    lam, margin = e["lambda"].to_numpy(), e["envelope_margin"].to_numpy() / 1e3
+    fig = Figure(figsize=(7.5, 5.0), layout="constrained")
+    ax = fig.add_subplot()
+    ax.scatter(lam[~fault], margin[~fault], s=6, c="#2a7", alpha=0.5, label="simulation: safe", lw=0)
+    ax.scatter(lam[fault], margin[fault], s=6, c="#c33", alpha=0.5, label="simulation: overspeed descent", lw=0)
+    ax.axvline(-1.0, color="k", lw=0.8, ls="--")
+    ax.axhline(0.0, color="k", lw=0.8)
+    ax.set_yscale("symlog", linthresh=10.0)
+    ax.set_xlabel("lambda (Eq. 9): the constraint holds left of -1")
+    ax.set_ylabel("envelope margin [kN]: cannot float above 0")
+    ax.set_title("The safety map: every erected run of the sample")
+    ax.legend(loc="lower left", markerscale=3)
+    return fig
+
+
+def fault_rate_figure(frame: Any, width: float = 0.25) -> Any:
+    """Share of erected runs with an overspeed descent in bins of lambda, and the envelope's calls."""
+    from matplotlib.figure import Figure
+
+    e = _erected(frame)
+    lam = e["lambda"].to_numpy()
+    fault = e["overspeed_descent"].astype(bool).to_numpy()
+    unsafe = (e["envelope_margin"] <= 0).to_numpy()
+    edges = np.arange(math.floor(lam.min() / width) * width, lam.max() + width, width)
+    idx = np.clip(np.digitize(lam, edges) - 1, 0, len(edges) - 2)
+    centres = 0.5 * (edges[:-1] + edges[1:])
+    n = np.bincount(idx, minlength=len(centres)).astype(float)
+    with np.errstate(invalid="ignore"):
+        sim = np.bincount(idx, weights=fault, minlength=len(centres)) / n
+        env = np.bincount(idx, weights=unsafe, minlength=len(centres)) / n
+    fig = Figure(figsize=(7.5, 4.0), layout="constrained")
+    ax = fig.add_subplot()
+    ax.bar(centres, sim, width=0.9 * width, color="#c33", alpha=0.6, label="simulation: share that ran away")
+    ax.plot(centres, env, "ko-", ms=3, lw=1, label="envelope: share called 'can float'")
+    ax.axvline(-1.0, color="k", lw=0.8, ls="--")
+    ax.set_xlabel("lambda (Eq. 9)")
+    ax.set_ylabel("share of the erected runs")
+    ax.set_ylim(0, 1.05)
+    ax.legend(loc="upper left")
+    return fig
+
+
+def _table(name: str, c: Confusion) -> list[str]:
+    return [
+        f"| {name} | {c.safe_safe} | {c.safe_fault} | {c.unsafe_safe} | {c.unsafe_fault} | {c.total} |",
+    ]
+
+
+HEAD = (
+    "| criterion | safe, simulation safe | safe, simulation runs away (false safe) | unsafe, simulation safe "
+    "(false unsafe) | unsafe, simulation runs away | runs |"
+)
+
+
+def summary_lines(label: str, frame: Any) -> list[str]:
+    """The Markdown of one sample: counts, the two confusion matrices and the false-safe runs."""
+    r = compare(frame)
+    lam, env = r["lambda"], r["envelope"]
+    share = env.unsafe_safe / lam.unsafe_safe if lam.unsafe_safe else math.nan
+    lines = [
+        f"### {label}",
+        "",
+        f"{r['runs']} runs, {r['ok']} finished, {r['erected']} erected (compared), {r['faults']} of them ran away.",
+        "",
+        HEAD,
+        "|---|---|---|---|---|---|",
+        *_table("lambda < -1", lam),
+        *_table("envelope margin > 0", env),
+        "",
+        f"The envelope has {env.safe_fault} false 'safe' ({100 * env.safe_fault / max(env.total, 1):.2f} % of the "
+        f"runs) and {env.unsafe_safe} false 'unsafe', {100 * share:.1f} % of lambda's {lam.unsafe_safe}.",
+        "",
+    ]
+    fs = r["false_safe"]
+    if len(fs):
+        cols = ["cylinder.d1", "cylinder.d2", "cylinder.d3", "cylinder.d4", "beam.G", "lambda", "envelope_margin"]
+        lines += ["False 'safe' runs of the envelope:", ""]
+        lines += [
+            "| sample | d1-d4 [mm] | G [kN] | lambda | margin [kN] | onset [s] | reversal [mm] |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for _, row in fs.iterrows():
+            d = "/".join(f"{row[c] * 1e3:g}" for c in cols[:4])
+            lines.append(
+                f"| {int(row['sample'])} | {d} | {row['beam.G'] / 1e3:.1f} | {row['lambda']:.2f} | "
+                f"{row['envelope_margin'] / 1e3:+.1f} | {row['onset_time']:.2f} | "
+                f"{row['reversal_distance'] * 1e3:.1f} |"
+            )
+        lines.append("")
+    return lines
+
+
+def write_proof_report(out: str | Path, samples: list[tuple[str, Any]]) -> dict[str, Path]:
+    """Write ``proof.md``, ``proof.html`` and the figures of the first sample into ``out``.
+
+    ``samples`` are ``(label, results frame)`` pairs, the drawn sample first, then any held out.
+    """
+    from dathc.simulation.plot_common import save_figure
+
+    root = Path(out)
+    md = ["# The envelope criterion against the simulation", ""]
+    for label, frame in samples:
+        md += summary_lines(label, frame)
+    frame = samples[0][1]
+    figs = {"safety-map": safety_map(frame), "fault-rate": fault_rate_figure(frame)}
+    paths = {name: save_figure(fig, root / f"{name}.png") for name, fig in figs.items()}
+    md += [f"![{name}]({name}.png)" for name in paths] + [""]
+    md_path = _write_ours(root / "proof.md", "\n".join(md) + "\n")
+    body = [f"<pre>{_html.escape(chr(10).join(md[:-len(paths) - 1]))}</pre>"]
+    body += [f'<img alt="{n}" src="data:image/png;base64,{_png(f)}">' for n, f in figs.items()]
+    html_path = _write_ours(
+        root / "proof.html",
+        f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{TITLE}</title><style>{_CSS}</style>"
+        "</head><body>" + "\n".join(body) + "</body></html>\n",
+    )
+    return {"md": md_path, "html": html_path, **paths}
+
+
+TITLE = "dathc envelope proof"
+
+
+def _write_ours(path: Path, text: str) -> Path:
+    """Write a page of this report: a new file, or one this report wrote before (it names the report);
+    any other file of that name is the user's and is refused."""
+    from dathc.errors import OutputError
+    from dathc.safefile import atomic_write
+
+    if path.exists():
+        head = path.read_text(encoding="utf-8", errors="replace")[:200]
+        if TITLE not in head and "# The envelope criterion against the simulation" not in head:
+            raise OutputError(f"{path}: exists and was not written by dathc assess --proof; choose another --proof")
+    atomic_write(path, lambda p: p.write_text(text, encoding="utf-8"))
+    return path
