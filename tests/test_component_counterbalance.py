@@ -175,3 +175,41 @@ def test_validation_names_the_field(kw: dict[str, float], match: str) -> None:
 def test_frozen() -> None:
     with pytest.raises(dataclasses.FrozenInstanceError):
         CounterbalanceParameters().kappa = 1.0  # type: ignore[misc]
+
+
+def test_step_response_of_the_opening_is_the_hand_calculated_lag() -> None:
+    """A pilot step from 0 to 2.35 MPa at p_1 = 15 MPa (static opening 0.5): Eq. 18 through its lag gives
+    chi(t) = 0.5 (1 - exp(-t / tau_m)); 0.316 at t = tau_m, 0.475 at 3 tau_m (integrated with scipy)."""
+    from scipy.integrate import solve_ivp
+
+    tau = CounterbalanceParameters().tau_m
+    sol = solve_ivp(
+        lambda t, y: [opening_rate(y[0], 15e6, 2.35e6, P_MK, DP_OPEN, KAPPA, tau)],
+        (0.0, 3 * tau), [0.0], t_eval=[tau, 3 * tau], rtol=1e-10, atol=1e-12,
+    )  # fmt: skip
+    assert sol.y[0] == pytest.approx([0.5 * (1 - math.exp(-1)), 0.5 * (1 - math.exp(-3))], rel=1e-7)
+
+
+def test_relief_function_holds_a_slowly_pushed_blocked_cylinder_at_the_setting() -> None:
+    """The relief function, quasi-statically: a blocked cap chamber (1 L of oil, beta = 1.5 GPa, no pilot,
+    port at tank) pushed by the load at 0.2 L/min. The valve opens on the load pressure alone (Eq. 18 with
+    p_B = 0) and holds p_1 where it passes the flow: p_1 = p_mk + dp_open chi with
+    chi = q / (K_m sqrt(p_1)), by hand 21.0016 MPa; the simulated pressure settles there and never
+    passes the setting by more than the lag's overshoot, tau_m times the rate of rise (here 5 MPa/s)."""
+    from scipy.integrate import solve_ivp
+    from scipy.optimize import brentq
+
+    beta, V, q_in = 1.5e9, 1e-3, 0.2 * LPM
+    tau = CounterbalanceParameters().tau_m
+
+    def rhs(t: float, y: list[float]) -> list[float]:
+        p, c = y
+        out = -q(c, 0.0, p)  # flow out of the chamber to the port
+        return [beta / V * (q_in - out), opening_rate(c, p, 0.0, P_MK, DP_OPEN, KAPPA, tau)]
+
+    sol = solve_ivp(rhs, (0.0, 60.0), [20e6, 0.0], method="LSODA", rtol=1e-9, atol=[1.0, 1e-12], max_step=0.01)
+    hand = brentq(lambda p: p - P_MK - DP_OPEN * q_in / (K_M * math.sqrt(p)), P_MK, P_MMAX)
+    assert hand == pytest.approx(21.0016e6, rel=1e-5)
+    assert sol.y[0, -1] == pytest.approx(hand, rel=1e-4)
+    rise = beta / V * q_in  # [Pa/s] while the valve is shut
+    assert sol.y[0].max() < P_MK + 1.2 * tau * rise

@@ -57,6 +57,18 @@ def test_the_table_puts_each_design_under_four_loads_with_drawn_factors() -> Non
         assert v.min() >= low and v.max() <= high and v.std() > 0.2 * (high - low), key
 
 
+def test_three_stage_pool_and_draw() -> None:
+    from dathc.assess import proof3
+
+    pool = proof3.valid_designs()
+    good = proof3.meets(pool)
+    assert len(pool) > 1000 and 50 < good.sum() < len(pool)
+    d = proof3.draw_designs(200, seed=3)
+    assert proof3.meets(d).sum() == 100  # half meet C1 < C2 < C3, half break it
+    table = proof3.sweep_table(d[:5], seed=3)
+    assert len(table["cylinder.diameters[5]"]) == 20 and len(set(table["beam.x_o1"])) == 1  # the moved hinge
+
+
 def test_confusion_counts() -> None:
     c = confusion([True, True, False, False, False], [False, True, False, True, True])
     assert (c.safe_safe, c.safe_fault, c.unsafe_safe, c.unsafe_fault, c.total) == (1, 1, 1, 2, 5)
@@ -67,7 +79,7 @@ def test_short_proof_end_to_end(tmp_path: Path) -> None:
     calls at most as many safe runs unsafe as lambda < -1, the report names both samples."""
     r = subprocess.run(
         [sys.executable, "-m", "dathc", "assess", "--proof", str(tmp_path / "p"), "--designs", "6",
-         "--holdout-designs", "2", "--jobs", "2"],
+         "--holdout-designs", "2", "--three-designs", "2", "--three-holdout-designs", "0", "--jobs", "2"],
         capture_output=True, text=True, timeout=600,
     )  # fmt: skip
     assert r.returncode == 0, r.stderr
@@ -78,11 +90,14 @@ def test_short_proof_end_to_end(tmp_path: Path) -> None:
     res = compare(frame)
     assert res["envelope"].unsafe_safe <= res["lambda"].unsafe_safe and res["lambda"].safe_fault == 0
     text = (tmp_path / "p" / "proof.md").read_text()
-    assert "### Sample: 6 designs, seed 1" in text and "### Held out: 2 designs, seed 2" in text
+    assert "### Two stages: 6 designs, seed 1" in text and "### Two stages, held out: 2 designs, seed 2" in text
+    assert "### Three stages: 2 designs, seed 3" in text and "held out: 0" not in text
+    three = load(tmp_path / "p" / "three" / "store")
+    assert len(three) == 8 and three["lambda"].isna().all() and three["envelope_margin"].notna().all()
     assert (tmp_path / "p" / "safety-map.png").stat().st_size > 10_000
     again = subprocess.run(
         [sys.executable, "-m", "dathc", "assess", "--proof", str(tmp_path / "p"), "--designs", "6",
-         "--holdout-designs", "2"],
+         "--holdout-designs", "2", "--three-designs", "2", "--three-holdout-designs", "0"],
         capture_output=True, text=True, timeout=600,
     )  # fmt: skip
     assert again.returncode == 0 and len(load(tmp_path / "p" / "main" / "store")) == 24  # resumed, nothing doubled

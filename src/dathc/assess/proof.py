@@ -127,21 +127,24 @@ def sweep_table(designs: NDArray[np.float64], seed: int) -> dict[str, list[float
     return table
 
 
-def sweep_text(table: dict[str, list[float]]) -> str:
-    """A ``method = "list"`` sweep file of the paper's rig with these values."""
+def sweep_text(table: dict[str, list[float]], base: str | None = None) -> str:
+    """A ``method = "list"`` sweep file with these values: of the paper's rig with the doubled command, or
+    of the system file ``base`` (relative to the sweep file) with its own command."""
     from dathc.sweep.keys import parse_key
     from dathc.units import format_value
 
-    lines = [
-        "# The envelope's proof sample (dathc.assess.proof): one run per row of the lists.",
-        'method = "list"',
-        "",
-        "[scenario]",
-        f't_end = "{T_END:g} s"',
-        f"command = [[0, 1.0], [{EXTEND_TIME:g}, 1.0], [{EXTEND_TIME:g}, {RETRACT:g}], [{T_END:g}, {RETRACT:g}]]",
-        "",
-        "[factors]",
-    ]
+    lines = ["# The envelope's proof sample (dathc.assess.proof): one run per row of the lists."]
+    if base is not None:
+        lines.append(f'base = "{base}"')
+    lines += ['method = "list"', ""]
+    if base is None:
+        lines += [
+            "[scenario]",
+            f't_end = "{T_END:g} s"',
+            f"command = [[0, 1.0], [{EXTEND_TIME:g}, 1.0], [{EXTEND_TIME:g}, {RETRACT:g}], [{T_END:g}, {RETRACT:g}]]",
+            "",
+        ]
+    lines.append("[factors]")
     for key, values in table.items():
         spec = parse_key(key).spec
         shown = ", ".join(f'"{format_value(v, spec)}"' for v in values)
@@ -191,7 +194,7 @@ def compare(frame: Any) -> dict[str, Any]:
     ok = frame[frame["status"] == "ok"]
     erected = ok[ok["erected"].astype(bool) & ok["envelope_margin"].notna()]
     fault = erected["overspeed_descent"].astype(bool).to_numpy()
-    lam_safe = (erected["lambda"] < -1.0).to_numpy()
+    lam_safe = erected["meets_condition"].astype(bool).to_numpy()  # lambda < -1; C1 < ... < CN for N stages
     env_safe = (erected["envelope_margin"] > 0.0).to_numpy()
     return {
         "runs": int(len(frame)),
@@ -208,7 +211,6 @@ def run(designs: int, seed: int, out: str | os.PathLike[str], *, jobs: int | Non
     """Draw a sample, write its sweep file into ``out`` (a new or resumed directory) and run it into
     ``out/store``; return the store's results."""
     from dathc.safefile import write_new
-    from dathc.sweep import run as run_sweep
 
     root = Path(out)
     root.mkdir(parents=True, exist_ok=True)
@@ -219,7 +221,19 @@ def run(designs: int, seed: int, out: str | os.PathLike[str], *, jobs: int | Non
             raise FileExistsError(f"{sweep_file}: holds another sample; give a new --out")
     else:
         write_new(sweep_file, text)
-    return run_sweep(sweep_file, root / "store", jobs=jobs)
+    return finished_or_run(sweep_file, root / "store", 4 * designs, jobs)
+
+
+def finished_or_run(sweep_file: Path, store: Path, rows: int, jobs: int | None) -> Any:
+    """The store's results when it holds all ``rows`` runs of this sweep file already, else run (resume) it."""
+    from dathc.sweep import load
+    from dathc.sweep import run as run_sweep
+
+    if (store / "results").is_dir():
+        frame = load(store)
+        if len(frame) == rows and frame["sample"].nunique() == rows:
+            return frame
+    return run_sweep(sweep_file, store, jobs=jobs)
 
 
 def lambdas(d1: Any, d2: Any, d3: Any, d4: Any) -> NDArray[np.float64]:

@@ -48,6 +48,8 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     g.add_argument("--seed", type=int, default=1, help="seed of the sample")
     g.add_argument("--holdout-designs", type=int, default=2_500, help="designs of the held-out sample (0: none)")
     g.add_argument("--holdout-seed", type=int, default=2, help="seed of the held-out sample")
+    g.add_argument("--three-designs", type=int, default=1_500, help="three-stage designs, each under F1-F4 (0: none)")
+    g.add_argument("--three-holdout-designs", type=int, default=500, help="three-stage held-out designs (0: none)")
     p.set_defaults(func=run)
 
 
@@ -59,18 +61,22 @@ def _proof(args: argparse.Namespace) -> int:
 
     if args.system is not None or args.case is not None:
         raise ValueError("assess: --proof runs its own designs; leave out SYSTEM.toml and --case")
-    for name in ("designs", "holdout_designs"):
+    for name in ("designs", "holdout_designs", "three_designs", "three_holdout_designs"):
         if getattr(args, name) < (1 if name == "designs" else 0):
             raise ValueError(f"--{name.replace('_', '-')}: {getattr(args, name)} is too few")
-    samples = [(f"Sample: {args.designs} designs, seed {args.seed}", ("main", args.designs, args.seed))]
-    if args.holdout_designs:
-        samples.append(
-            (f"Held out: {args.holdout_designs} designs, seed {args.holdout_seed}",
-             ("holdout", args.holdout_designs, args.holdout_seed))
-        )  # fmt: skip
+    from dathc.assess import proof3
+
+    samples = [(f"Two stages: {args.designs} designs, seed {args.seed}", ("main", args.designs, args.seed, 2))]
+    wanted = [
+        ("Two stages, held out", "holdout", args.holdout_designs, args.holdout_seed, 2),
+        ("Three stages", "three", args.three_designs, 3, 3),
+        ("Three stages, held out", "three-holdout", args.three_holdout_designs, 4, 3),
+    ]
+    samples += [(f"{t}: {n} designs, seed {seed}", (sub, n, seed, k)) for t, sub, n, seed, k in wanted if n > 0]
     frames = []
-    for label, (sub, n, seed) in samples:
-        frame = run_proof(n, seed, args.proof / sub, jobs=args.jobs)
+    for label, (sub, n, seed, stages) in samples:
+        runner = run_proof if stages == 2 else proof3.run
+        frame = runner(n, seed, args.proof / sub, jobs=args.jobs)
         frames.append((label, frame))
         env = compare(frame)["envelope"]
         print(f"{label}: {env.total} erected runs, envelope false safe {env.safe_fault}, "

@@ -83,6 +83,9 @@ def _table(name: str, c: Confusion) -> list[str]:
     ]
 
 
+MAX_LISTED = 25
+"""False 'safe' runs listed per sample, the largest margins first."""
+
 HEAD = (
     "| criterion | safe, simulation safe | safe, simulation runs away (false safe) | unsafe, simulation safe "
     "(false unsafe) | unsafe, simulation runs away | runs |"
@@ -110,21 +113,42 @@ def summary_lines(label: str, frame: Any) -> list[str]:
     ]
     fs = r["false_safe"]
     if len(fs):
-        cols = ["cylinder.d1", "cylinder.d2", "cylinder.d3", "cylinder.d4", "beam.G", "lambda", "envelope_margin"]
+        cols = [c for c in fs.columns if c.startswith("cylinder.d") and c[10:].isdigit()]
+        cols = cols or [c for c in fs.columns if c.startswith("cylinder.diameters[")]
         lines += ["False 'safe' runs of the envelope:", ""]
+        kinds = fs["stage1_reversal"].astype(bool) | fs["reversal_stage"].notna()
+        onset = fs["onset_time"] - fs["onset_time"].min()
         lines += [
-            "| sample | d1-d4 [mm] | G [kN] | lambda | margin [kN] | onset [s] | reversal [mm] |",
-            "|---|---|---|---|---|---|---|",
+            f"{int(kinds.sum())} of them are a stage moving against the command, {int((~kinds).sum())} the "
+            "detector's flow excess alone; their margins [kN]: "
+            + ", ".join(f"{q:.0%} below {v / 1e3:.1f}" for q, v in fs["envelope_margin"].quantile([0.5, 0.9]).items())
+            + f"; onsets spread over {onset.max():.1f} s.",
+            "",
         ]
-        for _, row in fs.iterrows():
-            d = "/".join(f"{row[c] * 1e3:g}" for c in cols[:4])
+        if len(fs) > MAX_LISTED:
+            lines += [f"The {MAX_LISTED} with the largest margins (all are in the store):", ""]
+        lines += [
+            "| sample | diameters [mm] | G [kN] | lambda | margin [kN] | onset [s] | reversal [mm] | kind |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
+        shown = fs.sort_values("envelope_margin", ascending=False).head(MAX_LISTED)
+        for _, row in shown.iterrows():
+            d = "/".join(f"{row[c] * 1e3:g}" for c in cols)
+            lam = "" if row["lambda"] != row["lambda"] else f"{row['lambda']:.2f}"
             lines.append(
-                f"| {int(row['sample'])} | {d} | {row['beam.G'] / 1e3:.1f} | {row['lambda']:.2f} | "
+                f"| {int(row['sample'])} | {d} | {row['beam.G'] / 1e3:.1f} | {lam} | "
                 f"{row['envelope_margin'] / 1e3:+.1f} | {row['onset_time']:.2f} | "
-                f"{row['reversal_distance'] * 1e3:.1f} |"
+                f"{row['reversal_distance'] * 1e3:.1f} | {_kind(row)} |"
             )
         lines.append("")
     return lines
+
+
+def _kind(row: Any) -> str:
+    stage = row["reversal_stage"]
+    if stage == stage and stage is not None:
+        return f"stage {int(stage)} against the command"
+    return "flow excess alone"
 
 
 def write_proof_report(out: str | Path, samples: list[tuple[str, Any]]) -> dict[str, Path]:
