@@ -9,8 +9,9 @@ import csv
 import io
 import time
 import tomllib
+import typing
 from collections.abc import Iterator
-from pathlib import Path
+from pathlib import Path, PurePath
 from typing import Any
 
 import pytest
@@ -20,6 +21,7 @@ pytest.importorskip("httpx2")
 
 from fastapi.testclient import TestClient  # noqa: E402
 
+from dathc.design import example_requirements_text, requirements_from_dict  # noqa: E402
 from dathc.errors import ConfigError, DesignError  # noqa: E402
 from dathc.io.config import system_file_from_dict  # noqa: E402
 from dathc.model.constraint import check  # noqa: E402
@@ -30,6 +32,10 @@ from dathc.web import limits  # noqa: E402
 from dathc.web.app import create_app  # noqa: E402
 
 SRC = Path(__file__).parents[1] / "src" / "dathc" / "web"
+REQ = example_requirements_text()
+"""The example requirements file of ``dathc init --design`` (the paper's rig, two stages)."""
+CASE_8 = [220, 200, 140, 80]
+"""Table 3's case 8 [mm]."""
 
 
 @pytest.fixture(scope="module")
@@ -162,6 +168,38 @@ def test_a_system_file_is_simulated_and_its_stop_time_kept(client: TestClient) -
     assert job["result"]["series"]["t"][-1] == pytest.approx(20.0)
 
 
+def test_a_requirements_file_gives_the_rig_of_design_verify(client: TestClient) -> None:
+    from dathc.design.verify import rig
+
+    got = client.post("/api/rig", json={"requirements": REQ, "diameters": CASE_8})
+    assert got.status_code == 200, got.text
+    body = got.json()
+    expected = rig(requirements_from_dict(tomllib.loads(REQ)), 0.22, 0.2, 0.14, 0.08)
+    assert body["source"].startswith("the requirements' rig (dathc design --verify), 2 stages, strokes 911 + 848 mm")
+    assert body["origin"] == {} and body["t_end"] == expected.command.t_end == 110.0
+    assert body["geometry"]["beam"]["x_o1"] == expected.beam.x_o1
+    assert body["geometry"]["strokes"] == list(expected.cylinder.strokes)
+
+
+def test_a_requirements_file_is_simulated_as_design_verify_does(client: TestClient) -> None:
+    from dathc.design.verify import rig
+    from dathc.simulation.run import simulate
+    from dathc.simulation.verdict import headline
+
+    r = client.post("/api/simulate", json={"requirements": REQ, "diameters": CASE_8})
+    assert r.status_code == 202, r.text
+    job = _wait(client, r.json()["id"])
+    assert job["status"] == "done", job
+    expected_rig = rig(requirements_from_dict(tomllib.loads(REQ)), 0.22, 0.2, 0.14, 0.08)
+    expected = simulate(expected_rig).summary
+    got = job["result"]["summary"]
+    assert job["result"]["headline"] == headline(expected)
+    assert got["erected"] is expected["erected"] and got["overspeed_descent"] is expected["overspeed_descent"]
+    assert got["max_angle_deg"] == pytest.approx(expected["max_angle_deg"])
+    resolved = system_file_from_dict(tomllib.loads(client.get(job["downloads"]["system.toml"]).text))
+    assert resolved.system == expected_rig  # the download re-runs it with `dathc simulate`
+
+
 # --------------------------------------------------------------------------- refused
 
 
@@ -216,15 +254,18 @@ def test_oversized_system_file(client: TestClient) -> None:
     assert f"at most {limits.MAX_SYSTEM_TEXT}" in msg
 
 
-def _cli_error(tmp_path: Path, text: str, capsys: pytest.CaptureFixture[str]) -> str:
+def _cli_error(
+    tmp_path: Path, text: str, capsys: pytest.CaptureFixture[str], command: str = "simulate", field: str = "system"
+) -> str:
+    """What ``dathc COMMAND FILE`` says of ``text``, with ``field`` in place of the file's name."""
     from dathc.cli.main import main
 
     path = tmp_path / "rig.toml"
     path.write_text(text)
-    assert main(["simulate", str(path)]) == 2
+    assert main([command, str(path)]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("dathc: error: ")
-    return err.removeprefix("dathc: error: ").replace(str(path), "system")
+    return err.removeprefix("dathc: error: ").replace(str(path), field)
 
 
 @pytest.mark.parametrize(
@@ -242,6 +283,64 @@ def test_system_file_messages_are_the_clis(
     r = client.post("/api/rig", json={"system": text})
     assert _refused(r, "system") == _cli_error(tmp_path, text, capsys)
     assert r.json()["key"] == key
+
+
+@pytest.mark.parametrize(
+    ("text", "key"),
+    [
+        ("[beam\n" + REQ, None),  # malformed TOML
+        (REQ.replace("[beam]", "[beam]\nfoo = 1", 1), "beam.foo"),  # unknown key
+        (REQ.replace('G = "58379.8 N"', "G = 58379.8", 1), "beam.G"),  # a bare number for a dimensional key
+        ("stages = 7\n" + REQ, "stages"),
+        (REQ.replace("[stroke]", '[stroke]\ntotal = "2 m"', 1), "stroke.total"),  # a key of N >= 3 stages
+    ],
+)
+def test_requirements_messages_are_those_of_dathc_design(
+    client: TestClient, tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str, key: str | None
+) -> None:
+    r = client.post("/api/rig", json={"requirements": text, "diameters": CASE_8})
+    assert _refused(r, "requirements") == _cli_error(tmp_path, text, capsys, "design", "requirements")
+    assert r.json()["key"] == key
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        'include = "{path}"\n' + REQ,
+        REQ + '\n[output]\npath = "{path}"\n',
+        REQ.replace("[beam]", '[beam]\nfile = "{path}"', 1),
+        REQ.replace("[objective]", '[objective]\nout = "{path}"', 1),
+    ],
+)
+def test_a_path_in_a_requirements_file_is_refused_and_never_touched(
+    client: TestClient, tmp_path: Path, text: str
+) -> None:
+    target = tmp_path / "written-by-the-server"
+    body = {"requirements": text.format(path=target), "diameters": CASE_8}
+    assert "unknown key" in _refused(client.post("/api/rig", json=body), "requirements")
+    assert _refused(client.post("/api/simulate", json=body), "requirements")
+    assert not target.exists() and list(tmp_path.iterdir()) == []
+
+
+def _free_text(annotation: Any) -> bool:
+    """Whether a field's type takes text (a path among it) or a model that does."""
+    from pydantic import BaseModel
+
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return any(_free_text(f.annotation) for f in annotation.model_fields.values())
+    if isinstance(annotation, type) and issubclass(annotation, str | PurePath):
+        return True
+    return any(_free_text(a) for a in typing.get_args(annotation) if isinstance(a, type) or typing.get_args(a))
+
+
+def test_no_key_of_a_requirements_file_takes_text_or_a_path() -> None:
+    """The requirements format has no path key (keep it so): every value is a number, a whole number
+    or one of a few words, and an unknown key is refused by the model."""
+    from dathc.design.requirements import Requirements, StageRequirements
+
+    assert not _free_text(Requirements) and not _free_text(StageRequirements)
+    assert Requirements.model_config.get("extra") == "forbid"
+    assert _free_text(dict[str, Path]) and _free_text(str | None)  # the probe sees a path
 
 
 @pytest.mark.parametrize(
@@ -269,7 +368,7 @@ def test_the_server_code_opens_no_path_and_imports_no_cli() -> None:
             if isinstance(node, ast.ImportFrom):
                 assert not (node.module or "").startswith("dathc.cli"), path.name
             if isinstance(node, ast.Attribute):
-                assert node.attr not in ("load_system_file", "load_system", "read_toml"), path.name
+                assert node.attr not in ("load_system_file", "load_system", "read_toml", "load_requirements"), path.name
 
 
 @pytest.mark.parametrize(
@@ -289,6 +388,17 @@ def test_the_server_code_opens_no_path_and_imports_no_cli() -> None:
         ({"load": "F2", "diameters": [250, 240, 200, 180, 160, 110]}, "load", "three-stage rig carries load F1"),
         ({"diameters": [250, 240, 200, 185, 150, 120, 100, 80]}, "diameters", "give a system file"),
         ({"system": "[beam]\n", "load": "F1"}, "system", "not both"),
+        ({"system": "[beam]\n", "requirements": REQ}, "requirements", "not both"),
+        ({"requirements": REQ}, "diameters", "needs the cylinder's 2N diameters"),
+        ({"requirements": REQ, "diameters": CASE_8, "load": "F1"}, "load", "not with requirements"),
+        ({"requirements": REQ, "diameters": [250, 240, 200, 160, 140, 125]}, "diameters", "expected 4 (d1 .. d4)"),
+        ({"requirements": REQ, "diameters": [220, 200, 240, 80]}, "diameters[2]", "smaller than d2"),
+        (
+            {"requirements": REQ.replace('erect_max = "60 s"', 'erect_max = "1000 s"'), "diameters": CASE_8},
+            "requirements",
+            "times.erect_max: the command ends at 1050 s",
+        ),
+        ({"requirements": "#" * (limits.MAX_SYSTEM_TEXT + 1), "diameters": CASE_8}, "requirements", "at most 65536"),
     ],
 )
 def test_rig_limits(client: TestClient, body: dict[str, Any], field: str, words: str) -> None:

@@ -236,3 +236,34 @@ def test_a_shared_link_carries_a_system_file(page: Page, browser: Browser, serve
         assert other.input_value("#system-text") == text and other.is_checked("#rig-file")
     finally:
         other.close()
+
+
+def test_the_rig_of_a_design_search_is_simulated_and_shared(page: Page, browser: Browser, server: str) -> None:
+    from dathc.design import example_requirements_text
+
+    page.goto(server + "/")
+    page.click("button[data-case='8']")
+    _verdict(page, "MEETS")
+    page.check("#rig-req")
+    assert page.is_disabled("#load") and page.is_visible("#requirements-text")
+    page.fill("#requirements-text", example_requirements_text())
+    page.wait_for_function("() => document.getElementById('rig-info').textContent.includes('dathc design --verify')")
+    assert page.inner_text("#rig-info").startswith("the requirements' rig (dathc design --verify), 2 stages")
+    page.click("#simulate")
+    plot = _simulated(page)
+    assert {"x1", "x2", "v1", "v2", "phi", "events"} <= set(plot["traces"])
+    job = _last_job(page, server)
+    assert page.inner_text("#headline") == job["result"]["headline"] != ""
+    link = page.input_value("#share-url")
+    assert "rig=requirements" in link and "d=220%2C200%2C140%2C80" in link and "#requirements=" in link
+    other = browser.new_page()
+    try:
+        other.goto(link.replace("run=1", "run=0"))
+        other.wait_for_function("() => document.getElementById('rig-info').textContent.includes('--verify')")
+        assert other.is_checked("#rig-req") and other.input_value("#requirements-text") == example_requirements_text()
+    finally:
+        other.close()
+    page.fill("#requirements-text", "[beam\n")
+    page.wait_for_function("() => document.getElementById('rig-error').textContent.includes('malformed TOML')")
+    assert page.inner_text("#rig-error").startswith("requirements: malformed TOML")
+    assert "invalid" in (page.get_attribute("#requirements-text", "class") or "")

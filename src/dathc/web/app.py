@@ -26,7 +26,7 @@ from pydantic import BaseModel
 
 from dathc._version import __version__
 from dathc.web import limits
-from dathc.web.inputs import InputError, build_rig, read_diameters
+from dathc.web.inputs import InputError, Rig, build_rig, read_diameters
 from dathc.web.models import Case, CheckRequest, CheckResponse, JobStatus, Problem, RigRequest, RigResponse
 from dathc.web.pool import QueueFull, SimulationPool
 from dathc.web.views import cases_payload, check_payload, rig_payload
@@ -191,6 +191,11 @@ def _handlers(app: FastAPI) -> None:
         return response
 
 
+def _rig_of(req: RigRequest) -> Rig:
+    """The validated rig of a request (:func:`dathc.web.inputs.build_rig`)."""
+    return build_rig(req.load, req.diameters, req.system, req.t_end, requirements=req.requirements)
+
+
 def _routes(app: FastAPI, pool: SimulationPool) -> None:
     @app.get("/", response_class=HTMLResponse, include_in_schema=False)
     async def page() -> HTMLResponse:
@@ -213,7 +218,7 @@ def _routes(app: FastAPI, pool: SimulationPool) -> None:
     @app.post("/api/rig", response_model=RigResponse, responses=_PROBLEMS, tags=["simulation"])
     def rig(req: RigRequest) -> Any:
         """Validate a rig; its load F against the beam angle and what a simulation would run."""
-        return rig_payload(build_rig(req.load, req.diameters, req.system, req.t_end))
+        return rig_payload(_rig_of(req))
 
     @app.post(
         "/api/simulate",
@@ -224,7 +229,7 @@ def _routes(app: FastAPI, pool: SimulationPool) -> None:
     )
     def simulate(req: RigRequest) -> Any:
         """Queue a simulation of the rig; follow ``GET /api/jobs/{id}``."""
-        job = pool.submit(build_rig(req.load, req.diameters, req.system, req.t_end))
+        job = pool.submit(_rig_of(req))
         url = f"/api/jobs/{job.id}"
         return JSONResponse(job.status_dict(), status_code=202, headers={"Location": url})
 

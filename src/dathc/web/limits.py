@@ -13,7 +13,7 @@ MAX_BODY = 256 * 1024
 """Largest request body read [bytes]; a longer body is answered 413 before it is parsed."""
 
 MAX_SYSTEM_TEXT = 64 * 1024
-"""Longest system file accepted in a request [characters] (``dathc init`` writes about 9000)."""
+"""Longest system or requirements file accepted in a request [characters] (``dathc init`` writes about 9000)."""
 
 MAX_DIAMETERS = 64
 """Most items read from a ``diameters`` list (the rule itself, 4 to 12, is the library's)."""

@@ -35,20 +35,37 @@ class CheckRequest(BaseModel):
 
 
 class RigRequest(BaseModel):
-    """The rig to describe or simulate: one of the paper's loads with the diameters, or a system file."""
+    """The rig to describe or simulate: exactly one of the paper's rig (a load and the diameters), a
+    system file, or a requirements file with the diameters (the rig of ``dathc design --verify``)."""
 
     model_config = ConfigDict(
         extra="forbid",
-        json_schema_extra={"examples": [{"load": "F1", "diameters": [220, 180, 140, 125]}, {"system": "[beam]\n..."}]},
+        json_schema_extra={
+            "examples": [
+                {"load": "F1", "diameters": [220, 180, 140, 125]},
+                {"system": "[beam]\n..."},
+                {"requirements": "stages = 2\n[beam]\n...", "diameters": [220, 200, 140, 80]},
+            ]
+        },
     )
-    load: str | None = Field(None, description="Table 4 load: F1, F2, F3 or F4 (default F1); not with system")
+    load: str | None = Field(
+        None, description="Table 4 load: F1, F2, F3 or F4 (default F1); not with system or requirements"
+    )
     diameters: Diameters | None = Field(
-        None, description="the cylinder on the paper's rig (default Table 3 case 8); two or three stages"
+        None,
+        description="the cylinder on the paper's rig (default Table 3 case 8; two or three stages) or on the "
+        "requirements' rig (required there: 2N for its stages); not with system",
     )
     system: str | None = Field(
         None,
         description=f"a system file (TOML, as `dathc init` writes) as text, at most {MAX_SYSTEM_TEXT} characters; "
         "checked with the CLI's messages",
+    )
+    requirements: str | None = Field(
+        None,
+        description="a design-requirements file (TOML, as `dathc init --design` writes) as text, at most "
+        f"{MAX_SYSTEM_TEXT} characters, checked with the messages of `dathc design`; simulated with the "
+        "diameters on the rig `dathc design --verify` simulates; not with system or load",
     )
     t_end: float | None = Field(
         None, description=f"stop time [s], at most {T_END_MAX:g} (default: the file's, else the end of the command)"
@@ -137,5 +154,5 @@ class Problem(BaseModel):
 
     detail: str
     field: str | None = None
-    key: str | None = Field(None, description="the key of a system file the message names")
+    key: str | None = Field(None, description="the key of a system or requirements file the message names")
     errors: list[dict[str, str]] = []

@@ -10,6 +10,7 @@ const state = {
   rig: "paper",
   load: "F1",
   system: "",
+  requirements: "",
   tEnd: "",
   run: false,
 };
@@ -171,8 +172,19 @@ async function loadCases() {
 
 // ------------------------------------------------------------------ the rig
 
+// The text of each file the rig may come from: the state's key, its textarea, its upload, its hint.
+const RIG_FILES = {
+  file: { key: "system", text: "system-text", upload: "system-upload", hint: "paste or upload a system file" },
+  requirements: {
+    key: "requirements", text: "requirements-text", upload: "requirements-upload",
+    hint: "paste or upload a requirements file (dathc init --design req.toml writes one)",
+  },
+};
+
 function rigBody() {
-  const body = state.rig === "file" ? { system: state.system } : { load: state.load, diameters: state.d };
+  let body = { load: state.load, diameters: state.d };
+  if (state.rig === "file") body = { system: state.system };
+  if (state.rig === "requirements") body = { requirements: state.requirements, diameters: state.d };
   const tEnd = state.tEnd.trim();
   if (tEnd) body.t_end = Number(tEnd);
   return body;
@@ -180,16 +192,26 @@ function rigBody() {
 
 let rigSeq = 0;
 
+function rigInfo(data) {
+  const run = `${data.load_holding.replace("_", " ")} valves, ${data.t_end} s simulated (${data.samples} samples)`;
+  if (state.rig === "requirements") return `${data.source}; ${run}`; // the source names the stages
+  const verdict = `; its cylinder ${data.check.verdict.split(" the ")[0].toLowerCase()} the constraint`;
+  return `${data.source}: ${data.stages} stages, ${run}${state.rig === "file" ? verdict : ""}`;
+}
+
 async function runRig() {
   const seq = ++rigSeq;
-  if (state.rig === "file" && !state.system.trim()) {
+  const file = RIG_FILES[state.rig];
+  if (file && !state[file.key].trim()) {
     $("rig-error").textContent = "";
-    $("rig-info").textContent = "paste or upload a system file";
+    $("rig-info").textContent = file.hint;
     return;
   }
   const { status, data } = await postJSON("/api/rig", rigBody());
   if (seq !== rigSeq) return;
-  $("system-text").classList.toggle("invalid", status !== 200 && data.field === "system");
+  for (const f of Object.values(RIG_FILES)) {
+    $(f.text).classList.toggle("invalid", status !== 200 && data.field === f.key);
+  }
   if (status !== 200) {
     $("rig-error").textContent = data.detail;
     $("rig-info").textContent = "";
@@ -197,10 +219,7 @@ async function runRig() {
     return;
   }
   $("rig-error").textContent = "";
-  $("rig-info").textContent =
-    `${data.source}: ${data.stages} stages, ${data.load_holding.replace("_", " ")} valves, ` +
-    `${data.t_end} s simulated (${data.samples} samples)` +
-    (state.rig === "file" ? `; its cylinder ${data.check.verdict.split(" the ")[0].toLowerCase()} the constraint` : "");
+  $("rig-info").textContent = rigInfo(data);
   window.dathcSim.loadCurve($("load-plot"), data);
 }
 
@@ -221,14 +240,14 @@ function fromBase64Url(text) {
 function stateUrl() {
   const q = new URLSearchParams();
   q.set("n", String(state.n));
-  if (state.rig === "file") q.set("rig", "file");
-  else {
-    q.set("d", state.d.join(","));
-    q.set("load", state.load);
-  }
+  if (state.rig !== "paper") q.set("rig", state.rig);
+  if (state.rig !== "file") q.set("d", state.d.join(","));
+  if (state.rig === "paper") q.set("load", state.load);
   if (state.tEnd.trim()) q.set("t_end", state.tEnd.trim());
   if (state.run) q.set("run", "1");
-  const hash = state.rig === "file" && state.system ? `#system=${toBase64Url(state.system)}` : "";
+  const file = RIG_FILES[state.rig];
+  const text = file ? state[file.key] : "";
+  const hash = text ? `#${file.key}=${toBase64Url(text)}` : ""; // never sent to the server
   return `${location.origin}${location.pathname}?${q.toString()}${hash}`;
 }
 
@@ -239,13 +258,14 @@ function readUrl() {
   if (q.get("d") !== null) state.d = q.get("d").split(",");
   if (q.get("load")) state.load = q.get("load");
   if (q.get("t_end")) state.tEnd = q.get("t_end");
-  if (q.get("rig") === "file") state.rig = "file";
-  const m = /(?:^#|&)system=([^&]*)/.exec(location.hash);
-  if (m) {
+  if (Object.hasOwn(RIG_FILES, q.get("rig") || "")) state.rig = q.get("rig");
+  for (const { key } of Object.values(RIG_FILES)) {
+    const m = new RegExp(`(?:^#|&)${key}=([^&]*)`).exec(location.hash);
+    if (!m) continue;
     try {
-      state.system = fromBase64Url(m[1]);
+      state[key] = fromBase64Url(m[1]);
     } catch (e) {
-      state.system = "";
+      state[key] = "";
     }
   }
   state.run = q.get("run") === "1";
@@ -273,11 +293,28 @@ function changed({ check = false, rig = false } = {}) {
 function showRigChoice() {
   $("rig-paper").checked = state.rig === "paper";
   $("rig-file").checked = state.rig === "file";
+  $("rig-req").checked = state.rig === "requirements";
   $("file-box").hidden = state.rig !== "file";
-  $("load").disabled = state.rig === "file";
+  $("req-box").hidden = state.rig !== "requirements";
+  $("load").disabled = state.rig !== "paper";
   $("load").value = state.load;
   $("system-text").value = state.system;
+  $("requirements-text").value = state.requirements;
   $("t-end").value = state.tEnd;
+}
+
+function wireFile({ key, text, upload }) {
+  $(text).addEventListener("input", () => {
+    state[key] = $(text).value;
+    changed({ rig: true });
+  });
+  $(upload).addEventListener("change", async () => {
+    const file = $(upload).files[0];
+    if (!file) return;
+    state[key] = await file.text();
+    $(text).value = state[key];
+    changed({ rig: true });
+  });
 }
 
 function wire() {
@@ -299,17 +336,7 @@ function wire() {
     state.load = $("load").value;
     changed({ rig: true });
   });
-  $("system-text").addEventListener("input", () => {
-    state.system = $("system-text").value;
-    changed({ rig: true });
-  });
-  $("system-upload").addEventListener("change", async () => {
-    const file = $("system-upload").files[0];
-    if (!file) return;
-    state.system = await file.text();
-    $("system-text").value = state.system;
-    changed({ rig: true });
-  });
+  for (const f of Object.values(RIG_FILES)) wireFile(f);
   $("t-end").addEventListener("input", () => {
     state.tEnd = $("t-end").value;
     changed({ rig: true });
