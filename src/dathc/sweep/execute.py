@@ -80,23 +80,34 @@ def workers_of(scheduler: str | None, jobs: int | None) -> int:
     return max(1, jobs or os.cpu_count() or 1)
 
 
-def _worker_init() -> None:
-    """Local workers leave Ctrl-C and SIGTERM to the parent, which stops them."""
+def _worker_init(parent_fds: tuple[int, ...] = ()) -> None:
+    """Local workers leave Ctrl-C and SIGTERM to the parent, which stops them, and close their copies
+    of the parent's ``parent_fds`` (the store's lock): a worker orphaned by a killed parent, finishing
+    its batch, must not hold the lock that the resumed study needs."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    for fd in parent_fds:
+        try:
+            os.close(fd)
+        except OSError:
+            pass
 
 
-def run_local(jobs: Sequence[BatchJob], workers: int, on_rows: OnRows) -> Outcome:
-    """Run the batches over ``workers`` local processes (in this process for one worker)."""
+def run_local(jobs: Sequence[BatchJob], workers: int, on_rows: OnRows, parent_fds: tuple[int, ...] = ()) -> Outcome:
+    """Run the batches over ``workers`` local processes (in this process for one worker); the workers
+    close their copies of ``parent_fds`` (:func:`_worker_init`)."""
     outcome = Outcome()
     if workers <= 1:
         for job in jobs:
             on_rows(run_batch(job))
         return outcome
+    import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
     from concurrent.futures.process import BrokenProcessPool
 
-    ex = ProcessPoolExecutor(max_workers=workers, initializer=_worker_init)
+    # only a forked worker holds copies of the parent's descriptors under the same numbers
+    fds = parent_fds if multiprocessing.get_start_method() == "fork" else ()
+    ex = ProcessPoolExecutor(max_workers=workers, initializer=_worker_init, initargs=(fds,))
     pending: dict[Future[list[dict[str, Any]]], BatchJob] = {}
     try:
         pending = {ex.submit(run_batch, job): job for job in jobs}

@@ -150,7 +150,8 @@ def _fill(
         if on_rows is not None:
             on_rows(rows)
 
-    progress.outcome = _execute(sweep, todo, *how, take)
+    lock = () if store.lock_fd is None else (store.lock_fd,)
+    progress.outcome = _execute(sweep, todo, *how, take, lock)
     return progress
 
 
@@ -161,6 +162,7 @@ def _execute(
     jobs: int | None,
     batch: int | None,
     take: Callable[[list[dict[str, Any]]], None],
+    parent_fds: tuple[int, ...] = (),
 ) -> Outcome:
     targets = tuple(f.target for f in sweep.factors)
 
@@ -172,6 +174,6 @@ def _execute(
         return Outcome()
     if scheduler is None:
         workers = min(workers_of(None, jobs), len(todo))
-        return run_local(make(workers), workers, take)
+        return run_local(make(workers), workers, take, parent_fds)
     with Cluster(scheduler) as cluster:
         return run_dask(make(cluster.workers()), cluster, take)

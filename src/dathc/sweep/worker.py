@@ -138,7 +138,10 @@ def _envelope_margin(system: Any) -> float | None:
     """The envelope's margin [N] of a run's system; None where it has no seated contact to judge."""
     from dathc.model.envelope import envelope
 
-    m = envelope(system).margin
+    try:
+        m = envelope(system).margin
+    except (ArithmeticError, ValueError):  # a criterion that cannot be evaluated never costs the run its row
+        return None
     return None if math.isnan(m) else m
 
 
