@@ -105,10 +105,48 @@ def test_short_proof_end_to_end(tmp_path: Path) -> None:
 
 def test_a_foreign_report_is_never_overwritten(tmp_path: Path) -> None:
     from dathc.errors import OutputError
-    from dathc.report.proof_report import _write_ours
+    from dathc.report.proof_report import write_proof_report
 
+    frame = _tiny_frame()
     mine = tmp_path / "proof.md"
     mine.write_text("my notes\n")
     with pytest.raises(OutputError, match="not written by dathc assess --proof"):
-        _write_ours(mine, "# The envelope criterion against the simulation\n")
-    assert mine.read_text() == "my notes\n"
+        write_proof_report(tmp_path, [("s", frame)])
+    assert mine.read_text() == "my notes\n" and not (tmp_path / "safety-map.png").exists()
+    mine.unlink()
+    picture = tmp_path / "safety-map.png"
+    picture.write_bytes(b"my picture")
+    with pytest.raises(OutputError, match="safety-map.png: exists and was not written"):
+        write_proof_report(tmp_path, [("s", frame)])
+    assert picture.read_bytes() == b"my picture" and not mine.exists()
+
+
+def _tiny_frame():  # type: ignore[no-untyped-def]
+    import pandas as pd
+
+    rows = [(-1.5, 2e5, False), (-0.5, 1e4, False), (0.2, -5e4, True), (0.5, 3e3, True)]
+    return pd.DataFrame(
+        {
+            "sample": range(4), "status": "ok", "erected": True, "lambda": [r[0] for r in rows],
+            "envelope_margin": [r[1] for r in rows], "overspeed_descent": [r[2] for r in rows],
+            "meets_condition": [r[0] < -1 for r in rows], "stage1_reversal": [r[2] for r in rows],
+            "reversal_stage": [1.0 if r[2] else None for r in rows], "onset_time": [None, None, 101.0, 102.0],
+            "reversal_distance": [0.0, 0.0, 0.02, 0.01], "beam.G": 58e3,
+            **{f"cylinder.d{i}": 0.2 - 0.03 * i for i in range(1, 5)},
+        }
+    )  # fmt: skip
+
+
+def test_report_from_a_frame(tmp_path: Path) -> None:
+    paths = write_proof_report_of(tmp_path)
+    text = paths["md"].read_text()
+    # by hand: margins +200, +10 kN safe and safe; +3 kN safe but it ran away; -50 kN unsafe and it ran away
+    assert "| envelope margin > 0 | 2 | 1 | 0 | 1 | 4 |" in text
+    assert "| lambda < -1 | 1 | 0 | 1 | 2 | 4 |" in text and "![safety-map](safety-map.png)" in text
+    assert write_proof_report_of(tmp_path)["md"].read_text() == text  # its own pages are replaced
+
+
+def write_proof_report_of(tmp_path: Path):  # type: ignore[no-untyped-def]
+    from dathc.report.proof_report import write_proof_report
+
+    return write_proof_report(tmp_path, [("s", _tiny_frame())])

@@ -122,20 +122,14 @@ def sweep_table(designs: NDArray[np.float64], seed: int) -> dict[str, list[float
 
 def run(designs: int, seed: int, out: str | os.PathLike[str], *, jobs: int | None = None) -> Any:
     """Draw a three-stage sample, write the rig and the sweep file into ``out`` and run it into ``out/store``."""
-    from dathc.assess.proof import finished_or_run, sweep_text
+    from dathc.assess.proof import finished_or_run, sweep_text, write_sample_files
     from dathc.io.config_write import example_system_text
-    from dathc.safefile import write_new
 
     root = Path(out)
-    root.mkdir(parents=True, exist_ok=True)
-    files = {
-        root / "rig3.toml": example_system_text("rig3.toml", stages=3),
-        root / "proof-sweep.toml": sweep_text(sweep_table(draw_designs(designs, seed), seed), base="rig3.toml"),
-    }
-    for path, text in files.items():
-        if path.exists():
-            if path.read_text(encoding="utf-8") != text:
-                raise FileExistsError(f"{path}: holds another sample; give a new --proof directory")
-        else:
-            write_new(path, text)
+    write_sample_files(
+        {
+            root / "rig3.toml": example_system_text("rig3.toml", stages=3),
+            root / "proof-sweep.toml": sweep_text(sweep_table(draw_designs(designs, seed), seed), base="rig3.toml"),
+        }
+    )
     return finished_or_run(root / "proof-sweep.toml", root / "store", 4 * designs, jobs)

@@ -15,7 +15,9 @@ from typing import Any
 import numpy as np
 
 from dathc.assess.proof import Confusion, compare
+from dathc.errors import OutputError
 from dathc.report.sweep_report import _png
+from dathc.safefile import atomic_write
 
 _CSS = (
     "body{font-family:sans-serif;max-width:60em;margin:2em auto;padding:0 1em}"
@@ -159,36 +161,44 @@ def write_proof_report(out: str | Path, samples: list[tuple[str, Any]]) -> dict[
     from dathc.simulation.plot_common import save_figure
 
     root = Path(out)
+    pages = {name: root / f"proof.{name}" for name in ("md", "html")}
+    ours = [_owned(p) for p in pages.values()]  # refuses a foreign page before anything is written
+    figs = {"safety-map": safety_map(samples[0][1]), "fault-rate": fault_rate_figure(samples[0][1])}
+    for name in figs:
+        if (root / f"{name}.png").exists() and not any(ours):
+            raise OutputError(
+                f"{root / name}.png: exists and was not written by dathc assess --proof; choose another --proof"
+            )
     md = ["# The envelope criterion against the simulation", ""]
     for label, frame in samples:
         md += summary_lines(label, frame)
-    frame = samples[0][1]
-    figs = {"safety-map": safety_map(frame), "fault-rate": fault_rate_figure(frame)}
     paths = {name: save_figure(fig, root / f"{name}.png") for name, fig in figs.items()}
-    md += [f"![{name}]({name}.png)" for name in paths] + [""]
-    md_path = _write_ours(root / "proof.md", "\n".join(md) + "\n")
-    body = [f"<pre>{_html.escape(chr(10).join(md[:-len(paths) - 1]))}</pre>"]
+    text = "\n".join(md) + "\n"
+    atomic_write(pages["md"], lambda p: p.write_text(text + "".join(f"![{n}]({n}.png)\n" for n in paths), "utf-8"))
+    body = [f"<pre>{_html.escape(text)}</pre>"]
     body += [f'<img alt="{n}" src="data:image/png;base64,{_png(f)}">' for n, f in figs.items()]
-    html_path = _write_ours(
-        root / "proof.html",
+    page = (
         f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{TITLE}</title><style>{_CSS}</style>"
-        "</head><body>" + "\n".join(body) + "</body></html>\n",
+        "</head><body>" + "\n".join(body) + "</body></html>\n"
     )
-    return {"md": md_path, "html": html_path, **paths}
+    atomic_write(pages["html"], lambda p: p.write_text(page, "utf-8"))
+    return {**pages, **paths}
 
 
 TITLE = "dathc envelope proof"
 
 
-def _write_ours(path: Path, text: str) -> Path:
-    """Write a page of this report: a new file, or one this report wrote before (it names the report);
-    any other file of that name is the user's and is refused."""
-    from dathc.errors import OutputError
-    from dathc.safefile import atomic_write
+def _owned(path: Path) -> bool:
+    """Whether ``path`` is a page this report wrote (it names the report); False when absent.
 
-    if path.exists():
-        head = path.read_text(encoding="utf-8", errors="replace")[:200]
-        if TITLE not in head and "# The envelope criterion against the simulation" not in head:
-            raise OutputError(f"{path}: exists and was not written by dathc assess --proof; choose another --proof")
-    atomic_write(path, lambda p: p.write_text(text, encoding="utf-8"))
-    return path
+    Raises
+    ------
+    OutputError
+        Any other file of that name: the user's, never replaced.
+    """
+    if not path.exists():
+        return False
+    head = path.read_text(encoding="utf-8", errors="replace")[:200]
+    if TITLE not in head and "# The envelope criterion against the simulation" not in head:
+        raise OutputError(f"{path}: exists and was not written by dathc assess --proof; choose another --proof")
+    return True
