@@ -17,6 +17,7 @@ LAYERS = {
     "units": 0,
     "safefile": 0,
     "_version": 0,
+    "children": 0,
     "model": 1,
     "solvers": 2,
     "simulation": 3,

@@ -134,18 +134,121 @@ def _exact() -> Any:
     return pint.UnitRegistry(non_int_type=Fraction)
 
 
+Dims = tuple[tuple[str, int], ...]
+"""A dimensionality as sorted ``(base dimension, exponent)`` pairs: ``(("[length]", 1), ("[time]", -1))``."""
+
+_M, _KG, _S = "[length]", "[mass]", "[time]"
+_PI = Fraction("3.1415926535897932384626433832795028841971693993751")
+"""pi as pint's default definitions write it, so that a fast factor equals pint's to the last bit."""
+
+_BASE: Mapping[str, tuple[Fraction, dict[str, int]]] = {
+    "m": (Fraction(1), {_M: 1}),
+    "mm": (Fraction(1, 1000), {_M: 1}),
+    "cm": (Fraction(1, 100), {_M: 1}),
+    "km": (Fraction(1000), {_M: 1}),
+    "um": (Fraction(1, 10**6), {_M: 1}),
+    "L": (Fraction(1, 1000), {_M: 3}),
+    "l": (Fraction(1, 1000), {_M: 3}),
+    "mL": (Fraction(1, 10**6), {_M: 3}),
+    "ml": (Fraction(1, 10**6), {_M: 3}),
+    "kg": (Fraction(1), {_KG: 1}),
+    "g": (Fraction(1, 1000), {_KG: 1}),
+    "t": (Fraction(1000), {_KG: 1}),
+    "s": (Fraction(1), {_S: 1}),
+    "ms": (Fraction(1, 1000), {_S: 1}),
+    "min": (Fraction(60), {_S: 1}),
+    "h": (Fraction(3600), {_S: 1}),
+    "N": (Fraction(1), {_KG: 1, _M: 1, _S: -2}),
+    "kN": (Fraction(1000), {_KG: 1, _M: 1, _S: -2}),
+    "MN": (Fraction(10**6), {_KG: 1, _M: 1, _S: -2}),
+    "Pa": (Fraction(1), {_KG: 1, _M: -1, _S: -2}),
+    "kPa": (Fraction(1000), {_KG: 1, _M: -1, _S: -2}),
+    "MPa": (Fraction(10**6), {_KG: 1, _M: -1, _S: -2}),
+    "GPa": (Fraction(10**9), {_KG: 1, _M: -1, _S: -2}),
+    "bar": (Fraction(10**5), {_KG: 1, _M: -1, _S: -2}),
+    "mbar": (Fraction(100), {_KG: 1, _M: -1, _S: -2}),
+    "J": (Fraction(1), {_KG: 1, _M: 2, _S: -2}),
+    "kJ": (Fraction(1000), {_KG: 1, _M: 2, _S: -2}),
+    "W": (Fraction(1), {_KG: 1, _M: 2, _S: -3}),
+    "kW": (Fraction(1000), {_KG: 1, _M: 2, _S: -3}),
+    "rad": (Fraction(1), {}),
+    "radian": (Fraction(1), {}),
+    "mrad": (Fraction(1, 1000), {}),
+    "deg": (_PI / 180, {}),
+    "degree": (_PI / 180, {}),
+}
+"""The common units, each with its exact factor to SI and its dimensionality: read without building
+pint's registry (about a second at start-up). Every entry equals pint's own reading of the same name
+(tests/test_units_fast.py); any other name goes to pint."""
+
+_FAST_FACTOR = re.compile(r"([A-Za-z]+)(?:[ \t]*(?:\^|\*\*)[ \t]*([-+]?\d))?")
+_FAST_OP = re.compile(r"[ \t]*([*/])[ \t]*")
+_DIM_TERM = re.compile(r"(\[[a-z_]+\])(?:[ \t]*\*\*[ \t]*(-?\d+))?")
+
+
+def _dims(exps: Mapping[str, int]) -> Dims:
+    return tuple(sorted((k, int(v)) for k, v in exps.items() if v != 0))
+
+
+def _fast_unit(text: str) -> tuple[Fraction, Dims] | None:
+    """(factor to SI, dimensionality) of a unit text made only of :data:`_BASE` names, ``*``, ``/`` and
+    one-digit powers, read left to right as Python and pint read them; None for anything else."""
+    factor, exps, pos, op = Fraction(1), dict[str, int](), 0, "*"
+    while True:
+        m = _FAST_FACTOR.match(text, pos)
+        if m is None or m.group(1) not in _BASE:
+            return None
+        f, d = _BASE[m.group(1)]
+        power = int(m.group(2) or 1) * (1 if op == "*" else -1)
+        factor *= f**power
+        for k, v in d.items():
+            exps[k] = exps.get(k, 0) + v * power
+        pos = m.end()
+        if pos == len(text):
+            return factor, _dims(exps)
+        o = _FAST_OP.match(text, pos)
+        if o is None:
+            return None  # implicit multiplication ("N m"): pint's reading
+        op, pos = o.group(1), o.end()
+
+
 @lru_cache(maxsize=64)
-def _dimensionality(dimension: str) -> Any:
-    return _exact().get_dimensionality(dimension)
+def _dimensionality(dimension: str) -> Dims:
+    """A pint dimensionality text (``"[mass] / [length] / [time] ** 2"``) as :data:`Dims`."""
+    exps: dict[str, int] = {}
+    pos, sign, text = 0, 1, dimension.strip()
+    while text:
+        m = _DIM_TERM.match(text, pos)
+        if m is None:
+            break
+        exps[m.group(1)] = exps.get(m.group(1), 0) + sign * int(m.group(2) or 1)
+        pos = m.end()
+        if pos == len(text):
+            return _dims(exps)
+        o = _FAST_OP.match(text, pos)
+        if o is None:
+            break
+        sign, pos = (1 if o.group(1) == "*" else -1), o.end()
+    if not text:
+        return ()
+    return _dims(dict(_exact().get_dimensionality(dimension)))
 
 
 @lru_cache(maxsize=512)
-def _unit(text: str) -> tuple[Fraction, Any] | None:
+def _unit(text: str) -> tuple[Fraction, Dims] | None:
     """(factor to SI, dimensionality) of a unit text, or None when pint does not know it.
 
-    Only pint's unit parser sees the text, after :data:`_UNIT` has admitted it (names, ``*``,
-    ``/``, one-digit powers): no number and no arithmetic reach pint.
+    The common units are read by :func:`_fast_unit`; any other text goes to pint's unit parser
+    only, after :data:`_UNIT` has admitted it (names, ``*``, ``/``, one-digit powers): no number
+    and no arithmetic reach pint.
     """
+    fast = _fast_unit(text)
+    if fast is not None:
+        return fast
+    return _pint_unit(text)
+
+
+def _pint_unit(text: str) -> tuple[Fraction, Dims] | None:
     ureg = _exact()
     try:
         names = ureg.parse_units_as_container(text)
@@ -156,7 +259,7 @@ def _unit(text: str) -> tuple[Fraction, Any] | None:
         if name not in _DIMENSIONLESS_OK and not ureg.get_dimensionality(name):
             return None  # pi, percent, dozen: numbers, not units
     base = ureg.Quantity(Fraction(1), unit).to_base_units()
-    return Fraction(base.magnitude), unit.dimensionality
+    return Fraction(base.magnitude), _dims(dict(unit.dimensionality))
 
 
 # --------------------------------------------------------------------------- messages

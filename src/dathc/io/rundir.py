@@ -69,6 +69,14 @@ def to_json(obj: Any) -> str:
     return json.dumps(_clean(obj), indent=2)
 
 
+def _arrow_column(values: Any) -> Any:
+    """A float64 Arrow array over a numpy column's buffer (``pa.array`` would import pandas: ~0.6 s)."""
+    import pyarrow as pa
+
+    data = np.ascontiguousarray(values, dtype=np.float64)
+    return pa.Array.from_buffers(pa.float64(), len(data), [None, pa.py_buffer(data)])
+
+
 def write_timeseries(res: SimulationResult, path: Path, fmt: str = "csv") -> None:
     """Write the time series (the columns of :func:`dathc.simulation.result.columns`, SI) to ``path`` as CSV or Parquet.
 
@@ -79,7 +87,7 @@ def write_timeseries(res: SimulationResult, path: Path, fmt: str = "csv") -> Non
     import pyarrow as pa
 
     units = column_units(stages_of(res.data))
-    table = pa.table({n: np.asarray(res.data[n], dtype=float) for n in units})
+    table = pa.Table.from_arrays([_arrow_column(res.data[n]) for n in units], names=list(units))
     if fmt == "csv":
         import pyarrow.csv as pc
 

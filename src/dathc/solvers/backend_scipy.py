@@ -13,7 +13,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.integrate import solve_ivp
 
 from dathc.model.audit import AUDIT_SCALES, N_AUDIT, rhs_audit
 from dathc.model.system import jacobian, rhs
@@ -35,6 +34,8 @@ class ScipyBackend:
         return None
 
     def integrate(self, problem: Problem) -> tuple[NDArray[np.float64], NDArray[np.float64], Stats]:
+        from scipy.integrate import solve_ivp  # loaded only when this backend runs (~0.5 s)
+
         rtol, atol, scale, audit, monitor = problem.rtol, problem.atol, problem.scale, problem.audit, problem.monitor
         ns = problem.y0.size
         fun: Callable[..., Any] = rhs

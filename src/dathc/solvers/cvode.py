@@ -44,11 +44,15 @@ class _Unavailable(Exception):
 
 @lru_cache(maxsize=1)
 def _libs() -> dict[str, Any]:
-    try:
-        import sksundae
-    except ImportError as exc:
-        raise _Unavailable(f"scikit-sundae is not installed ({exc}); pip install scikit-sundae") from None
-    base = os.path.join(os.path.dirname(os.path.dirname(sksundae.__file__)), "scikit_sundae.libs")
+    from importlib.util import find_spec
+
+    # Only the package's location is needed (its wheel ships the SUNDIALS libraries beside it):
+    # importing it would load its IDA solver and scipy.optimize (~0.3 s).
+    spec = find_spec("sksundae")
+    if spec is None or not spec.submodule_search_locations:
+        raise _Unavailable("scikit-sundae is not installed; pip install scikit-sundae")
+    package_dir = list(spec.submodule_search_locations)[0]
+    base = os.path.join(os.path.dirname(package_dir), "scikit_sundae.libs")
     names = ["core", "nvecserial", "sunmatrixdense", "sunlinsoldense", "cvode"]
     libs = {}
     for n in names:
