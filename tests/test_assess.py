@@ -6,11 +6,11 @@ from __future__ import annotations
 import json
 import re
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
+from clitools import run_cli
 from dathc import paper
 from dathc.assess.uncertainty import case_system, default_factors, monte_carlo, read_uncertainty
 from dathc.assess.verdict import LEVELS, assess, level_of
@@ -20,9 +20,7 @@ from dathc.model.envelope import envelope
 
 
 def _run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "dathc", *args], capture_output=True, text=True, timeout=600, cwd=cwd
-    )
+    return run_cli(*args, cwd=cwd)
 
 
 @pytest.fixture(scope="module")

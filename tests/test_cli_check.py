@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import json
 import subprocess
-import sys
 
 import pytest
 
+from clitools import run_cli
+
 
 def _run(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "dathc", *args], capture_output=True, text=True, timeout=120)
+    return run_cli(*args)
 
 
 def test_case1_json() -> None:

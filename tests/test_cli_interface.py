@@ -4,18 +4,17 @@ from __future__ import annotations
 
 import json
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+
+from clitools import run_cli
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
 
 def _run(*args: str | Path, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "dathc", *map(str, args)], capture_output=True, text=True, timeout=300, cwd=cwd
-    )
+    return run_cli(*args, cwd=cwd)
 
 
 @pytest.mark.parametrize("command", ["check", "simulate", "reproduce", "plot", "explain", "init"])

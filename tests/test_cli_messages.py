@@ -14,13 +14,13 @@ from pathlib import Path
 
 import pytest
 
+from clitools import run_cli
+
 ROOT = Path(__file__).parents[1]
 
 
 def _run(*args: str | Path, cwd: Path | None = None, timeout: float = 300) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "dathc", *map(str, args)], capture_output=True, text=True, timeout=timeout, cwd=cwd
-    )
+    return run_cli(*args, cwd=cwd)
 
 
 def test_simulate_prints_the_verdict_in_words_and_json_on_request(tmp_path: Path) -> None:

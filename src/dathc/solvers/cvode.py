@@ -332,6 +332,45 @@ CHUNK_MAX = 16
 """Most output samples in one chunk: bounds the wall time between two monitor calls when the
 solution turns stiff suddenly (a stiff contact took up to 0.12 s per 10 ms sample)."""
 
+SLICE_WALL = 0.01
+"""With a ``monitor``, CVODE returns after a slice of internal steps (``CVodeSetMaxNumSteps``) sized to take
+about this long [s], and the monitor is called before it goes on, so that a stiff stretch that takes
+seconds within one output sample is still watched (a wall-time budget then stops within milliseconds of
+its end, on a busy machine too). CVODE resumes from its own state, so the solution is the same;
+``max_steps`` still bounds the steps spent on one sample."""
+
+
+class _Watched:
+    """:func:`_drive` in slices of steps, with a call of ``monitor`` after every slice."""
+
+    def __init__(self, api: dict[str, Any], mem: Any, monitor: Callable[[float], None] | None, max_steps: int) -> None:
+        self.api, self.mem, self.monitor, self.max_steps = api, mem, monitor, max_steps
+        self.steps = max_steps if monitor is None else min(max_steps, 100)
+        self._set(self.steps)
+
+    def _set(self, steps: int) -> None:
+        _check(self.api["CVodeSetMaxNumSteps"](self.mem, steps), "CVodeSetMaxNumSteps")
+
+    def drive(self, cvode, y, addr, times, out, tret) -> tuple[int, int]:  # type: ignore[no-untyped-def]
+        done, spent = 0, 0
+        while True:
+            w0 = time.perf_counter()
+            d, ret = _drive(cvode, self.mem, y, addr, times[done:], out[done:])
+            done += d
+            if ret != -1 or self.monitor is None or done == times.size:
+                return done, ret
+            spent = self.steps if d else spent + self.steps  # steps spent on the sample not yet reached
+            if spent >= self.max_steps:
+                return done, ret
+            w = time.perf_counter() - w0
+            if w > 2 * SLICE_WALL and self.steps > 1:
+                self.steps = max(1, self.steps // 2)
+                self._set(self.steps)
+            elif w < SLICE_WALL / 2 and self.steps < self.max_steps:
+                self.steps = min(self.max_steps, 2 * self.steps)
+                self._set(self.steps)
+            self.monitor(float(tret.value))
+
 
 def integrate_cvode(
     p: NDArray[np.float64],
@@ -405,7 +444,7 @@ def integrate_cvode(
         _check(api["CVodeSetLinearSolver"](mem, LS, A), "CVodeSetLinearSolver")
         _check(api["CVodeSetJacFn"](mem, ctypes.c_void_p(jac_c.address)), "CVodeSetJacFn")
         _check(api["CVodeSetMaxStep"](mem, max_step), "CVodeSetMaxStep")
-        _check(api["CVodeSetMaxNumSteps"](mem, max_steps), "CVodeSetMaxNumSteps")
+        watched = _Watched(api, mem, monitor, max_steps)
         cvode = _cvode_fn()
         i0 = 1
         t_start = float(times[0])
@@ -420,7 +459,7 @@ def integrate_cvode(
             while i < i1:
                 j = i1 if monitor is None else min(i1, i + chunk)
                 w0 = time.perf_counter()
-                done, ret = _drive(cvode, mem, y, addr, times[i:j], out[i - 1 : j - 1])
+                done, ret = watched.drive(cvode, y, addr, times[i:j], out[i - 1 : j - 1], tret)
                 if ret < 0:
                     return out[: i - 1 + done], ret, tret.value, _FLAGS.get(ret, f"CVODE flag {ret}")
                 i = j
@@ -432,7 +471,7 @@ def integrate_cvode(
                         chunk = max(1, chunk // 2)
                     monitor(float(times[j - 1]))
             if i1 == i0 or times[i1 - 1] < t_stop:  # reach the breakpoint itself
-                _, ret = _drive(cvode, mem, y, addr, np.array([t_stop]), one)
+                _, ret = watched.drive(cvode, y, addr, np.array([t_stop]), one, tret)
                 if ret < 0:
                     return out[: i1 - 1], ret, tret.value, _FLAGS.get(ret, f"CVODE flag {ret}")
                 if monitor is not None:

@@ -288,10 +288,9 @@ def integrate(
         raise ValueError(f"method: the oil-volume audit runs with {' or '.join(audit_names)}, not {method}")
     if not chosen.available():
         raise SimulationError(f"method {method}: {chosen.unavailable_reason()}")
-    monitor = None if progress is None and max_wall_time is None else _Monitor(t_stop, progress, max_wall_time)
-    problem = make_problem(
-        sp, rtol=rtol, t_stop=t_stop, n_samples=n_samples, max_step=max_step, audit=audit, monitor=monitor
-    )
+    problem = make_problem(sp, rtol=rtol, t_stop=t_stop, n_samples=n_samples, max_step=max_step, audit=audit)
+    if progress is not None or max_wall_time is not None:  # the budget's clock starts with the integration
+        problem = dataclasses.replace(problem, monitor=_Monitor(t_stop, progress, max_wall_time))
     try:
         t, Y, stats = chosen.integrate(problem)
     except _Overtime as exc:
