@@ -6,10 +6,14 @@ Starts a real ``dathc serve --workers 2`` on 127.0.0.1 (a free port), waits for 
 2. load: 50 ``POST /api/simulate`` requests at once from 25 client threads (the paper's designs under
    the four loads, 100 s each, every accepted job followed to its end), while one more thread sends
    ``POST /api/check`` requests back to back; reported: how many of the 50 got a result and how many
-   a 503, the time until every answer was in, and the p50/p95/max latency of ``/api/check`` meanwhile
-   (the issue's goal: p95 under 200 ms);
+   a 503, the time until every answer was in, and the p50/p95/p99/max latency and requests/s of
+   ``/api/check`` meanwhile (the goal of issue 13: p95 under 200 ms);
 3. retry: the same 50 requests, each client waiting as ``Retry-After`` says until it is accepted:
-   the time until all 50 have results.
+   the time until all 50 have results and the submissions accepted per second;
+4. burst: 200 ``POST /api/simulate`` at once from 200 threads (issue 18): each answered with a
+   result or a 503; p50/p99 of the answers to the POST.
+
+Throughout, the peak resident memory of the server and its workers is sampled and reported.
 
 With a Chromium on PATH it then takes the README's screenshot (``--screenshot``, default
 ``docs/img/web-checker.png``; ``--screenshot ''`` skips it): Table 3 case 1 under load F1, simulated,
@@ -37,7 +41,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 import httpx2 as httpx  # noqa: E402
 
-from test_web_load import bodies, one_simulation  # noqa: E402
+from test_web_load import PeakMemory, bodies, one_simulation  # noqa: E402
 from webtools import chromium, serve  # noqa: E402
 
 REQUESTS, CLIENTS = 50, 25
@@ -62,9 +66,21 @@ def check_latencies(base: str, stop: threading.Event, count: int | None = None) 
     return out
 
 
-def percentiles(xs: list[float]) -> str:
+def percentiles(xs: list[float], elapsed: float | None = None) -> str:
     q = statistics.quantiles(xs, n=100, method="inclusive")
-    return f"p50 {q[49] * 1e3:.1f} ms, p95 {q[94] * 1e3:.1f} ms, max {max(xs) * 1e3:.1f} ms ({len(xs)} requests)"
+    rate = f", {len(xs) / elapsed:.1f} requests/s" if elapsed else ""
+    return (
+        f"p50 {q[49] * 1e3:.1f} ms, p95 {q[94] * 1e3:.1f} ms, p99 {q[98] * 1e3:.1f} ms, max {max(xs) * 1e3:.1f} ms "
+        f"({len(xs)} requests{rate})"
+    )
+
+
+def timed_post(base: str, body: dict[str, Any]) -> tuple[int, float]:
+    """One ``POST /api/simulate``: its status and how long its answer took [s]."""
+    with httpx.Client(base_url=base, timeout=60.0) as client:
+        start = time.perf_counter()
+        r = client.post("/api/simulate", json=body)
+        return r.status_code, time.perf_counter() - start
 
 
 def with_retries(base: str, body: dict[str, Any], deadline: float) -> tuple[dict[str, Any], int]:
@@ -95,7 +111,7 @@ def load(base: str) -> None:
     other = len(answers) - done - refused
     print(f"load: {REQUESTS} simulate requests at once ({CLIENTS} client threads), every answer in {elapsed:.2f} s")
     print(f"  {done} got a result, {refused} were answered 503 (Retry-After), {other} anything else")
-    print(f"  /api/check meanwhile: {percentiles(latencies)}")
+    print(f"  /api/check meanwhile: {percentiles(latencies, elapsed)}")
     start = time.perf_counter()
     with ThreadPoolExecutor(CLIENTS) as pool:
         retried = list(pool.map(lambda b: with_retries(base, b, time.monotonic() + 600), work))
@@ -103,8 +119,29 @@ def load(base: str) -> None:
     ok = sum(1 for a, _ in retried if a.get("job") == "done")
     tries = sum(n for _, n in retried)
     print(
-        f"retry: every client retrying after Retry-After: {ok} of {REQUESTS} results in {elapsed:.2f} s ({tries} 503s)"
+        f"retry: every client retrying after Retry-After: {ok} of {REQUESTS} results in {elapsed:.2f} s ({tries} 503s, "
+        f"{ok / elapsed:.1f} accepted submissions/s)"
     )
+
+
+def burst(base: str, n: int = 200) -> None:
+    gate = threading.Barrier(n)
+
+    def at_once(body: dict[str, Any]) -> tuple[int, float]:
+        gate.wait()
+        return timed_post(base, body)
+
+    start = time.perf_counter()
+    with ThreadPoolExecutor(n) as pool:
+        answers = list(pool.map(at_once, bodies(n)))
+    elapsed = time.perf_counter() - start
+    statuses = [s for s, _ in answers]
+    ok, busy = statuses.count(202), statuses.count(503)
+    print(
+        f"burst: {n} POST /api/simulate at once: {ok} accepted, {busy} answered 503, {n - ok - busy} anything else; "
+        f"{percentiles([t for _, t in answers], elapsed)}"
+    )
+    time.sleep(5)  # let the accepted ones finish before the next part
 
 
 def screenshot(base: str, path: Path) -> None:
@@ -133,7 +170,10 @@ def main() -> None:
         assert first.get("job") == "done", first
         idle = check_latencies(server.url, threading.Event(), args.checks)
         print(f"idle: /api/check {percentiles(idle)}")
+        memory = PeakMemory(server.proc.pid)
         load(server.url)
+        burst(server.url)
+        print(f"memory: peak resident of the server and its workers {memory.stop() / 1e6:.0f} MB")
         if args.screenshot and chromium():
             screenshot(server.url, Path(args.screenshot))
         elif args.screenshot:

@@ -4,17 +4,17 @@ from __future__ import annotations
 
 import json
 import subprocess
-import sys
 from pathlib import Path
 
 import pandas as pd
 import pytest
 
+from clitools import run_cli
 from dathc.design import example_requirements_text
 
 
 def _run(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "dathc", "design", *args], capture_output=True, text=True, timeout=300)
+    return run_cli("design", *args)
 
 
 @pytest.fixture()
@@ -156,7 +156,8 @@ def test_out_csv_and_parquet(example: Path, tmp_path: Path) -> None:
         assert r.returncode == 0, r.stderr
         df = pd.read_csv(path) if name.endswith(".csv") else pd.read_parquet(path)
         assert len(df) == 38644 and "margin_buckling" in df.columns and df["feasible"].sum() > 0
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["all.csv", "all.parquet", "req.toml"]
+    # no temporary file left; the registry marks both tables as dathc's (--force may replace them)
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".dathc-files.json", "all.csv", "all.parquet", "req.toml"]
     msg = _one_line_error(_run(str(example), "--out", str(tmp_path / "all.xlsx")))
     assert ".csv or .parquet" in msg
 

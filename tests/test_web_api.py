@@ -40,7 +40,7 @@ CASE_8 = [220, 200, 140, 80]
 
 @pytest.fixture(scope="module")
 def client() -> Iterator[TestClient]:
-    with TestClient(create_app(workers=1, queue=4)) as c:
+    with TestClient(create_app(workers=1, queue=4), base_url="http://127.0.0.1") as c:
         yield c
 
 
@@ -414,7 +414,7 @@ def test_unknown_job_and_file(client: TestClient) -> None:
 
 
 def test_a_full_queue_answers_503_at_once() -> None:
-    with TestClient(create_app(workers=1, queue=0)) as c:
+    with TestClient(create_app(workers=1, queue=0), base_url="http://127.0.0.1") as c:
         first = c.post("/api/simulate", json={"t_end": 50})
         start = time.monotonic()
         second = c.post("/api/simulate", json={"t_end": 50})

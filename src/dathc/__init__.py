@@ -4,8 +4,8 @@ double-acting telescopic hydraulic cylinder (DATHC).
 Implements Zhang et al., "A design constraint for a double-acting telescopic hydraulic
 cylinder in a hydraulic erecting system", J. Zhejiang Univ.-Sci. A.
 
-``import dathc`` stays light: :func:`simulate`, :func:`load_system` and :class:`SimulationResult`
-load the model (numba, pydantic) on first use.
+``import dathc`` stays light (no numpy): every name but the errors loads its module on first use, so
+that ``dathc`` commands install their signal handlers before any library loads.
 """
 
 from __future__ import annotations
@@ -14,11 +14,10 @@ from numbers import Real
 from typing import TYPE_CHECKING, Any
 
 from dathc.errors import ConfigError, DesignError, SimulationError
-from dathc.model import constraint as _constraint
-from dathc.model.constraint import Areas, CheckResult, areas, meets_constraint, structural_parameter
 
 if TYPE_CHECKING:
     from dathc.io.config import load_system
+    from dathc.model.constraint import Areas, CheckResult, areas, meets_constraint, structural_parameter
     from dathc.simulation.result import SimulationResult
     from dathc.simulation.run import simulate
 
@@ -41,6 +40,8 @@ __all__ = [
 ]
 
 _LAZY = {
+    **{name: ("model.constraint", name) for name in ("Areas", "CheckResult", "areas", "meets_constraint")},
+    "structural_parameter": ("model.constraint", "structural_parameter"),
     "simulate": ("simulation", "simulate"),
     "load_system": ("io.config", "load_system"),
     "SimulationResult": ("simulation.result", "SimulationResult"),
@@ -94,4 +95,6 @@ def check(d1: str | float, d2: str | float, d3: str | float, d4: str | float) ->
     DesignError
         Diameters that are not a design (d1 > d2 > d3 > d4 > 0).
     """
-    return _constraint.check(*(_length(v, f"d{i}") for i, v in enumerate((d1, d2, d3, d4), 1)))
+    from dathc.model import constraint
+
+    return constraint.check(*(_length(v, f"d{i}") for i, v in enumerate((d1, d2, d3, d4), 1)))

@@ -1,7 +1,7 @@
 """The envelope's proof at scale: random standard designs on the paper's rig, simulated by the sweep engine.
 
 A sample is drawn with its own seed: two-stage designs from the standard series (every nesting of
-:func:`dathc.design.screen.candidates` that the system file's rules accept, barrel bores from
+:func:`dathc.design.screening.candidates` that the system file's rules accept, barrel bores from
 :data:`D1_RANGE`), weighted so that lambda spreads evenly over :data:`LAMBDA_RANGE` (each bin of
 :data:`LAMBDA_BIN` gets the same share; a bin with few designs repeats them with other draws of
 the rest), each design under the four loads of Table 4, with friction, stage masses and valve
@@ -79,7 +79,7 @@ def can_erect(d1: Any, d2: Any, d3: Any, d4: Any) -> NDArray[np.bool_]:
 def valid_designs() -> NDArray[np.float64]:
     """Every two-stage standard design the system file accepts, with d1 in :data:`D1_RANGE`, lambda in
     :data:`LAMBDA_RANGE` and able to erect (:func:`can_erect`): shape ``(n, 4)`` [m]."""
-    from dathc.design.screen import candidates
+    from dathc.design.screening import candidates
     from dathc.model.components.cylinder import CylinderParameters
 
     d1, d2, d3, d4 = candidates()
@@ -204,9 +204,90 @@ def compare(frame: Any) -> dict[str, Any]:
     }
 
 
+MAX_DESIGNS = 100_000
+"""Most designs of one sample (each under the four loads: 400,000 runs, a sweep file of about 150 MB)."""
+BYTES_PER_DESIGN = 1_500
+"""Size of one design's four runs in a sample's sweep file [bytes] (measured: 1.2 kB for two stages, 1.5 kB
+for three)."""
+
+SAMPLES = ("main", "holdout", "three", "three-holdout")
+"""The subdirectories of a proof directory, one per sample."""
+SAMPLE_FILES = ("proof-sweep.toml", "rig3.toml")
+"""The files dathc writes into a sample's subdirectory (beside its store ``store``)."""
+REPORT_FILES = ("proof.md", "proof.html", "safety-map.png", "fault-rate.png")
+"""The report's files in the proof directory."""
+
+
+def check_designs(designs: int, option: str = "designs") -> None:
+    """Refuse a sample larger than :data:`MAX_DESIGNS`, with an estimate of what it would take, before any work.
+
+    Raises
+    ------
+    ValueError
+        One line naming ``option``, the runs and sweep file the sample would need, and the budget.
+    """
+    if designs > MAX_DESIGNS:
+        raise ValueError(
+            f"{option}: {designs:,} designs would be {4 * designs:,} runs and a sweep file of about "
+            f"{_size(designs * BYTES_PER_DESIGN)}, past the proof's budget of {MAX_DESIGNS:,} designs per sample "
+            f"({4 * MAX_DESIGNS:,} runs); give at most {MAX_DESIGNS:,}"
+        )
+
+
+def _size(n: float) -> str:
+    for unit in ("bytes", "kB", "MB", "GB", "TB"):
+        if n < 1000 or unit == "TB":
+            return f"{n:.0f} {unit}" if unit == "bytes" else f"{n:.3g} {unit}"
+        n /= 1000
+    return f"{n:.3g} TB"  # pragma: no cover - the loop returns
+
+
+def check_proof_dir(out: str | os.PathLike[str], option: str = "--proof") -> Path:
+    """Check a proof directory before any work: missing, empty, or holding only what ``assess --proof``
+    wrote (its report, its samples' files and stores); returns its resolved path.
+
+    Raises
+    ------
+    OutputError
+        A file, or a directory holding anything dathc did not write (or that changed since).
+    """
+    from dathc.io.outputs import check_report_dir
+
+    return check_report_dir(out, files=REPORT_FILES, force=True, option=option, dirs=dict.fromkeys(SAMPLES, _foreign))
+
+
+def _foreign(d: Path) -> list[str]:
+    """What a sample's subdirectory holds that ``assess --proof`` did not write."""
+    from dathc.io.outputs import REGISTRY, marker_kind, owned, registry_ok
+    from dathc.sweep.store import foreign_entries
+
+    out: list[str] = []
+    for p in sorted(d.iterdir()):
+        if p.is_symlink():
+            out.append(p.name)
+        elif (p.name == REGISTRY and registry_ok(d)) or (p.name in SAMPLE_FILES and owned(p)):
+            continue
+        elif p.name == "store" and p.is_dir():
+            if any(p.iterdir()):
+                if marker_kind(p) != "sweep":
+                    out.append("store (not a dathc sweep store)")
+                else:
+                    out += [f"store/{q}" for q in foreign_entries(p)]
+        else:
+            out.append(p.name)
+    return out
+
+
 def run(designs: int, seed: int, out: str | os.PathLike[str], *, jobs: int | None = None) -> Any:
     """Draw a sample, write its sweep file into ``out`` (a new or resumed directory) and run it into
-    ``out/store``; return the store's results."""
+    ``out/store``; return the store's results.
+
+    Raises
+    ------
+    ValueError
+        More designs than :data:`MAX_DESIGNS` (:func:`check_designs`).
+    """
+    check_designs(designs)
     root = Path(out)
     sweep_file = root / "proof-sweep.toml"
     write_sample_files({sweep_file: sweep_text(sweep_table(draw_designs(designs, seed), seed))})
@@ -214,8 +295,8 @@ def run(designs: int, seed: int, out: str | os.PathLike[str], *, jobs: int | Non
 
 
 def write_sample_files(files: dict[Path, str]) -> None:
-    """Create a sample's files (their directory too), or find them as they are: a file of another
-    sample, or of anybody else, is never replaced.
+    """Create a sample's files (their directory too), marked as dathc's, or find them as they are: a file
+    of another sample, or of anybody else, is never replaced.
 
     Raises
     ------
@@ -223,12 +304,12 @@ def write_sample_files(files: dict[Path, str]) -> None:
         A file of that name holds something else.
     """
     from dathc.errors import OutputError
-    from dathc.safefile import write_new
+    from dathc.safefile import create_file
 
     for path, text in files.items():
         path.parent.mkdir(parents=True, exist_ok=True)
         if not path.exists():
-            write_new(path, text)
+            create_file(path, text)
         elif path.read_text(encoding="utf-8", errors="replace") != text:
             raise OutputError(f"{path}: holds another sample (or another file); give a new --proof directory")
 

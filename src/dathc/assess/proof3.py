@@ -121,10 +121,17 @@ def sweep_table(designs: NDArray[np.float64], seed: int) -> dict[str, list[float
 
 
 def run(designs: int, seed: int, out: str | os.PathLike[str], *, jobs: int | None = None) -> Any:
-    """Draw a three-stage sample, write the rig and the sweep file into ``out`` and run it into ``out/store``."""
-    from dathc.assess.proof import finished_or_run, sweep_text, write_sample_files
+    """Draw a three-stage sample, write the rig and the sweep file into ``out`` and run it into ``out/store``.
+
+    Raises
+    ------
+    ValueError
+        More designs than :data:`dathc.assess.proof.MAX_DESIGNS`.
+    """
+    from dathc.assess.proof import check_designs, finished_or_run, sweep_text, write_sample_files
     from dathc.io.config_write import example_system_text
 
+    check_designs(designs)
     root = Path(out)
     write_sample_files(
         {

@@ -107,23 +107,47 @@ def default_text(loaded: LoadedSystem, system_name: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def read_uncertainty(path: str | os.PathLike[str] | None, loaded: LoadedSystem, samples: int | None) -> dict[str, Any]:
+def read_uncertainty(
+    path: str | os.PathLike[str] | None,
+    loaded: LoadedSystem,
+    samples: int | None,
+    *,
+    system: dict[str, Any] | None = None,
+) -> dict[str, Any]:
     """The sweep table of the Monte Carlo: the file's (or the default) factors, method, samples and seed.
+
+    The file is read by :func:`dathc.io.tomlfile.read_toml` (a regular file of at most 1 MiB).
+
+    Parameters
+    ----------
+    path : path or None
+        The uncertainty file; None: the default ranges around the rig (:func:`default_factors`).
+    loaded : LoadedSystem
+        The rig as read.
+    samples : int or None
+        The runs (``--samples``), in place of the file's.
+    system : dict, optional
+        The rig's parsed system file: when given, the factors are checked against it now, before any
+        run, as the Monte Carlo will read them (:func:`dathc.sweep.spec.sweep_from_dict`).
 
     Raises
     ------
     ConfigError
-        One line naming the key and the rule (an unknown key, a ``base`` of its own, bad samples).
+        One line naming the key and the rule (an unknown key, a ``base`` of its own, bad samples, a
+        factor the rig does not have), prefixed with the file's name where the file says it.
     """
-    from dathc.io.tomlfile import read_toml
+    from dathc.io.tomlfile import quote_key, read_toml, show_path
+    from dathc.units import show
 
     data: dict[str, Any] = {}
+    where = ""
     if path is not None:
+        where = f"{show_path(Path(path))}: "
         data = read_toml(Path(path), "uncertainty file", "dathc init --uncertainty U.toml")
         for k in data:
             if k not in UNCERTAINTY_KEYS:
                 hint = " (the rig is the base: give it as dathc assess SYSTEM.toml)" if k == "base" else ""
-                raise ConfigError(f"{path}: {k}: not a key of an uncertainty file{hint}")
+                raise ConfigError(f"{where}{quote_key(str(k))}: not a key of an uncertainty file{hint}")
     table = {
         "method": data.get("method", "lhs"),
         "seed": data.get("seed", 0),
@@ -131,8 +155,16 @@ def read_uncertainty(path: str | os.PathLike[str] | None, loaded: LoadedSystem, 
     }
     n = samples if samples is not None else data.get("samples", DEFAULT_SAMPLES)
     if isinstance(n, bool) or not isinstance(n, int) or not 0 <= n <= MAX_SAMPLES:
-        raise ConfigError(f"samples: expected a whole number from 0 to {MAX_SAMPLES}, got {n!r}")
+        given = where if samples is None else "--"
+        raise ConfigError(f"{given}samples: expected a whole number from 0 to {MAX_SAMPLES}, got {show(n)}")
     table["samples"] = n
+    if system is not None:
+        from dathc.sweep.spec import sweep_from_dict
+
+        try:  # the factors as the Monte Carlo reads them (samples = 0 draws nothing, but is checked too)
+            sweep_from_dict(dict(table, samples=max(1, n)), base_system=system)
+        except ConfigError as exc:
+            raise ConfigError(f"{where}{exc}") from None
     return table
 
 
@@ -156,6 +188,9 @@ class MonteCarlo:
         The uncertain keys.
     worst : dict or None
         The factor values [SI] of the first faulty run (None when none).
+    warnings : tuple of str
+        One line per factor that does not act on this rig (:func:`dathc.sweep.factors.not_acting`):
+        the count says nothing about it.
     """
 
     samples: int
@@ -169,6 +204,7 @@ class MonteCarlo:
     min_margin: float
     factors: tuple[str, ...]
     worst: dict[str, float] | None
+    warnings: tuple[str, ...] = ()
 
     @property
     def probability(self) -> float:
@@ -180,6 +216,7 @@ def monte_carlo(system: dict[str, Any], table: dict[str, Any], *, jobs: int | No
     """Run the Monte Carlo of ``table`` (:func:`read_uncertainty`) around the rig of the parsed system
     file ``system``."""
     from dathc.sweep.execute import run_local, workers_of
+    from dathc.sweep.factors import not_acting
     from dathc.sweep.plan import batch_size, batches, make_plan
     from dathc.sweep.spec import sweep_from_dict
     from dathc.sweep.summary import wilson
@@ -210,4 +247,5 @@ def monte_carlo(system: dict[str, Any], table: dict[str, Any], *, jobs: int | No
         min_margin=min(margins) if margins else math.nan,
         factors=sweep.keys,
         worst=worst,
+        warnings=tuple(not_acting(sweep.factors, sweep.base)),
     )

@@ -80,8 +80,9 @@ def monte_carlo_line(a: Assessment) -> str | None:
     m = a.monte_carlo
     if m is None:
         return None
+    warned = "".join(f"; warning: {w}" for w in m.warnings)
     if not m.erected:
-        return f"{m.samples} runs drawn, none erected the beam ({m.rejected} refused, {m.failed} failed)"
+        return f"{m.samples} runs drawn, none erected the beam ({m.rejected} refused, {m.failed} failed){warned}"
     keys = ", ".join(dict.fromkeys(re.sub(r"\[\d+\]$", "", k) for k in m.factors))
     text = (
         f"{m.faults} of {m.erected} erected runs ran away (95 % interval {100 * m.low:.1f}-{100 * m.high:.1f} %) "
@@ -95,7 +96,7 @@ def monte_carlo_line(a: Assessment) -> str | None:
             f"; {skipped} of {m.samples} runs did not count "
             f"({m.rejected} refused, {m.failed} failed, the rest not erected)"
         )
-    return text
+    return text + warned
 
 
 def evidence(a: Assessment) -> list[tuple[str, str]]:

@@ -61,9 +61,16 @@ def _proof(args: argparse.Namespace) -> int:
 
     if args.system is not None or args.case is not None:
         raise ValueError("assess: --proof runs its own designs; leave out SYSTEM.toml and --case")
+    from dathc.assess.proof import check_designs, check_proof_dir
+
     for name in ("designs", "holdout_designs", "three_designs", "three_holdout_designs"):
         if getattr(args, name) < (1 if name == "designs" else 0):
             raise ValueError(f"--{name.replace('_', '-')}: {getattr(args, name)} is too few")
+        check_designs(getattr(args, name), f"--{name.replace('_', '-')}")
+    for name in ("seed", "holdout_seed"):
+        if getattr(args, name) < 0:
+            raise ValueError(f"--{name.replace('_', '-')}: {getattr(args, name)} must be 0 or more")
+    check_proof_dir(args.proof)  # before any work: a directory of the user's is refused now, not at the end
     from dathc.assess import proof3
 
     samples = [(f"Two stages: {args.designs} designs, seed {args.seed}", ("main", args.designs, args.seed, 2))]
@@ -96,7 +103,7 @@ def run(args: argparse.Namespace) -> int:
     if args.proof is not None:
         return _proof(args)
     raw, name, loaded = _rig(args)
-    table = read_uncertainty(args.uncertainty, loaded, args.samples)
+    table = read_uncertainty(args.uncertainty, loaded, args.samples, system=raw)  # checked before any run
     s = loaded.settings
     res = simulate(loaded.system, rtol=s.rtol, dt_out=s.dt_out, t_end=s.t_end)
     mc = monte_carlo(raw, table, jobs=args.jobs) if table["samples"] > 0 else None

@@ -70,7 +70,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     )
     p.add_argument("--json", action="store_true", help="print JSON (SI units) instead of tables")
     p.add_argument("--out", metavar="PATH", help="write every candidate with every margin to PATH (.csv or .parquet)")
-    p.add_argument("--force", action="store_true", help="replace an existing --out file")
+    p.add_argument("--force", action="store_true", help="replace an --out file that dathc wrote")
     p.add_argument(
         "--verify",
         metavar="K",
@@ -209,14 +209,15 @@ def _table(title: str, verdicts: list[Any], objective: str, req: Any, show_fails
     print(_legend(names, objective, req, wide, show_fails))
 
 
-def _write_table(path: Path, frame: Any) -> None:
-    """Every candidate to ``path`` (.csv or .parquet), through a temporary file."""
-    from dathc.io.outputs import atomic_write
+def _write_table(path: Path, frame: Any, force: bool = False) -> None:
+    """Every candidate to ``path`` (.csv or .parquet), through a temporary file, marked as dathc's
+    (with ``force`` it replaces only a file dathc wrote)."""
+    from dathc.io.outputs import write_file
 
     if path.suffix.lower() == ".csv":
-        atomic_write(path, lambda p: frame.to_csv(p, index=False))
+        write_file(path, lambda p: frame.to_csv(p, index=False), force=force)
     else:
-        atomic_write(path, lambda p: frame.to_parquet(p, index=False))
+        write_file(path, lambda p: frame.to_parquet(p, index=False), force=force)
 
 
 def _why(req: Any, texts: list[str], as_json: bool) -> int:
@@ -255,15 +256,15 @@ def run(args: argparse.Namespace) -> int:
     if args.why and (args.verify or args.out):
         raise ValueError("design: --why explains one design; use it without --verify and --out")
     table_path = None
-    if args.out:  # refused before any work: an existing file is replaced only with --force
+    if args.out:  # refused before any work: only a file dathc wrote is replaced, with --force; never the input
         from dathc.io.outputs import check_file
 
-        table_path = check_file(args.out, force=args.force, suffixes=(".csv", ".parquet"))
+        table_path = check_file(args.out, force=args.force, suffixes=(".csv", ".parquet"), inputs=[args.requirements])
     req = load_requirements(args.requirements)
     if args.why:
         return _why(req, args.why, args.json)
     objective = args.objective or req.objective.rank_by
-    found = _search(req, objective, top or req.objective.top, k_verify, table_path)
+    found = _search(req, objective, top or req.objective.top, k_verify, table_path, args.force)
     if args.json:
         _print_json(req, objective, found)
     else:
@@ -284,7 +285,9 @@ class _Found:
     checked: list[Any] | None
 
 
-def _search(req: Any, objective: str, top: int, k_verify: int | None, table_path: Path | None) -> _Found:
+def _search(
+    req: Any, objective: str, top: int, k_verify: int | None, table_path: Path | None, force: bool = False
+) -> _Found:
     """Screen every standard design, write them all to ``table_path`` if given, rank them by
     ``objective`` and simulate the first ``k_verify`` of those shown."""
     from dathc.design import screen
@@ -292,7 +295,7 @@ def _search(req: Any, objective: str, top: int, k_verify: int | None, table_path
 
     s = screen(req, near=top)
     if table_path is not None:
-        _write_table(table_path, s.to_frame())
+        _write_table(table_path, s.to_frame(), force)
     ranked = s.ranked(objective)
     best = [s.verdict(int(i)) for i in ranked[:top]]
     closest = [] if best else [s.verdict(int(i)) for i in s.closest(top)]

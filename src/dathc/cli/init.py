@@ -24,7 +24,8 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         "check valves, table [pilot_check]). With --stages 3, write the three-stage verification rig instead (the "
         "paper's beam and pump, the barrel hinge moved so that the cylinder needs three stages) with its own "
         "command: extend until 80 s, lower until 200 s. With --design, write the example design requirements file "
-        "instead. An existing file is replaced only with --force.",
+        "instead. An existing file is replaced only with --force, and only if dathc wrote it and nobody changed it "
+        "since.",
         epilog=EXAMPLE,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
@@ -48,29 +49,38 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument(
         "--rig", type=Path, default=None, metavar="SYSTEM.toml", help="the rig of --uncertainty (default: the paper's)"
     )
-    p.add_argument("--force", action="store_true", help="replace an existing file")
+    p.add_argument("--force", action="store_true", help="replace a file that dathc wrote (and nobody changed since)")
     p.set_defaults(func=run)
 
 
 def _uncertainty(args: argparse.Namespace) -> int:
     from dathc.assess.uncertainty import default_text
     from dathc.io.config import load_system_file, system_file_from_dict
-    from dathc.io.outputs import atomic_write, check_file
+    from dathc.io.outputs import check_file
 
     if args.path is not None or args.design is not None or args.sweep is not None or args.stages is not None:
         raise ValueError("init: --uncertainty PATH writes an uncertainty file alone; give only --rig with it")
+    path = check_file(
+        args.uncertainty, force=args.force, option="--uncertainty", suffixes=(".toml",), inputs=[args.rig]
+    )  # never the rig it reads, with or without --force
     loaded = load_system_file(args.rig) if args.rig is not None else system_file_from_dict({})
-    path = check_file(args.uncertainty, force=args.force, option="--uncertainty", suffixes=(".toml",))
     name = str(args.rig) if args.rig is not None else "SYSTEM.toml"
     text = default_text(loaded, name)
-    atomic_write(path, lambda p: p.write_text(text, encoding="utf-8"))
+    _write(path, text, args.force, "--uncertainty")
     print(f"wrote {path}; run `dathc assess {name} --uncertainty {path}`")
     return 0
 
 
+def _write(path: Path, text: str, force: bool, option: str) -> None:
+    """Write ``text`` whole, marked as dathc's: with ``force`` it replaces only a file dathc wrote, unchanged."""
+    from dathc.io.outputs import write_file
+
+    write_file(path, lambda p: p.write_text(text, encoding="utf-8"), force=force, option=option)
+
+
 def run(args: argparse.Namespace) -> int:
     from dathc.io.config_write import check_example_stages
-    from dathc.io.outputs import atomic_write, check_file
+    from dathc.io.outputs import check_file
 
     if args.uncertainty is not None:
         return _uncertainty(args)
@@ -83,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
 
         path = check_file(args.sweep, force=args.force, option="--sweep", suffixes=(".toml",))
         text = example_sweep_text(path.name)
-        atomic_write(path, lambda p: p.write_text(text, encoding="utf-8"))
+        _write(path, text, args.force, "--sweep")
         print(f"wrote {path}; run `dathc sweep {path} --out store`")
         return 0
     if args.design is not None:
@@ -96,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
             raise ValueError(f"init: --stages {n} is not supported with --design; choose 2 to 6")
         path = check_file(args.design, force=args.force, option="--design", suffixes=(".toml",))
         text = example_requirements_text(path.name, stages=n)
-        atomic_write(path, lambda p: p.write_text(text, encoding="utf-8"))
+        _write(path, text, args.force, "--design")
         print(f"wrote {path}; run `dathc design {path}`")
         return 0
     from dathc.io.config import example_system_text
@@ -105,6 +115,6 @@ def run(args: argparse.Namespace) -> int:
 
     path = check_file(args.path or Path("system.toml"), force=args.force, option="PATH", suffixes=(".toml",))
     text = example_system_text(path.name, stages=stages)
-    atomic_write(path, lambda p: p.write_text(text, encoding="utf-8"))
+    _write(path, text, args.force, "PATH")
     print(f"wrote {path}; run `dathc simulate {path} --out run`")
     return 0

@@ -9,6 +9,7 @@ import argparse
 import os
 import sys
 from collections.abc import Sequence
+from typing import Any
 
 from dathc.errors import ConfigError, DesignError, SimulationError
 
@@ -61,8 +62,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     from dathc.cli.progress import Terminated, install_signal_handlers, restore_signal_handlers
 
     args_list = list(sys.argv[1:] if argv is None else argv)
-    previous = install_signal_handlers()
+    previous: dict[int, Any] = {}
     try:
+        previous = install_signal_handlers()  # inside the try: a Ctrl-C from here on is one line
         parser = build_parser()
         args = parser.parse_args(args_list)
         if args.version:

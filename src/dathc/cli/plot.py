@@ -25,7 +25,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     )
     p.add_argument("run_dir", type=Path, metavar="RUN", help="run directory, or STUDY/<case>-<load>")
     p.add_argument("--out", type=str, default=None, help="figure to write: .png, .svg or .pdf (default: RUN/plot.png)")
-    p.add_argument("--force", action="store_true", help="replace an existing --out file")
+    p.add_argument("--force", action="store_true", help="replace an --out file that dathc wrote")
     p.set_defaults(func=run)
 
 
@@ -50,15 +50,20 @@ def default_path(run: Path) -> Path:
 
 
 def run(args: argparse.Namespace) -> int:
-    from dathc.io.outputs import check_file
+    from dathc.io.outputs import check_file, write_file
     from dathc.io.rundir import load_run
     from dathc.report.plotting import plot_run
+    from dathc.simulation.plot_common import _DPI  # save_figure's resolution
 
-    frame, summary = load_run(args.run_dir)
     if args.out is None:
+        frame, summary = load_run(args.run_dir)
         out = default_path(args.run_dir)  # dathc's own file name inside its own directory: replaced
-    else:
+        plot_run(frame, summary, path=out)
+    else:  # checked before any work; --force replaces only a figure dathc wrote (its mark)
         out = check_file(args.out, force=args.force, suffixes=SUFFIXES)
-    plot_run(frame, summary, path=out)
+        frame, summary = load_run(args.run_dir)
+        fig = plot_run(frame, summary)
+        fmt = out.suffix.lower().lstrip(".")
+        write_file(out, lambda tmp: fig.savefig(tmp, format=fmt, dpi=_DPI), force=args.force)
     print(f"wrote {out}")
     return 0

@@ -107,12 +107,6 @@ def _job(
     return run_summary(res), res.to_frame() if frame else None
 
 
-def _worker_init() -> None:
-    """Workers leave Ctrl-C and SIGTERM to the parent, which stops them."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
-
-
 def _execute(
     todo: list[tuple[int, str]],
     jobs: int,
@@ -129,7 +123,7 @@ def _execute(
     import pyarrow.parquet  # noqa: F401 - the writers, imported once here and inherited by the workers
 
     from dathc import paper  # noqa: F401
-    from dathc.io.studydir import append_journal, run_key
+    from dathc.io.studydir import append_journal, file_digest, run_key
 
     summaries: dict[str, Any] = {}
     frames: dict[str, Any] = {}
@@ -139,6 +133,7 @@ def _execute(
     def done(key: str, fn: Any) -> None:
         try:
             summary, frame = fn()
+            digest = file_digest(directory / f"{key}.{fmt}")  # the file as written, checked on resume
         except BrokenProcessPool:  # a worker died (killed, out of memory): its runs failed, to be rerun
             failures[key] = "a worker process died while running it (killed, or out of memory?)"
         except (ValueError, RuntimeError, ArithmeticError, OSError) as exc:
@@ -147,7 +142,8 @@ def _execute(
             summaries[key] = summary
             if frame is not None:
                 frames[key] = frame
-            append_journal(directory, [{"key": key, "status": "ok", "file": f"{key}.{fmt}", "summary": summary}])
+            entry = {"key": key, "status": "ok", "file": f"{key}.{fmt}", **digest, "summary": summary}
+            append_journal(directory, [entry])
         if key in failures:
             append_journal(directory, [{"key": key, "status": "failed", "error": failures[key]}])
         progress.update(task, advance=1, failed=len(failures))
@@ -175,42 +171,48 @@ def _pool(todo: list[tuple[int, str]], jobs: int, extra: Any, done: Any) -> None
     """
     from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 
+    from dathc.children import kill_workers, pool_args, signals_held, worker_init
     from dathc.io.studydir import run_key
 
-    ex = ProcessPoolExecutor(max_workers=jobs, initializer=_worker_init)
+    # the workers ignore Ctrl-C and SIGTERM (this process stops them) and die with this process
+    ex = ProcessPoolExecutor(max_workers=jobs, initializer=worker_init, initargs=pool_args())
     pending: dict[Future[Any], str] = {}
     try:
-        for c, ld in todo:
-            pending[ex.submit(_job, c, ld, *extra(c, ld))] = run_key(c, ld)
+        with signals_held():  # the workers are forked here; a Ctrl-C meanwhile is raised after
+            for c, ld in todo:
+                pending[ex.submit(_job, c, ld, *extra(c, ld))] = run_key(c, ld)
         while pending:
             finished, _ = wait(pending, return_when=FIRST_COMPLETED)
             for fut in finished:
                 done(pending.pop(fut), fut.result)
-    except KeyboardInterrupt:
-        for proc in list(getattr(ex, "_processes", {}).values()):
-            proc.kill()
+    except BaseException:
+        kill_workers(ex)
         raise
     finally:
-        ex.shutdown(wait=True, cancel_futures=True)
+        with signals_held():
+            ex.shutdown(wait=True, cancel_futures=True)
 
 
 def run(args: argparse.Namespace) -> int:
     from dathc._version import __version__
     from dathc.io.outputs import prepare_dir
-    from dathc.io.studydir import finished, run_key
+    from dathc.io.studydir import check_finished, run_key
     from dathc.model.tables import LOAD_NAMES, cases
     from dathc.report import FIGURE_RUNS
     from dathc.solvers.tolerances import DEFAULT_RTOL
 
-    if args.jobs is not None and args.jobs < 1:
-        raise ValueError(f"--jobs: {args.jobs} must be at least 1")
+    if args.jobs is not None:
+        from dathc.sweep.execute import check_workers
+
+        check_workers(args.jobs, "--jobs")  # 1 to 4 per core: more only floods the machine
     t_end = _t_end(args.t_end)
     wanted = [(c, ld) for c in (_cases(args.cases) or sorted(cases())) for ld in (_loads(args.loads) or LOAD_NAMES)]
     settings = {"t_end": t_end, "format": args.format, "rtol": DEFAULT_RTOL, "dathc": __version__}
     out = prepare_dir(args.out, kind="study", force=args.force, settings=settings, in_place=True)
     try:
-        kept = finished(out.path) if out.mode == "resume" else {}
+        kept, broken = check_finished(out.path) if out.mode == "resume" else ({}, {})
         todo = [k for k in wanted if run_key(*k) not in kept]
+        _tell_broken(broken, {run_key(*k) for k in wanted})
         if kept and not args.quiet:
             print(f"resuming the study in {args.out}: {len(kept)} runs had finished, {len(todo)} to run")
         cores = max(1, args.jobs or os.cpu_count() or 1)
@@ -233,6 +235,27 @@ def run(args: argparse.Namespace) -> int:
         out.abandon()
         raise
     return _tell(args, study, out.staged, stopped, report, not todo)
+
+
+def _tell_broken(broken: dict[str, str], wanted: set[str]) -> None:
+    """One line for the finished runs whose files are missing or changed since dathc wrote them: those
+    of this command are run again (their files rewritten), the others are named and left."""
+
+    def some(items: list[str], sep: str) -> str:
+        return sep.join(items[:3]) + (f"{sep}and {len(items) - 3} more" if len(items) > 3 else "")
+
+    redo = [why for k, why in sorted(broken.items()) if k in wanted]
+    left = sorted(k for k in broken if k not in wanted)
+    parts = []
+    if redo:
+        parts.append(
+            f"{len(redo)} finished run(s) whose file is missing or changed since dathc wrote it, "
+            f"run again and rewritten: {some(redo, '; ')}"
+        )
+    if left:
+        parts.append(f"{len(left)} such run(s) outside --cases/--loads, left as they are: {some(left, ', ')}")
+    if parts:
+        print("warning: " + "; ".join(parts))
 
 
 class _Study:

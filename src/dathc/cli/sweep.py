@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import signal
 import sys
 import time
+from collections.abc import Iterator
 from typing import Any
 
 from dathc.cli.progress import interrupted_status, make_progress
@@ -18,11 +20,13 @@ EXAMPLE = """examples:
   dathc sweep summarize store                          fault probability, what matters most
   dathc sweep summarize store --by beam.G --bins 5 --report summary   by factor, and summary/report.html
 then: python -c "import pandas; print(pandas.read_parquet('store/results'))\""""
-USAGE = """dathc sweep SWEEP.toml --out STORE [--scheduler WHERE] [--jobs N] [--batch N] [--quiet]
+USAGE = """dathc sweep SWEEP.toml --out STORE [--scheduler WHERE] [--jobs N] [--batch N] [--quiet] [--allow-large]
        dathc sweep summarize STORE [--by KEY] [--bins N] [--report DIR [--force]]"""
 SUMMARIZE = "summarize"
 """The first argument that makes ``dathc sweep`` summarize a store (a sweep file so named: ``./summarize``)."""
 _SUMMARY_OPTIONS = ("by", "bins", "report", "force")
+MAX_BINS = 100
+"""The most bins ``--bins`` takes (each one a row of the table and of the report)."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -53,6 +57,12 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--jobs", type=int, default=None, help="local processes without --scheduler (default: all cores)")
     p.add_argument("--batch", type=int, default=None, help="runs per batch (default: about 8 batches per worker)")
     p.add_argument("--quiet", action="store_true", help="no progress bar (for scripts)")
+    p.add_argument(
+        "--allow-large",
+        action="store_true",
+        help="run a sweep past the size budget (more than 1,000,000 runs, or a store estimated past 10 GB); "
+        "refused without it, with the estimate, before anything is planned",
+    )
     p.add_argument("--by", default=None, metavar="KEY", help="summarize: the fault probability by this factor")
     p.add_argument("--bins", type=int, default=None, metavar="N", help="summarize: bins of a continuous factor (5)")
     p.add_argument("--report", default=None, metavar="DIR", help="summarize: write DIR/report.html")
@@ -75,6 +85,10 @@ def dispatch(args: argparse.Namespace) -> int:
         if wrong:
             raise ValueError(
                 f"dathc sweep summarize: --{wrong[0]} runs a sweep; summarize takes --by, --bins, --report"
+            )
+        if args.allow_large:
+            raise ValueError(
+                "dathc sweep summarize: --allow-large runs a sweep; summarize takes --by, --bins, --report"
             )
         return summarize(args.store, by=args.by, bins=args.bins, report=args.report, force=args.force)
     if args.store is not None:
@@ -102,6 +116,8 @@ class _Bar:
 
     def started(self, state: Any) -> None:
         self.state = state
+        for w in state.warnings:  # a factor that does not act, a part that repeats another's runs
+            print(f"warning: {w}")
         if state.kept and state.todo and not self.quiet:
             print(
                 f"resuming the sweep in {self.out}: {state.kept} of {state.planned} runs had finished, "
@@ -132,15 +148,17 @@ def run(args: argparse.Namespace) -> int:
 
     bar = _Bar(args.quiet, args.out)
     try:
-        state = run_sweep(
-            args.sweep_file,
-            args.out,
-            scheduler=args.scheduler,
-            jobs=args.jobs,
-            batch=args.batch,
-            on_start=bar.started,
-            on_rows=bar.rows,
-        )
+        with _dask_logs_quiet(args.scheduler is not None):
+            state = run_sweep(
+                args.sweep_file,
+                args.out,
+                scheduler=args.scheduler,
+                jobs=args.jobs,
+                batch=args.batch,
+                on_start=bar.started,
+                on_rows=bar.rows,
+                allow_large=args.allow_large,
+            )
     except KeyboardInterrupt:
         bar.stop()
         st = bar.state
@@ -157,11 +175,34 @@ def run(args: argparse.Namespace) -> int:
     return _tell(args.out, state, time.monotonic() - bar.start)
 
 
+@contextlib.contextmanager
+def _dask_logs_quiet(on: bool) -> Iterator[None]:
+    """Dask's own log records (tracebacks of a lost scheduler's reconnects) kept off stderr while
+    ``on``: the command says what failed in one line; the loggers' levels are put back after."""
+    if not on:
+        yield
+        return
+    import logging
+
+    import distributed  # noqa: F401 - its import sets its loggers' levels: set them after it
+
+    logging.getLogger("distributed.client")
+    logs = [logging.getLogger(n) for n in list(logging.root.manager.loggerDict) if n.split(".")[0] == "distributed"]
+    levels = [log.level for log in logs]
+    for log in logs:
+        log.setLevel(logging.CRITICAL)
+    try:
+        yield
+    finally:
+        for log, level in zip(logs, levels, strict=True):
+            log.setLevel(level)
+
+
 def _tell(out: str, state: Any, elapsed: float) -> int:
     """Print what the store holds; the exit status (2 when batches were given up)."""
-    from dathc.sweep.store import load
+    from dathc.sweep.store import read_results
 
-    frame = load(out)
+    frame = read_results(out)  # each run once; a repeating part was said when the sweep began
     status = frame["status"].value_counts().to_dict() if len(frame) else {}
     ok = frame[frame["status"] == "ok"] if len(frame) else frame
     faults = int(ok["overspeed_descent"].sum()) if len(ok) else 0
@@ -197,11 +238,12 @@ def _factor_key(key: str, keys: list[str]) -> str:
 
 
 def _report_path(report: str, store: str, force: bool) -> Any:
-    """``DIR/report.html``, checked before any work: never inside the store, never over a file without --force."""
+    """``DIR/report.html``, checked before any work: never inside the store, never in a folder holding files
+    dathc did not write, never over a previous report without --force."""
     import os
     from pathlib import Path
 
-    from dathc.io.outputs import check_file
+    from dathc.io.outputs import check_file, check_report_dir
 
     d = Path(report)
     if d.exists() and not d.is_dir():
@@ -209,18 +251,21 @@ def _report_path(report: str, store: str, force: bool) -> Any:
     real, home = Path(os.path.realpath(d)), Path(os.path.realpath(store))
     if real == home or home in real.parents:
         raise ValueError(f"--report {report}: is inside the store {store}; give a directory outside it")
+    check_report_dir(d, files=("report.html",), force=force, option="--report", inputs=[store])
     return check_file(d / "report.html", force=force, option="--report")
 
 
-def _print_summary(frame: Any, store: str, by: str | None, bins: int, discrete: bool) -> list[Any]:
+def _print_summary(
+    frame: Any, store: str, by: str | None, bins: int, discrete: bool, planned: int | None = None
+) -> list[Any]:
     """Print the overall probability, the groups of ``by`` and the factors' correlations; returns them."""
-    from dathc.sweep.summary import by_factor, display, estimate, influences
+    from dathc.sweep.summary import by_factor, display, estimate, influences, runs_text
 
     e = estimate(frame)
     counts = frame["status"].value_counts().to_dict()
     print(
-        f"{store}: {len(frame)} runs ({counts.get('ok', 0)} ok, {counts.get('rejected', 0)} rejected, "
-        f"{counts.get('failed', 0)} failed), {e.runs} ok and erected"
+        f"{store}: {runs_text(len(frame), planned, store)}: {counts.get('ok', 0)} ok, "
+        f"{counts.get('rejected', 0)} rejected, {counts.get('failed', 0)} failed, {e.runs} ok and erected"
     )
     print(f"fault probability (overspeed descent): {_estimate_text(e)}")
     if by is not None:
@@ -260,19 +305,25 @@ def summarize(store: str, *, by: str | None, bins: int | None, report: str | Non
     ------
     ValueError
         One line: a missing store or one that is not a sweep store, an unknown ``--by`` factor,
-        ``--bins`` below 1, a report place that may not be written.
+        ``--bins`` outside 1 to :data:`MAX_BINS`, a report place that may not be written.
     """
     from pathlib import Path
 
-    from dathc.sweep.store import load, settings
+    from dathc.sweep.store import read_checked, settings
     from dathc.sweep.summary import factor_keys
 
     n_bins = 5 if bins is None else bins
     if n_bins < 1:
         raise ValueError(f"--bins: {n_bins} must be at least 1")
+    if n_bins > MAX_BINS:
+        raise ValueError(
+            f"--bins: {n_bins} is more than {MAX_BINS}; give 1 to {MAX_BINS} (each bin is a row of the table)"
+        )
     if not Path(store).exists():
         raise ValueError(f"{store}: no such store (write one with `dathc sweep SWEEP.toml --out {store}`)")
-    frame = load(store)
+    frame, planned, notes = read_checked(store)  # the parts checked as a resume checks them
+    for n in notes:
+        print(f"warning: {n}")
     if len(frame) == 0:
         raise ValueError(f"{store}: the store holds no finished run yet (run its sweep again to fill it)")
     keys = factor_keys(frame)
@@ -280,10 +331,10 @@ def summarize(store: str, *, by: str | None, bins: int | None, report: str | Non
     factors = settings(store).get("factors", {})
     discrete = key is not None and "values" in (factors.get(key) or {})
     target = _report_path(report, store, force) if report is not None else None
-    _print_summary(frame, store, key, n_bins, discrete)
+    _print_summary(frame, store, key, n_bins, discrete, planned)
     if target is not None:
         from dathc.report.sweep_report import report_html, write_report
 
-        write_report(target, report_html(frame, title=store, by=key, bins=n_bins, discrete=discrete))
+        write_report(target, report_html(frame, title=store, by=key, bins=n_bins, discrete=discrete), force=force)
         print(f"\nreport: {target}")
     return 0

@@ -16,13 +16,13 @@ from dathc.design.objectives import OBJECTIVES
 
 if TYPE_CHECKING:
     from dathc.design.requirements import Requirements, StageRequirements, load_requirements, requirements_from_dict
-    from dathc.design.screen import CHECKS, CheckOutcome, DesignVerdict, Screen, candidates, screen, why
+    from dathc.design.screening import CHECKS, CheckOutcome, DesignVerdict, Screen, candidates, screen, why
 
 _LAZY = {
     **dict.fromkeys(
         ("Requirements", "StageRequirements", "load_requirements", "requirements_from_dict"), "requirements"
     ),
-    **dict.fromkeys(("CHECKS", "CheckOutcome", "DesignVerdict", "Screen", "candidates", "screen", "why"), "screen"),
+    **dict.fromkeys(("CHECKS", "CheckOutcome", "DesignVerdict", "Screen", "candidates", "screen", "why"), "screening"),
 }
 
 

@@ -1,7 +1,7 @@
 """One line per check that says what was compared, in engineering units (``dathc design --why``).
 
 :func:`two_stage_detail` for the paper's two stages, :func:`stage_detail` for N >= 3; both read one
-row of the screen's columns (SI units, :mod:`dathc.design.screen`, :mod:`dathc.design.nscreen`).
+row of the screen's columns (SI units, :mod:`dathc.design.screening`, :mod:`dathc.design.nscreen`).
 """
 
 from __future__ import annotations

@@ -21,7 +21,7 @@ from dathc.design.margins import CheckSpec, passes
 
 if TYPE_CHECKING:
     from dathc.design.requirements import Requirements
-    from dathc.design.screen import Screen
+    from dathc.design.screening import Screen
 
 FLOAT = CheckSpec(
     "float",

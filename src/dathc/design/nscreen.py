@@ -2,7 +2,7 @@
 
 The candidates come from the stage-by-stage tree of :mod:`dathc.design.tree` (nestings of standard
 diameters that meet the overspeed constraint); :func:`evaluate` computes every check's margin for
-all of them at once, generalising :mod:`dathc.design.screen` stage by stage. The physics is that of
+all of them at once, generalising :mod:`dathc.design.screening` stage by stage. The physics is that of
 :mod:`dathc.design.checks` and :mod:`dathc.design.stages`; ``docs/design.md`` gives the derivation
 and sources. Column names: diameters ``d1 .. d2N``, bores ``B1 .. BN`` and annuli ``C1 .. CN``
 [m^2], per-pair ``dC_12``, ``lambda_12``, per-stage ``thrust1``, ``hold1``, ``mass1``, per-tube

@@ -154,7 +154,7 @@ def column_segments(strokes: Sequence[float], L0: float, rod_extra: float) -> tu
     Extended length ``L_ext = L0 + sum s_k``. Stage k >= 2 shows its stroke ``s_k`` outside stage k-1,
     the innermost rod also ``rod_extra``; segment 1 is the rest, ``L_ext - sum_(k>=2) s_k - rod_extra``,
     barrel and stage-1 tube together, taken at the tube's stiffness (the barrel is stiffer:
-    conservative). For N = 2 the column of :mod:`dathc.design.screen`: ``b = x12max + rod_extra``.
+    conservative). For N = 2 the column of :mod:`dathc.design.screening`: ``b = x12max + rod_extra``.
     """
     n = len(strokes)
     L_ext = L0 + float(sum(strokes))

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from dathc.design.requirements import Requirements, StageRequirements
-from dathc.design.screen import DesignVerdict
+from dathc.design.screening import DesignVerdict
 from dathc.design.stages import stage_masses
 from dathc.errors import DesignError
 from dathc.model.components.beam import cylinder_length, geometry
@@ -227,9 +227,20 @@ def verify(
         raise ValueError(f"max_wall_time = {max_wall_time:g} s must be positive")
     rigs = [rig(req, *v.diameters) for v in verdicts]
     n = workers or max(1, min(len(verdicts), os.cpu_count() or 1))
-    with ProcessPoolExecutor(max_workers=n) as pool:
-        futures = [pool.submit(_simulate, sp, max_wall_time) for sp in rigs]
+    from dathc.children import kill_workers, pool_args, signals_held, worker_init
+
+    # the workers leave Ctrl-C to this process, which stops them, and die with it (kill -9 included)
+    pool = ProcessPoolExecutor(max_workers=n, initializer=worker_init, initargs=pool_args())
+    try:
+        with signals_held():  # the workers are forked here; a Ctrl-C meanwhile is raised after
+            futures = [pool.submit(_simulate, sp, max_wall_time) for sp in rigs]
         results = [f.result() for f in futures]
+    except BaseException:
+        kill_workers(pool)
+        raise
+    finally:
+        with signals_held():
+            pool.shutdown(wait=True, cancel_futures=True)
     out = []
     for v, r, sp in zip(verdicts, results, rigs, strict=True):
         lam = next((c for c in v.checks if c.name == "lambda"), None)

@@ -72,7 +72,7 @@ from dathc.io.config_schema import validate_structure
 from dathc.io.config_write import example_system_text, resolved_toml  # re-exported: writing system files
 from dathc.io.tomlfile import one_line, read_toml
 from dathc.model.components.cylinder import CylinderParameters
-from dathc.model.nstage import STAGES_MAX, STAGES_MIN, validate_diameters
+from dathc.model.nstage import STAGES_MAX, STAGES_MIN, WALL_MIN, thin_walls, validate_diameters
 from dathc.model.system import CommandProfile, SystemParameters
 from dathc.solvers.tolerances import DEFAULT_DT_OUT, DEFAULT_RTOL, RTOL_MAX, RTOL_MIN
 from dathc.units import check_range, read_value, show
@@ -405,6 +405,31 @@ def _components(
     return parts
 
 
+def _check_walls(cylinder: CylinderParameters, as_list: bool) -> None:
+    """Refuse a radial wall thinner than :data:`~dathc.model.nstage.WALL_MIN` (one line naming both keys).
+
+    Raises
+    ------
+    ConfigError
+        ``cylinder.d1, cylinder.d2: the radial wall (d1 - d2)/2 = 0.05 mm (stage-1 gland and piston
+        head) must be at least 5 mm, ...``.
+    """
+    thin = thin_walls(cylinder.diameters)
+    if not thin:
+        return
+    i, wall = thin[0]
+    d = cylinder.diameters
+    names = [f"diameters[{i}]", f"diameters[{i + 1}]"] if as_list else [f"d{i + 1}", f"d{i + 2}"]
+    k = i // 2 + 1
+    what = f"stage-{k} gland and piston head" if i % 2 == 0 else f"stage-{k} tube"
+    raise ConfigError(
+        f"cylinder.{names[0]}, cylinder.{names[1]}: the radial wall ({names[0]} - {names[1]})/2 = "
+        f"{wall * 1e3:.3g} mm ({what}) must be at least {WALL_MIN * 1e3:g} mm, the minimum wall (as the "
+        f"design screen's walls.tube_min): make {names[1]} at most {(d[i] - 2 * WALL_MIN) * 1e3:.4g} mm "
+        f"or {names[0]} at least {(d[i + 1] + 2 * WALL_MIN) * 1e3:.4g} mm"
+    )
+
+
 def system_file_from_dict(data: dict[str, Any]) -> LoadedSystem:
     """Validate a parsed system file and build the SI parameter objects.
 
@@ -431,6 +456,7 @@ def system_file_from_dict(data: dict[str, Any]) -> LoadedSystem:
     lists = _stage_lists(raw, n)
     flat, derived = _resolved_values(given, origin)
     parts = _components(flat, derived, lists, n)
+    _check_walls(parts["cylinder"], "diameters" in lists)
     holding = _holding(doc.load_holding)
     command = _command(None if doc.command is None else doc.command.points)
     settings = _solver(doc.solver)

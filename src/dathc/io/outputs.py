@@ -21,6 +21,13 @@ The rules, for every command that writes a directory (``simulate --out``, ``repr
   result is discarded.
 * Everything is created with the user's umask (``os.mkdir`` / ``open``, never ``mkdtemp``).
 
+Single files (``plot --out``, ``design --out``, ``init``, reports) are checked by :func:`check_file`
+and written by :func:`write_file`, which marks each as dathc's in its directory's registry
+:data:`REGISTRY`; ``--force`` replaces only a file that carries that mark and is unchanged, and
+never an input of the same command. A folder of such files (``sweep summarize --report DIR``,
+``assess --proof DIR``) is checked by :func:`check_report_dir`: like a run directory, it may hold
+only dathc's files.
+
 Errors raise :class:`dathc.errors.OutputError` with one line naming the option and what to change.
 
 The name rules, the inspection of what lies at a path, the locks, the atomic exchange and the
@@ -33,7 +40,7 @@ import fcntl
 import json
 import os
 import secrets
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -52,27 +59,48 @@ from dathc.io.outputs_fs import (
     _exchange,
     _held,
     inspect,
+    marker_kind,
     read_marker,
     remove_output,
     remove_report,
     try_lock,
 )
-from dathc.safefile import atomic_write, check_file, make_parents, remove_empty, temp_name
+from dathc.safefile import (
+    NOT_OURS,
+    REGISTRY,
+    atomic_write,
+    check_file,
+    create_file,
+    make_parents,
+    owned,
+    registry_ok,
+    remove_empty,
+    temp_name,
+    write_file,
+)
 
 __all__ = [
     "JOURNAL",
     "MARKER",
+    "NOT_OURS",
+    "REGISTRY",
     "RUN_KEY",
     "OutputDir",
     "atomic_write",
     "check_dir",
     "check_file",
+    "check_report_dir",
+    "create_file",
     "inspect",
+    "marker_kind",
+    "owned",
     "prepare_dir",
     "read_marker",
+    "registry_ok",
     "remove_output",
     "remove_report",
     "try_lock",
+    "write_file",
 ]
 
 
@@ -381,3 +409,64 @@ def _open_staged(
         raise OutputError(f"{option} {shown}: cannot write in {target.parent} ({exc.strerror})") from None
     mode: Literal["new", "replace"] = "replace" if now.state == kind else "new"
     return OutputDir(target, stage, kind, mode, option, now, shown, created, read_marker(stage) or {}, fd)
+
+
+# --------------------------------------------------------------------------- a folder of single files
+
+
+def check_report_dir(
+    out: str | os.PathLike[str],
+    *,
+    files: Sequence[str],
+    force: bool = False,
+    option: str = "--report",
+    dirs: Mapping[str, Callable[[Path], list[str]]] | None = None,
+    inputs: Iterable[str | os.PathLike[str] | None] = (),
+) -> Path:
+    """Check a folder of single files (a report) before any work; returns its resolved path.
+
+    The folder may be missing (it is created when the files are written), empty, or hold only what
+    dathc wrote there: its registry, the ``files`` carrying dathc's mark (:func:`owned`), dathc's
+    temporary files, and the subdirectories named in ``dirs`` whose function finds nothing foreign
+    in them (it returns the foreign entries, named relative to the subdirectory).
+
+    Raises
+    ------
+    OutputError
+        A file, the root directory, a folder holding an input of the command or anything dathc did
+        not write (a link included), or one holding a previous report without ``force``.
+    """
+    target = resolve(out, option)
+    shown = os.fspath(out)
+    held = _holds(target, inputs)
+    if held is not None:
+        raise OutputError(f"{option} {shown}: holds the input file {held}; write the report to another directory")
+    if target == Path(target.anchor):
+        raise OutputError(f"{option} {shown}: is the root directory; give a new directory name")
+    if not target.exists():
+        return target
+    if not target.is_dir():
+        raise OutputError(f"{option} {shown}: is an existing file; give a directory name")
+    subdirs = dirs or {}
+    foreign: list[str] = []
+    previous = False
+    for p in sorted(target.iterdir()):
+        name = p.name
+        if p.is_symlink():
+            foreign.append(name)
+        elif name in subdirs and p.is_dir():
+            foreign += [f"{name}/{q}" for q in subdirs[name](p)]
+        elif (name == REGISTRY and registry_ok(target)) or (_TEMP.match(name) and p.is_file()):
+            continue
+        elif name in files and owned(p):
+            previous = True
+        else:
+            foreign.append(name)
+    if foreign:
+        raise OutputError(
+            f"{option} {shown}: holds files dathc did not write, or changed since ({_describe(foreign)}); dathc "
+            "never writes into such a folder: give a new directory name"
+        )
+    if previous and not force:
+        raise OutputError(f"{option} {shown}: holds a previous dathc report; add --force to replace it")
+    return target

@@ -27,6 +27,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
+from dathc.safefile import REGISTRY
+
 MARKER = ".dathc.json"
 """The file that marks a directory as dathc's: ``{"kind": "run" | "study", "version", "id", "settings"}``."""
 
@@ -49,7 +51,7 @@ Kind = Literal["run", "study"]
 
 
 def _own_name(kind: Kind, name: str) -> bool:
-    if name in (MARKER, _STAGING_TAG) or _TEMP.match(name):
+    if name in (MARKER, _STAGING_TAG, REGISTRY) or _TEMP.match(name):
         return True
     if kind == "run":
         return name in _RUN_FILES
@@ -91,6 +93,11 @@ def _marker_kind(d: Path) -> str | None:
         return None
     kind = data.get("kind") if isinstance(data, dict) else None
     return kind if isinstance(kind, str) else None
+
+
+def marker_kind(d: Path) -> str | None:
+    """The ``kind`` the marker of directory ``d`` names (``"run"``, ``"study"``, ``"sweep"``), or None."""
+    return _marker_kind(d)
 
 
 def _foreign_entries(path: Path, kind: Kind) -> list[str]:

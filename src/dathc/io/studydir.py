@@ -3,13 +3,15 @@
 A study directory holds ``<case>-<load>.csv`` (or ``.parquet``) per finished run, ``summary.json``
 (one row per run), the report, and two hidden files: the marker of :mod:`dathc.io.outputs` (with the
 study's settings) and the journal :data:`dathc.io.outputs.JOURNAL`, one JSON line per finished or
-failed run, appended when its time-series file is in place. A run counts as finished when its
-journal line and its file both exist, so a study killed at any moment (SIGKILL included) resumes
-with nothing lost and nothing run twice; a torn last line is ignored and that run is run again.
+failed run, appended when its time-series file is in place, with the file's size and SHA-256. A run
+counts as finished when its journal line exists and its file is the one recorded there, so a study
+killed at any moment (SIGKILL included) resumes with nothing lost and nothing run twice; a torn last
+line is ignored and that run is run again, and so is a run whose file was changed or removed since.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 from collections.abc import Iterable
@@ -65,23 +67,96 @@ def read_journal(directory: Path) -> dict[str, dict[str, Any]]:
     return out
 
 
-def finished(directory: Path) -> dict[str, dict[str, Any]]:
-    """The runs whose journal entry is ``ok``, whose summary has the shape of one and whose
-    time-series file is in place: key -> summary. Anything else is run again."""
+def file_digest(path: Path) -> dict[str, Any]:
+    """``{"size", "sha256"}`` of a file as written: recorded in its journal entry, checked on resume."""
+    h = hashlib.sha256()
+    size = 0
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+            size += len(block)
+    return {"size": size, "sha256": h.hexdigest()}
+
+
+def _broken(directory: Path, name: str, entry: dict[str, Any]) -> str | None:
+    """Why the file of a finished run is not the one its journal entry recorded (None when it is).
+
+    An entry with ``size`` and ``sha256`` is checked by them (the size first, so a truncated file
+    costs no hashing); an entry of an older dathc, without them, by reading the file back."""
+    path = directory / name
+    if path.is_symlink() or not path.is_file():
+        return "missing"
+    size, digest = entry.get("size"), entry.get("sha256")
+    if isinstance(size, int) and isinstance(digest, str):
+        try:
+            if path.stat().st_size != size:
+                return f"{path.stat().st_size} bytes where dathc wrote {size}"
+            if file_digest(path)["sha256"] != digest:
+                return "its content differs from what dathc wrote"
+        except OSError as exc:
+            return f"unreadable ({exc.strerror})"
+        return None
+    from dathc.io.rundir import read_frame
+
+    try:
+        read_frame(path)
+    except ConfigError as exc:
+        text = str(exc)
+        return text[len(str(path)) + 2 :] if text.startswith(f"{path}: ") else text
+    return None
+
+
+def check_finished(
+    directory: Path, keys: Iterable[str] | None = None
+) -> tuple[dict[str, dict[str, Any]], dict[str, str]]:
+    """The finished runs of a study, each one's file checked against its journal entry.
+
+    Parameters
+    ----------
+    directory : Path
+        The study directory.
+    keys : iterable of str, optional
+        Check only these runs (default: every run the journal records as finished).
+
+    Returns
+    -------
+    finished : dict
+        key -> summary of each run whose journal entry is ``ok``, whose summary has the shape of one
+        and whose time-series file is the one dathc wrote (:func:`_broken`).
+    broken : dict
+        key -> ``"FILE: why"`` for each run journalled ``ok`` whose file is missing or changed since:
+        the run is to be run again.
+    """
     from dathc.io.summary_schema import is_summary
 
-    out = {}
+    wanted = None if keys is None else set(keys)
+    out: dict[str, dict[str, Any]] = {}
+    broken: dict[str, str] = {}
     for key, entry in read_journal(directory).items():
         name = entry.get("file")
-        if (
+        if wanted is not None and key not in wanted:
+            continue
+        if not (
             entry.get("status") == "ok"
             and isinstance(name, str)
             and name.startswith(key + ".")
-            and (directory / name).is_file()
+            and "/" not in name
             and is_summary(entry.get("summary"))
         ):
+            continue
+        why = _broken(directory, name, entry)
+        if why is None:
             out[key] = entry["summary"]
-    return out
+        else:
+            broken[key] = f"{name}: {why}"
+    return out, broken
+
+
+def finished(directory: Path) -> dict[str, dict[str, Any]]:
+    """The runs whose journal entry is ``ok``, whose summary has the shape of one and whose
+    time-series file is the one dathc wrote: key -> summary (:func:`check_finished`). Anything else
+    is run again."""
+    return check_finished(directory)[0]
 
 
 def append_journal(directory: Path, entries: Iterable[dict[str, Any]]) -> None:
@@ -128,7 +203,12 @@ def study_run_summary(source: Path, key: str) -> dict[str, Any]:
         When the run has no summary there.
     """
     if source.name == JOURNAL:
-        done = finished(source.parent)
+        done, broken = check_finished(source.parent, [key])
+        if key in broken:
+            raise ConfigError(
+                f"{source.parent}: run {key}: {broken[key]} (changed since dathc wrote it); run the same "
+                f"`dathc reproduce --out {source.parent}` again to redo it"
+            )
         if key not in done:
             raise ConfigError(f"{source.parent}: run {key} has not finished (the study's journal has no summary)")
         return done[key]

@@ -104,15 +104,13 @@ def rhs_audit(
     sm.evaluate(t, y[:ns], p, tc, uc, out)
     res = np.empty(ns + N_AUDIT)
     res[:ns] = out[:ns]
-    bore, ann = sm._block(p, sm.B_BORE, n), sm._block(p, sm.B_ANN, n)
-    V1c, V2c = cyl.chamber_volumes(y[0:c:2], bore, ann, p[sm.K_V10], p[sm.K_V20])
+    V1c, V2c, dV1, dV2 = sm.oil_volumes(y[0:c:2], y[1:c:2], p, n)
     b1 = effective_bulk_modulus(y[c + sm.P1], p[sm.K_BETA], p[sm.K_PLOW], p[sm.K_DPLOW], p[sm.K_EPS])
     b2 = effective_bulk_modulus(y[c + sm.P2], p[sm.K_BETA], p[sm.K_PLOW], p[sm.K_DPLOW], p[sm.K_EPS])
     res[ns + 0] = out[ns + sm.O_Q1]
     res[ns + 1] = out[ns + sm.O_Q2]
     # compression volume rate V / beta_eff dp/dt; in a cavity at vacuum (beta_eff = 0, dp/dt = 0) the
     # volume the oil does not fill, q - dV/dt (the same number wherever beta_eff > 0)
-    dV1, dV2 = cyl.displacement_flows(y[1:c:2], sm._block(p, sm.B_PIST, n), ann)
     res[ns + 2] = V1c / b1 * out[c + sm.P1] if b1 > 0.0 else out[ns + sm.O_Q1] - dV1
     res[ns + 3] = V2c / b2 * out[c + sm.P2] if b2 > 0.0 else out[ns + sm.O_Q2] - dV2
     w_hyd, fric, stops, weights = _energy_rates(y, p, out, n, ns)

@@ -72,6 +72,24 @@ def validate_diameters(diameters: Sequence[float]) -> None:
     validate_nested(diameters, diameter_names(n // 2))
 
 
+WALL_MIN = 5e-3
+"""Least radial wall of a cylinder read from a system file [m]: the design screen's documented minimum
+tube wall (``walls.tube_min`` = 5 mm, docs/parameters.md), applied to every radial step of the
+nesting (:func:`thin_walls`)."""
+
+
+def thin_walls(diameters: Sequence[float], wall_min: float = WALL_MIN) -> list[tuple[int, float]]:
+    """The radial walls of a nesting thinner than ``wall_min``: ``(i, (d(i) - d(i+1))/2)`` [m], 0-based.
+
+    Every step between adjacent diameters (outer to inner) is material: ``(d(2k-1) - d(2k))/2`` is
+    the stage-k gland and piston head (between the bore stage k slides in and its tube), and
+    ``(d(2k) - d(2k+1))/2`` the stage-k tube wall. A wall within 1 nm of ``wall_min`` passes (the
+    three-stage rig's 250/240 mm gland is 5 mm to round-off).
+    """
+    d = [float(x) for x in diameters]
+    return [(i, 0.5 * (d[i] - d[i + 1])) for i in range(len(d) - 1) if 0.5 * (d[i] - d[i + 1]) < wall_min - 1e-9]
+
+
 def chamber_areas(diameters: Sequence[Any], pi: Any = math.pi) -> tuple[tuple[Any, ...], tuple[Any, ...]]:
     """Bores ``B_k`` and annuli ``C_k`` of an N-stage cylinder, k = 1..N (docs/constraint.md, §1).
 

@@ -256,6 +256,23 @@ def _accelerations(
 
 
 @njit(cache=True, error_model="numpy")
+def oil_volumes(x: NDArray[np.float64], v: NDArray[np.float64], p: NDArray[np.float64], n: int):  # type: ignore[no-untyped-def]  # noqa: E501
+    """Cap and rod-side oil volumes [m^3] and their rates [m^3/s]: Eqs. 21-24 for N stages, floored
+    by :func:`dathc.model.components.cylinder.oil_volume` at half of each side's dead volume
+    (``V10``; ``V20`` less the stroke volumes)."""
+    bore, ann = _block(p, B_BORE, n), _block(p, B_ANN, n)
+    V1, V2 = cyl.chamber_volumes(x, bore, ann, p[K_V10], p[K_V20])
+    dV1, dV2 = cyl.displacement_flows(v, _block(p, B_PIST, n), ann)
+    stroke = _block(p, B_STROKE, n)
+    swept = 0.0
+    for k in range(n):
+        swept += stroke[k] * ann[k]
+    V1, g1 = cyl.oil_volume(V1, p[K_V10])
+    V2, g2 = cyl.oil_volume(V2, p[K_V20] - swept)
+    return V1, V2, g1 * dV1, g2 * dV2
+
+
+@njit(cache=True, error_model="numpy")
 def evaluate(
     t: float,
     y: NDArray[np.float64],
@@ -289,8 +306,7 @@ def evaluate(
     q2 = lhv.valve_flow(chi2, pB, p2, blk)
     # cylinder volumes and displacement flows (Eqs. 21-24 for N stages)
     x, v = y[0:c:2], y[1:c:2]
-    V1c, V2c = cyl.chamber_volumes(x, _block(p, B_BORE, n), _block(p, B_ANN, n), p[K_V10], p[K_V20])
-    dV1, dV2 = cyl.displacement_flows(v, _block(p, B_PIST, n), _block(p, B_ANN, n))
+    V1c, V2c, dV1, dV2 = oil_volumes(x, v, p, n)
     # mechanics of the stages and the beam
     _accelerations(t, y, p, n, p1, p2, out, ns)
 

@@ -78,8 +78,20 @@ def study(
     n = jobs or os.cpu_count() or 1
     if n <= 1:
         return [_job(a) for a in todo]
-    with ProcessPoolExecutor(max_workers=n) as ex:
-        return list(ex.map(_job, todo))
+    from dathc.children import kill_workers, pool_args, signals_held, worker_init
+
+    # the workers leave Ctrl-C to this process, which stops them, and die with it (kill -9 included)
+    ex = ProcessPoolExecutor(max_workers=n, initializer=worker_init, initargs=pool_args())
+    try:
+        with signals_held():  # the workers are forked here; a Ctrl-C meanwhile is raised after
+            futures = [ex.submit(_job, a) for a in todo]
+        return [f.result() for f in futures]
+    except BaseException:
+        kill_workers(ex)
+        raise
+    finally:
+        with signals_held():
+            ex.shutdown(wait=True, cancel_futures=True)
 
 
 def summary_row(res: SimulationResult) -> dict[str, Any]:

@@ -22,6 +22,17 @@ def _first(events: Sequence[Mapping[str, Any]], kind: str) -> Mapping[str, Any] 
     return next((e for e in events if e["kind"] == kind), None)
 
 
+def _peak_item(summary: Mapping[str, Any], events: Sequence[Mapping[str, Any]]) -> tuple[float, str] | None:
+    """The peak-speed sentence of an overspeed run: the summary's ``peak_retraction_speed`` at its
+    ``peak_retraction_time``, the number the verdict quotes (one source, the detector). A run saved
+    before the summary held that time is told by the verdict line alone (its ``peak_speed`` event
+    measured the peak after the onset only, a different number)."""
+    t = summary.get("peak_retraction_time")
+    if _first(events, "peak_speed") is None or not isinstance(t, int | float):
+        return None
+    return float(t), f"peak retraction speed {summary.get('peak_retraction_speed', 0.0) * 1e3:.0f} mm/s"
+
+
 def explain_summary(summary: Mapping[str, Any]) -> str:
     """Tell a run's sequence of events in words, with times.
 
@@ -76,10 +87,13 @@ def explain_summary(summary: Mapping[str, Any]) -> str:
                 f"the beam was NOT erected (max {summary.get('max_angle_deg', float('nan')):.1f} deg)",
             )
         )
-    for kind in ("first_mover", "margin4_sign", "stage1_reversal", "overspeed_onset", "peak_speed"):
+    for kind in ("first_mover", "margin4_sign", "stage1_reversal", "overspeed_onset"):
         found = _first(events, kind)
         if found:
             items.append((found["t"], found["text"]))
+    peak = _peak_item(summary, events)
+    if peak is not None:
+        items.append(peak)
     for i, (t, text) in enumerate(sorted(items, key=lambda it: it[0]), 1):
         lines.append(f"  {i}. at {t:7.2f} s: {text}")
     if summary.get("overspeed_descent"):

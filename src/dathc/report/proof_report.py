@@ -17,7 +17,7 @@ import numpy as np
 from dathc.assess.proof import Confusion, compare
 from dathc.errors import OutputError
 from dathc.report.sweep_report import _png
-from dathc.safefile import atomic_write
+from dathc.safefile import owned, write_file
 
 _CSS = (
     "body{font-family:sans-serif;max-width:60em;margin:2em auto;padding:0 1em}"
@@ -157,48 +157,58 @@ def write_proof_report(out: str | Path, samples: list[tuple[str, Any]]) -> dict[
     """Write ``proof.md``, ``proof.html`` and the figures of the first sample into ``out``.
 
     ``samples`` are ``(label, results frame)`` pairs, the drawn sample first, then any held out.
+    Each file is marked as dathc's (:func:`dathc.safefile.write_file`); a previous report of dathc's
+    is replaced, any other file of those names is refused before anything is written.
+
+    Raises
+    ------
+    OutputError
+        A page or figure of that name that dathc did not write (or that changed since).
     """
-    from dathc.simulation.plot_common import save_figure
+    from dathc.simulation.plot_common import _DPI  # save_figure's resolution
 
     root = Path(out)
     pages = {name: root / f"proof.{name}" for name in ("md", "html")}
-    ours = [_owned(p) for p in pages.values()]  # refuses a foreign page before anything is written
+    names = ("safety-map", "fault-rate")
+    for p in [*pages.values(), *(root / f"{n}.png" for n in names)]:
+        _owned(p)  # refuses a foreign file before anything is written
     figs = {"safety-map": safety_map(samples[0][1]), "fault-rate": fault_rate_figure(samples[0][1])}
-    for name in figs:
-        if (root / f"{name}.png").exists() and not any(ours):
-            raise OutputError(
-                f"{root / name}.png: exists and was not written by dathc assess --proof; choose another --proof"
-            )
     md = ["# The envelope criterion against the simulation", ""]
     for label, frame in samples:
         md += summary_lines(label, frame)
-    paths = {name: save_figure(fig, root / f"{name}.png") for name, fig in figs.items()}
+    paths: dict[str, Path] = {}
+    for name, fig in figs.items():
+        paths[name] = _write(root / f"{name}.png", lambda p, fig=fig: fig.savefig(p, format="png", dpi=_DPI))
     text = "\n".join(md) + "\n"
-    atomic_write(pages["md"], lambda p: p.write_text(text + "".join(f"![{n}]({n}.png)\n" for n in paths), "utf-8"))
+    _write(pages["md"], lambda p: p.write_text(text + "".join(f"![{n}]({n}.png)\n" for n in paths), "utf-8"))
     body = [f"<pre>{_html.escape(text)}</pre>"]
     body += [f'<img alt="{n}" src="data:image/png;base64,{_png(f)}">' for n, f in figs.items()]
     page = (
         f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{TITLE}</title><style>{_CSS}</style>"
         "</head><body>" + "\n".join(body) + "</body></html>\n"
     )
-    atomic_write(pages["html"], lambda p: p.write_text(page, "utf-8"))
+    _write(pages["html"], lambda p: p.write_text(page, "utf-8"))
     return {**pages, **paths}
+
+
+def _write(path: Path, write: Any) -> Path:
+    """Write one file of the report, marked as dathc's; it replaces only a file dathc wrote."""
+    return write_file(path, write, force=True, option="--proof")
 
 
 TITLE = "dathc envelope proof"
 
 
 def _owned(path: Path) -> bool:
-    """Whether ``path`` is a page this report wrote (it names the report); False when absent.
+    """Whether ``path`` is a file this report wrote (dathc's mark, unchanged); False when absent.
 
     Raises
     ------
     OutputError
         Any other file of that name: the user's, never replaced.
     """
-    if not path.exists():
+    if not path.exists() and not path.is_symlink():
         return False
-    head = path.read_text(encoding="utf-8", errors="replace")[:200]
-    if TITLE not in head and "# The envelope criterion against the simulation" not in head:
+    if not owned(path):
         raise OutputError(f"{path}: exists and was not written by dathc assess --proof; choose another --proof")
     return True

@@ -170,8 +170,9 @@ def report_html(frame: Any, *, title: str, by: str | None = None, bins: int = 5,
     )
 
 
-def write_report(path: Path, text: str) -> None:
-    """Write ``report.html`` whole or not at all (the caller checked the place: :func:`dathc.io.outputs.check_file`)."""
-    from dathc.io.outputs import atomic_write
+def write_report(path: Path, text: str, *, force: bool = False) -> None:
+    """Write ``report.html`` whole or not at all, marked as dathc's; with ``force`` it replaces only a report
+    dathc wrote (the caller checked the place: :func:`dathc.io.outputs.check_report_dir`, ``check_file``)."""
+    from dathc.io.outputs import write_file
 
-    atomic_write(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
+    write_file(path, lambda tmp: tmp.write_text(text, encoding="utf-8"), force=force, option="--report")

@@ -96,7 +96,10 @@ def detect(
         ``stage1_reversal_start`` [s, when the reversing stage began to move against the command;
         the names are the paper's two-stage ones and hold for the stage of ``reversal_stage``],
         ``flow_excess``, ``peak_retraction_speed``, ``steady_retraction_speed`` [m/s, positive],
-        ``retract_start`` [s], ``intervals``.
+        ``peak_retraction_time`` [s, when the peak came; None without a retraction that shortens
+        the cylinder], ``retract_start`` [s], ``intervals``. The peak is the fastest shortening
+        anywhere in the retraction (not only after an onset): the one number the verdict, the
+        events and ``dathc explain`` all quote.
     """
     s = settings or DetectorSettings()
     n = len(annuli)
@@ -117,6 +120,7 @@ def detect(
         "flow_excess": False,
         "peak_retraction_speed": 0.0,
         "steady_retraction_speed": 0.0,
+        "peak_retraction_time": None,
         "retract_start": float(t[retract][0]) if retract.any() else None,
         "intervals": [],
     }
@@ -154,6 +158,8 @@ def detect(
         out["onset_time"] = intervals[0][0]
     speed = -vr
     out["peak_retraction_speed"] = float(max(0.0, speed.max()))
+    if speed.max() > 0.0:
+        out["peak_retraction_time"] = float(tr[int(np.argmax(speed))])
     moving = speed > 1e-3
     out["steady_retraction_speed"] = float(np.median(speed[moving])) if moving.any() else 0.0
     return out

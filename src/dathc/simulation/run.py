@@ -286,9 +286,8 @@ def _events(data: dict[str, np.ndarray], summary: dict[str, Any], sp: SystemPara
     if summary.get("onset_time") is not None:
         kind = f"stage-{stage_no} reversal" if summary.get("stage1_reversal") else "flow excess"
         ev.append(Event(summary["onset_time"], "overspeed_onset", f"overspeed descent begins ({kind})"))
-        rr = t >= summary["onset_time"]
-        vN = data[f"v{n}"]
-        k = int(np.argmin(np.where(rr, vN, np.inf)))
-        ev.append(Event(float(t[k]), "peak_speed", f"peak retraction speed {-vN[k] * 1e3:.0f} mm/s"))
+        if summary.get("peak_retraction_time") is not None:  # the detector's peak: the verdict's number
+            text = f"peak retraction speed {summary['peak_retraction_speed'] * 1e3:.0f} mm/s"
+            ev.append(Event(summary["peak_retraction_time"], "peak_speed", text))
     ev.sort(key=lambda e: e.t)
     return ev

@@ -26,6 +26,7 @@ def run(
     scheduler: str | None = None,
     jobs: int | None = None,
     batch: int | None = None,
+    allow_large: bool = False,
 ) -> Any:
     """Run a sweep file into the store ``out`` (resuming it) and return the store's results.
 
@@ -41,6 +42,8 @@ def run(
         Local processes (default: all cores).
     batch : int, optional
         Runs per batch.
+    allow_large : bool
+        Run a sweep past the size budget (:func:`dathc.sweep.spec.check_size`), refused without it.
 
     Returns
     -------
@@ -50,7 +53,7 @@ def run(
     from dathc.sweep.store import load as load_store
     from dathc.sweep.study import run_sweep
 
-    run_sweep(sweep_file, out, scheduler=scheduler, jobs=jobs, batch=batch)
+    run_sweep(sweep_file, out, scheduler=scheduler, jobs=jobs, batch=batch, allow_large=allow_large)
     return load_store(out)
 
 

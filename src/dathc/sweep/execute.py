@@ -16,18 +16,22 @@ from __future__ import annotations
 
 import os
 import re
-import signal
+import threading
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NoReturn
 
+from dathc.children import kill_workers, pool_args, signals_held, worker_init
 from dathc.sweep.worker import BatchJob, run_batch
 
 ALLOWED_FAILURES = 3
 """Workers a Dask batch may lose (killed while running it) before it is given up (Dask's default)."""
 CONNECT_TIMEOUT = 20.0
 """Seconds to wait for a Dask scheduler to answer [s]."""
-_LOCAL = re.compile(r"^local:(\d{1,4})$")
+WORKERS_PER_CORE = 4
+"""Local workers (``--jobs``, ``local:N``) allowed per core of this machine: at most
+``WORKERS_PER_CORE * os.cpu_count()`` (more only queue behind each other, each with its memory)."""
+_LOCAL = re.compile(r"^local:(\d+)$")
 
 OnRows = Callable[[list[dict[str, Any]]], None]
 
@@ -54,8 +58,30 @@ class Outcome:
             self.problems.append(why)
 
 
+def max_workers() -> int:
+    """The most local workers this machine takes: :data:`WORKERS_PER_CORE` per core."""
+    return WORKERS_PER_CORE * max(1, os.cpu_count() or 1)
+
+
+def check_workers(n: int, option: str) -> int:
+    """A local worker count, checked: 1 to :func:`max_workers`.
+
+    Raises
+    ------
+    ValueError
+        One line naming ``option``, the range and the cores.
+    """
+    most, cores = max_workers(), max(1, os.cpu_count() or 1)
+    if not 1 <= n <= most:
+        raise ValueError(
+            f"{option}: {n} workers; give 1 to {most} ({WORKERS_PER_CORE} per core, this machine has {cores})"
+        )
+    return n
+
+
 def check_scheduler(text: str | None) -> str | None:
-    """The ``--scheduler`` value, checked: None, ``local:N`` (N >= 1) or a scheduler address.
+    """The ``--scheduler`` value, checked: None, ``local:N`` (1 <= N <= :func:`max_workers`) or a
+    scheduler address.
 
     Raises
     ------
@@ -65,8 +91,11 @@ def check_scheduler(text: str | None) -> str | None:
     if text is None:
         return None
     t = text.strip()
-    m = _LOCAL.match(t)
-    if m and int(m.group(1)) >= 1:
+    if t.lower().startswith("local:"):
+        m = _LOCAL.match(t)
+        if m is None:
+            raise ValueError(f"--scheduler {text!r}: expected local:N, N a whole number of workers")
+        check_workers(int(m.group(1)), f"--scheduler {t}")
         return t
     if re.match(r"^(tcp|tls|ws|wss|inproc)://\S+$", t) or re.match(r"^[\w.\-]+:\d{1,5}$", t):
         return t
@@ -74,28 +103,23 @@ def check_scheduler(text: str | None) -> str | None:
 
 
 def workers_of(scheduler: str | None, jobs: int | None) -> int:
-    """How many workers a local scheduler has (for the batch size); a cluster is asked once connected."""
+    """How many workers a local scheduler has (for the batch size); a cluster is asked once connected.
+
+    Raises
+    ------
+    ValueError
+        ``jobs`` outside 1 to :func:`max_workers` (:func:`check_workers`).
+    """
     if scheduler is not None and _LOCAL.match(scheduler):
         return int(scheduler.split(":")[1])
-    return max(1, jobs or os.cpu_count() or 1)
-
-
-def _worker_init(parent_fds: tuple[int, ...] = ()) -> None:
-    """Local workers leave Ctrl-C and SIGTERM to the parent, which stops them, and close their copies
-    of the parent's ``parent_fds`` (the store's lock): a worker orphaned by a killed parent, finishing
-    its batch, must not hold the lock that the resumed study needs."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
-    for fd in parent_fds:
-        try:
-            os.close(fd)
-        except OSError:
-            pass
+    if jobs is not None:
+        return check_workers(jobs, "--jobs")
+    return max(1, os.cpu_count() or 1)
 
 
 def run_local(jobs: Sequence[BatchJob], workers: int, on_rows: OnRows, parent_fds: tuple[int, ...] = ()) -> Outcome:
     """Run the batches over ``workers`` local processes (in this process for one worker); the workers
-    close their copies of ``parent_fds`` (:func:`_worker_init`)."""
+    close their copies of ``parent_fds`` (:func:`worker_init`)."""
     outcome = Outcome()
     if workers <= 1:
         for job in jobs:
@@ -107,10 +131,11 @@ def run_local(jobs: Sequence[BatchJob], workers: int, on_rows: OnRows, parent_fd
 
     # only a forked worker holds copies of the parent's descriptors under the same numbers
     fds = parent_fds if multiprocessing.get_start_method() == "fork" else ()
-    ex = ProcessPoolExecutor(max_workers=workers, initializer=_worker_init, initargs=(fds,))
+    ex = ProcessPoolExecutor(max_workers=workers, initializer=worker_init, initargs=pool_args(fds))
     pending: dict[Future[list[dict[str, Any]]], BatchJob] = {}
     try:
-        pending = {ex.submit(run_batch, job): job for job in jobs}
+        with signals_held():  # the workers are forked here; a Ctrl-C meanwhile is raised after
+            pending = {ex.submit(run_batch, job): job for job in jobs}
         while pending:
             finished, _ = wait(pending, return_when=FIRST_COMPLETED)
             for fut in finished:
@@ -121,12 +146,12 @@ def run_local(jobs: Sequence[BatchJob], workers: int, on_rows: OnRows, parent_fd
                     outcome.give_up(job, "a worker process died (killed, or out of memory?)")
                     continue
                 on_rows(rows)
-    except KeyboardInterrupt:
-        for proc in list((getattr(ex, "_processes", None) or {}).values()):
-            proc.kill()
+    except BaseException:  # Ctrl-C, SIGTERM, or on_rows failed: the workers stop now
+        kill_workers(ex)
         raise
     finally:
-        ex.shutdown(wait=True, cancel_futures=True)
+        with signals_held():  # a second Ctrl-C must not break the shutdown into a traceback
+            ex.shutdown(wait=True, cancel_futures=True)
     return outcome
 
 
@@ -148,6 +173,8 @@ class Cluster:
         from distributed import Client, LocalCluster
 
         m = _LOCAL.match(self.scheduler)
+        if m is None:
+            probe(self.scheduler)  # refuses what is not a Dask scheduler, under one deadline
         try:
             if m:
                 self.cluster = LocalCluster(
@@ -156,7 +183,7 @@ class Cluster:
                 self.client = Client(self.cluster)
             else:
                 self.client = Client(self.scheduler, timeout=CONNECT_TIMEOUT)
-        except (OSError, TimeoutError) as exc:
+        except Exception as exc:
             self.__exit__()
             raise OSError(f"--scheduler {self.scheduler}: no Dask scheduler answered ({_line(exc)})") from None
         return self
@@ -175,13 +202,124 @@ class Cluster:
             self.cluster = None
 
 
+def probe(address: str, timeout: float | None = None) -> None:
+    """Ask ``address`` who it is (Dask's ``identity`` call) before a client connects, all within
+    ``timeout`` seconds (default :data:`CONNECT_TIMEOUT`): a port that answers with something else (a
+    banner, an HTTP reply, zeros, a short frame) or not at all is refused in one line instead of a
+    traceback or a wait without end.
+
+    Raises
+    ------
+    OSError
+        One line naming the scheduler, what went wrong and what to do.
+    """
+    import asyncio
+
+    from distributed.core import rpc
+    from distributed.security import Security
+
+    timeout = CONNECT_TIMEOUT if timeout is None else timeout
+    where = f"--scheduler {address}"
+    fix = "check the address and port, and that `dask scheduler` runs there (port 8786 unless told otherwise)"
+    if address.startswith(("tls://", "wss://")) and Security().get_connection_args("client")["ssl_context"] is None:
+        raise OSError(
+            f"{where}: {address.split(':')[0]}:// needs Dask's TLS settings (distributed.comm.tls.ca-file, "
+            ".client.cert and .client.key in the Dask configuration); set them, or give tcp://HOST:PORT"
+        )
+
+    _listening(address, where, fix, timeout)
+
+    async def identity() -> Any:
+        args = Security().get_connection_args("client")
+        async with rpc(address, timeout=timeout, connection_args=args) as r:
+            return await r.identity()
+
+    got: list[Any] = []
+
+    def ask() -> None:  # in its own thread and event loop: works where a loop already runs (Jupyter)
+        try:
+            got.append(("ok", asyncio.run(asyncio.wait_for(identity(), timeout))))
+        except BaseException as exc:  # handed to the caller
+            got.append(("error", exc))
+
+    # a daemon thread: a Ctrl-C meanwhile ends the command at once, without waiting for the probe
+    thread = threading.Thread(target=ask, name="dathc-scheduler-probe", daemon=True)
+    thread.start()
+    thread.join(timeout + 5)
+    status, answer = got[0] if got else ("error", TimeoutError())
+    if status == "error":
+        _refuse(where, fix, timeout, answer)
+    kind = answer.get("type") if isinstance(answer, dict) else None
+    if kind != "Scheduler":
+        what = f"a Dask {kind}" if isinstance(kind, str) else "not a Dask scheduler"
+        raise OSError(f"{where}: answers as {what}, not a scheduler; give the scheduler's address ({fix})")
+
+
+def _listening(address: str, where: str, fix: str, timeout: float) -> None:
+    """A ``tcp://`` address where nothing listens refused at once (Dask would retry until its timeout),
+    one that does not answer the connection within ``timeout`` seconds refused then."""
+    import socket
+
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    try:
+        scheme, loc = parse_address(address)
+        host, port = parse_host_port(loc)
+    except (ValueError, TypeError):
+        return  # Dask says what is wrong with it
+    if scheme != "tcp":
+        return
+    try:
+        socket.create_connection((host, int(port)), timeout=timeout).close()
+    except ConnectionRefusedError:
+        raise OSError(f"{where}: nothing listens there (connection refused); {fix}") from None
+    except TimeoutError:
+        raise OSError(f"{where}: no answer from a Dask scheduler within {timeout:g} s; {fix}") from None
+    except OSError:
+        return  # unreachable, no such host: the probe says it in Dask's words
+
+
+def _refuse(where: str, fix: str, timeout: float, exc: BaseException) -> NoReturn:
+    """Raise the one line for a probe that failed with ``exc``."""
+    if isinstance(exc, TimeoutError):
+        raise OSError(f"{where}: no answer from a Dask scheduler within {timeout:g} s; {fix}") from None
+    if isinstance(exc, OSError):  # refused, reset, closed: nothing that speaks Dask is there
+        why = _line(exc)
+        if "before comm was established" in why:
+            why = "the connection closed during Dask's handshake"
+        raise OSError(f"{where}: no Dask scheduler answered ({why}); {fix}") from None
+    if not isinstance(exc, Exception):  # pragma: no cover - KeyboardInterrupt and the like go on as they are
+        raise exc
+    # its reply is not Dask's protocol (MemoryError, struct.error, msgpack's errors, ...)
+    raise OSError(
+        f"{where}: something answered that is not a Dask scheduler (its reply is not Dask's protocol: "
+        f"{type(exc).__name__}); {fix}"
+    ) from None
+
+
 def _line(exc: BaseException) -> str:
     text = str(exc).strip()
     return text.splitlines()[0] if text else type(exc).__name__
 
 
+def lost_scheduler(scheduler: str, exc: BaseException) -> OSError:
+    """The one line for a scheduler lost mid-sweep (killed, or its network gone)."""
+    return OSError(
+        f"--scheduler {scheduler}: lost the Dask scheduler mid-sweep ({type(exc).__name__}); the batches that "
+        "finished are in the store: start the scheduler and its workers again and run the same command to finish"
+    )
+
+
 def run_dask(jobs: Sequence[BatchJob], cluster: Cluster, on_rows: OnRows) -> Outcome:
-    """Run the batches on the cluster; rows come back as batches finish."""
+    """Run the batches on the cluster; rows come back as batches finish.
+
+    Raises
+    ------
+    OSError
+        The scheduler was lost (:func:`lost_scheduler`); the rows passed to ``on_rows`` are kept.
+    """
+    from concurrent.futures import CancelledError
+
     from distributed import as_completed
 
     outcome = Outcome()
@@ -191,19 +329,33 @@ def run_dask(jobs: Sequence[BatchJob], cluster: Cluster, on_rows: OnRows) -> Out
     try:
         for fut in as_completed(futures):
             job = which[fut.key]
-            if fut.status == "error":
-                exc = fut.exception()
-                kind = type(exc).__name__
-                why = (
-                    f"its workers died {ALLOWED_FAILURES} times while running it"
-                    if kind == "KilledWorker"
-                    else f"{kind}: {_line(exc)}"
-                )
-                outcome.give_up(job, why)
-            else:
-                on_rows(fut.result())
+            try:
+                rows = _rows_of(fut, job, outcome)
+            except (CancelledError, OSError, TimeoutError) as exc:  # FutureCancelledError, CommClosedError
+                raise lost_scheduler(cluster.scheduler, exc) from None
+            if rows is not None:
+                on_rows(rows)
             fut.release()
     except KeyboardInterrupt:
-        client.cancel(futures)
+        try:
+            client.cancel(futures)
+        except Exception:  # pragma: no cover - the scheduler is gone too: nothing left to cancel
+            pass
         raise
     return outcome
+
+
+def _rows_of(fut: Any, job: BatchJob, outcome: Outcome) -> list[dict[str, Any]] | None:
+    """A finished future's rows, or None when its batch was given up (recorded in ``outcome``)."""
+    if fut.status == "error":
+        exc = fut.exception()
+        kind = type(exc).__name__
+        why = (
+            f"its workers died {ALLOWED_FAILURES} times while running it"
+            if kind == "KilledWorker"
+            else (f"{kind}: {_line(exc)}")
+        )
+        outcome.give_up(job, why)
+        return None
+    rows: list[dict[str, Any]] = fut.result()
+    return rows

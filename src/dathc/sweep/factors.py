@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import difflib
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
 
@@ -17,7 +18,8 @@ from numpy.typing import NDArray
 
 from dathc.errors import ConfigError
 from dathc.io.tomlfile import quote_key
-from dathc.sweep.keys import Target
+from dathc.sweep.keys import Base, Target
+from dathc.sweep.keys import not_acting as _not_acting
 from dathc.units import check_range, format_value, read_value, show
 
 SERIES = ("GB/T 2348",)
@@ -216,3 +218,10 @@ def _series(target: Target, table: dict[str, Any], where: str) -> Factor:
     for i, v in enumerate(chosen):
         check_range(v, spec, f"{where}[{i}]")
     return Factor(target, "values", values=chosen)
+
+
+def not_acting(factors: Iterable[Factor], base: Base) -> list[str]:
+    """One warning line per factor that cannot change a run of ``base``
+    (:func:`dathc.sweep.keys.not_acting`): its runs are all the same run, so a result "over" it
+    says nothing about it. Said by ``dathc sweep`` and ``dathc assess`` when the plan is made."""
+    return [w for w in (_not_acting(f.target, base) for f in factors) if w is not None]

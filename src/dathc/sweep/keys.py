@@ -162,6 +162,27 @@ def slots(target: Target, base: Base) -> list[tuple[str, int | str]]:
     return [(target.section, target.name)]
 
 
+_VALVE_WORDS = {"counterbalance": "a counterbalance valve", "pilot_check": "a pilot-operated check valve"}
+"""What each kind of load-holding valve (``[load_holding] valve``) is called in a message."""
+
+
+def not_acting(target: Target, base: Base) -> str | None:
+    """Why a factor's value cannot change a run of ``base`` (None when it can): the key belongs to a
+    component the rig does not use, such as the table of a load-holding valve of the kind not chosen
+    (``pilot_check.pilot_ratio`` on a counterbalance rig). Every run of such a factor is the same run.
+    """
+    from dathc.io.config_keys import VALVES
+
+    kind = base.loaded.system.holding
+    if target.section in VALVES and target.section != kind:
+        return (
+            f"{target.key} does not act on this rig: its load-holding valve is {_VALVE_WORDS.get(kind, kind)} "
+            f'(load_holding.valve = "{kind}"), so every value gives the same run; vary a [{kind}] key instead '
+            "or leave the factor out"
+        )
+    return None
+
+
 def _list_values(base: Base, name: str) -> list[Any]:
     """A list key of the base as text: as written where the file gives it, else from the resolved cylinder."""
     cyl = base.raw.get("cylinder", {})

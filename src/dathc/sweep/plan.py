@@ -10,9 +10,11 @@ from __future__ import annotations
 import hashlib
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
+from dathc.sweep.factors import MAX_LEVELS, Factor
 from dathc.sweep.sampling import grid_points, unit_points
 from dathc.sweep.spec import Sweep
 
@@ -44,15 +46,17 @@ def run_id(version: str, base_hash: str, keys: Sequence[str], values: Sequence[f
 
 def design_values(sweep: Sweep) -> np.ndarray:
     """The factors' values of every run [SI], shape ``(samples, factors)``."""
-    if sweep.method == "list":
-        return np.column_stack([np.asarray(f.values, dtype=float) for f in sweep.factors])
-    if sweep.method == "grid":
-        return np.asarray(grid_points([f.grid() for f in sweep.factors]), dtype=float).reshape(
-            sweep.samples, len(sweep.factors)
-        )
-    u = unit_points(sweep.method, sweep.samples, len(sweep.factors), sweep.seed)
-    cols = [f.at(u[:, j]) for j, f in enumerate(sweep.factors)]
-    return np.column_stack(cols) if cols else np.empty((sweep.samples, 0))
+    return _values(sweep.method, sweep.samples, sweep.seed, sweep.factors)
+
+
+def _values(method: str, samples: int, seed: int, factors: Sequence[Factor]) -> np.ndarray:
+    if method == "list":
+        return np.column_stack([np.asarray(f.values, dtype=float) for f in factors])
+    if method == "grid":
+        return np.asarray(grid_points([f.grid() for f in factors]), dtype=float).reshape(samples, len(factors))
+    u = unit_points(method, samples, len(factors), seed)
+    cols = [f.at(u[:, j]) for j, f in enumerate(factors)]
+    return np.column_stack(cols) if cols else np.empty((samples, 0))
 
 
 def make_plan(sweep: Sweep) -> list[Run]:
@@ -62,6 +66,46 @@ def make_plan(sweep: Sweep) -> list[Run]:
     values = design_values(sweep)
     keys, base = sweep.keys, sweep.base_hash
     return [Run(i, run_id(__version__, base, keys, row), tuple(float(v) for v in row)) for i, row in enumerate(values)]
+
+
+def planned_ids(settings: dict[str, Any]) -> dict[int, str]:
+    """The plan of a store's resolved sweep (its marker's settings): sample -> run_id.
+
+    Made from the settings alone (the factors, method, samples, seed, the base's hash and the dathc
+    version that wrote the store), so a store's plan is known without its sweep or base file.
+
+    Raises
+    ------
+    ConfigError
+        Settings that do not describe a sweep (an edited marker), naming the key.
+    """
+    from dathc.errors import ConfigError
+    from dathc.sweep.factors import read_factor
+    from dathc.sweep.keys import parse_key
+    from dathc.sweep.sampling import MAX_RUNS
+
+    def text(key: str) -> str:
+        v = settings.get(key)
+        if not isinstance(v, str):
+            raise ConfigError(f"{key}: the store's marker holds {v!r}, not a text (an edited marker?)")
+        return v
+
+    def whole(key: str, most: int) -> int:
+        v = settings.get(key)
+        if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v <= most:
+            raise ConfigError(f"{key}: the store's marker holds {v!r}, not a sweep's {key} (an edited marker?)")
+        return v
+
+    table = settings.get("factors")
+    if not isinstance(table, dict) or not table:
+        raise ConfigError("factors: the store's marker holds no factors (an edited marker?)")
+    method, version, base = text("method"), text("dathc"), text("base_sha256")
+    samples, seed = whole("samples", MAX_RUNS), whole("seed", 2**63 - 1)
+    most = MAX_RUNS if method == "list" else MAX_LEVELS
+    factors = [read_factor(parse_key(k), spec, most_values=most) for k, spec in table.items()]
+    values = _values(method, samples, seed, factors)
+    keys = [f.key for f in factors]
+    return {i: run_id(version, base, keys, row) for i, row in enumerate(values)}
 
 
 def batches(runs: Sequence[Run], size: int) -> Iterator[list[Run]]:

@@ -18,7 +18,10 @@ from numpy.typing import NDArray
 METHODS = ("grid", "random", "lhs", "sobol", "list")
 """The sampling methods of a sweep file: ``list`` runs the rows of the factors' value lists as given."""
 MAX_RUNS = 10_000_000
-"""Most runs in one sweep."""
+"""Most runs in one sweep (a hard limit: the plan of 10 million runs alone holds about 5 GB)."""
+RUN_BUDGET = 1_000_000
+"""Most runs planned without ``allow_large`` (``dathc sweep --allow-large``): the plan then holds about
+0.5 GB and takes about 8 s to make (:func:`dathc.sweep.spec.check_size`)."""
 
 
 def _qmc(cls: Any, d: int, seed: int) -> Any:

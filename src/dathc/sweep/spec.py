@@ -35,7 +35,7 @@ from dathc.io.config_keys import SOLVER
 from dathc.io.tomlfile import quote_key, read_toml
 from dathc.sweep.factors import MAX_LEVELS, Factor, read_factor
 from dathc.sweep.keys import Base, parse_key, slots
-from dathc.sweep.sampling import MAX_RUNS, METHODS, grid_size
+from dathc.sweep.sampling import MAX_RUNS, METHODS, RUN_BUDGET, grid_size
 from dathc.units import format_value, show
 
 TOP_KEYS = ("base", "method", "samples", "seed", "keep", "factors", "scenario")
@@ -43,6 +43,9 @@ KEEP = ("none", "faults", "all")
 """Which runs' time series a store keeps: none, the ok runs with an overspeed descent, every ok run."""
 SCENARIO_KEYS = ("t_end", "command")
 MAX_SEED = 2**63 - 1
+MAX_SWEEP_BYTES = 256 * 1024 * 1024
+"""Largest sweep file read [bytes]: 256 MiB. A ``list`` sweep lists every run's values: the largest
+sample of ``dathc assess --proof`` (100,000 designs, 400,000 runs) is a sweep file of about 150 MB."""
 
 
 @dataclass(frozen=True)
@@ -112,13 +115,16 @@ class Sweep:
 def load_sweep(path: str | os.PathLike[str]) -> Sweep:
     """Read a sweep file.
 
+    The file must be a regular file of at most :data:`MAX_SWEEP_BYTES`, its base one of at most
+    :data:`dathc.io.tomlfile.MAX_INPUT_BYTES` (:func:`dathc.io.tomlfile.read_input`).
+
     Raises
     ------
     ConfigError
         One line naming the key and the rule; the base system file's own errors prefixed ``base:``.
     """
     p = Path(path)
-    data = read_toml(p, "sweep file", "the format in docs/sweep.md")
+    data = read_toml(p, "sweep file", f"dathc init --sweep {p}", MAX_SWEEP_BYTES)
     return sweep_from_dict(data, p.parent)
 
 
@@ -327,3 +333,111 @@ def _t_end(value: Any) -> float:
     from dathc.units import read_value
 
     return read_value(value, SOLVER["t_end"], "scenario.t_end")
+
+
+# --------------------------------------------------------------------------- size of a plan
+
+STORE_BUDGET = 10_000_000_000
+"""Most bytes a store is estimated to reach without ``allow_large``: 10 GB [bytes]."""
+PLAN_BYTES_PER_RUN = 540
+"""Memory of one planned run while the plan is made [bytes] (measured: 200,000 runs, 108 MB)."""
+ROW_BYTES = 100
+"""Stored bytes of one run's row in ``STORE/results`` [bytes], plus 8 per factor (measured: about 77)."""
+SERIES_BYTES_PER_SAMPLE = 140
+"""Stored bytes of one output sample of a kept time series [bytes] (measured: 1.38 MB for the paper's
+rig, 100 s at 10 ms, 16 columns of Parquet)."""
+
+
+def _size(n: float) -> str:
+    """A number of bytes in words: ``4.1 GB``, ``280 MB``."""
+    for unit, scale in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
+        if n >= scale:
+            return f"{n / scale:.3g} {unit}"
+    return f"{n:.0f} bytes"
+
+
+@dataclass(frozen=True)
+class SizeEstimate:
+    """What a sweep's plan costs before its first run.
+
+    Attributes
+    ----------
+    runs : int
+        Runs planned.
+    plan_bytes : int
+        Memory of the plan while it is made [bytes].
+    results_bytes : int
+        Stored rows of ``STORE/results`` [bytes].
+    series_bytes : int
+        Stored time series by ``keep`` [bytes]: none, every run (``"all"``) or at most every run
+        (``"faults"``: only the runs with an overspeed descent, not known before they ran).
+    keep : str
+        The sweep's ``keep``.
+    """
+
+    runs: int
+    plan_bytes: int
+    results_bytes: int
+    series_bytes: int
+    keep: str
+
+    @property
+    def stored_bytes(self) -> int:
+        """What the store is estimated to reach [bytes] (at most, for ``keep = "faults"``)."""
+        return self.results_bytes + self.series_bytes
+
+    def text(self) -> str:
+        """The estimate in one line."""
+        series = {
+            "none": 'results only, keep = "none"',
+            "faults": 'the time series of every faulty run, keep = "faults"',
+            "all": 'the time series of every run, keep = "all"',
+        }[self.keep]
+        upto = "up to " if self.keep == "faults" else ""
+        return (
+            f"{self.runs:,} runs: a plan of about {_size(self.plan_bytes)} in memory and a store of {upto}about "
+            f"{_size(self.stored_bytes)} ({series})"
+        )
+
+
+def estimate(sweep: Sweep) -> SizeEstimate:
+    """The plan's memory and the store's size, from the sweep file alone (nothing is run or planned)."""
+    n = sweep.samples
+    settings, command = sweep.base.loaded.settings, sweep.base.loaded.system.command
+    t_end = settings.t_end if settings.t_end is not None else command.t_end
+    per_run = (int(float(t_end) / settings.dt_out) + 1) * SERIES_BYTES_PER_SAMPLE
+    kept = 0 if sweep.keep == "none" else n
+    return SizeEstimate(
+        runs=n,
+        plan_bytes=n * PLAN_BYTES_PER_RUN,
+        results_bytes=n * (ROW_BYTES + 8 * len(sweep.factors)),
+        series_bytes=kept * per_run,
+        keep=sweep.keep,
+    )
+
+
+def check_size(sweep: Sweep, allow_large: bool = False) -> SizeEstimate:
+    """The sweep's :func:`estimate`, refused past :data:`~dathc.sweep.sampling.RUN_BUDGET` runs or
+    :data:`STORE_BUDGET` stored bytes unless ``allow_large``.
+
+    Raises
+    ------
+    ConfigError
+        One line with the estimate, the budget and what to change.
+    """
+    est = estimate(sweep)
+    if allow_large:
+        return est
+    if est.runs > RUN_BUDGET:
+        key = "factors" if sweep.method in ("grid", "list") else "samples"
+        raise ConfigError(
+            f"{key}: {est.text()}; past the budget of {RUN_BUDGET:,} runs: plan fewer runs, or give "
+            "--allow-large to run it anyway"
+        )
+    if est.stored_bytes > STORE_BUDGET:
+        fewer = ' or keep = "faults"' if sweep.keep == "all" else ""
+        raise ConfigError(
+            f'keep: {est.text()}; past the budget of {_size(STORE_BUDGET)} of store: keep = "none"{fewer}, '
+            "fewer runs, or give --allow-large to run it anyway"
+        )
+    return est

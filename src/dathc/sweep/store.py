@@ -3,6 +3,10 @@
 ``STORE/results/`` is a Parquet dataset (``pandas.read_parquet(STORE / "results")``): one part file
 per finished batch, each written whole through a temporary name and renamed into place, so a store
 killed at any moment (SIGKILL included) holds only whole parts, and every finished run exactly once.
+Every reader keys a row by its ``sample`` and checks its ``run_id`` (:func:`index_parts`): a part
+copied under another name is read once, with a warning; parts that disagree on a run are refused;
+a resume and ``dathc sweep summarize`` check the runs against the sweep's plan with one function
+(:func:`check_plan`).
 ``STORE/timeseries/<sample>.parquet`` holds the time series of a kept run (the sweep's ``keep``),
 each written whole through a temporary name before the part that holds its row, so a store killed
 at any moment holds each kept run's file once and complete (a file whose row was lost is written
@@ -96,28 +100,24 @@ class Store:
     columns: tuple[str, ...] = ()
     created: list[Path] = field(default_factory=list)
     lock_fd: int | None = None
+    notes: list[str] = field(default_factory=list)
+    """Warnings about what the store holds (a run repeated by a copied part), one line each."""
 
     @property
     def results(self) -> Path:
         """The Parquet dataset's directory."""
         return self.path / RESULTS
 
-    def finished(self) -> dict[int, str]:
-        """Every run the store holds: sample -> run_id."""
-        import pyarrow.parquet as pq
+    def finished(self, planned: dict[int, str] | None = None, where: str = "") -> dict[int, str]:
+        """Every run the store holds, each once: sample -> run_id; each part checked against
+        ``planned`` (sample -> run_id) when given.
 
-        out: dict[int, str] = {}
-        for part in sorted(self.results.glob("part-*.parquet")):
-            if not _PART.match(part.name):
-                continue
-            try:
-                table = pq.read_table(part, columns=["sample", "run_id"])
-            except (OSError, ValueError) as exc:
-                raise OutputError(
-                    f"{part}: an unreadable part of the store ({str(exc).splitlines()[0]}); move it away and run again"
-                ) from None
-            out.update(zip(table.column("sample").to_pylist(), table.column("run_id").to_pylist(), strict=True))
-        return out
+        A run found in two parts (a copied part) is counted once and said in :attr:`notes`; a sample
+        held with two run_ids, or a run ``planned`` does not plan, is refused (:func:`index_parts`).
+        """
+        held, _, notes = index_parts(self.results, planned, where)
+        self.notes += [n for n in notes if n not in self.notes]
+        return held
 
     def write(self, rows: Sequence[dict[str, Any]], schema: Any) -> Path | None:
         """Write rows as one new part (whole or not at all); returns its path (None for no rows)."""
@@ -201,14 +201,25 @@ def _check(target: Path, shown: str, option: str, settings: dict[str, Any], inpu
             f"{where}: exists and is not a dathc sweep store (it holds {_describe(names)}); "
             "dathc never writes over files it did not write: give a new directory name"
         )
+    refuse_foreign(target, where)
+    _same_sweep(marker.get("settings"), settings, where)
+    return True
+
+
+def refuse_foreign(target: Path, where: str) -> None:
+    """Refuse a store holding files dathc did not write (:func:`foreign_entries`): resume and summarize.
+
+    Raises
+    ------
+    OutputError
+        One line naming up to three of them.
+    """
     foreign = foreign_entries(target)
     if foreign:
         raise OutputError(
             f"{where}: a sweep store that also holds files dathc did not write ({_describe(foreign)}); "
             "move them away or give a new directory name"
         )
-    _same_sweep(marker.get("settings"), settings, where)
-    return True
 
 
 def _same_sweep(before: Any, now: dict[str, Any], where: str) -> None:
@@ -309,21 +320,214 @@ def settings(store: str | os.PathLike[str]) -> dict[str, Any]:
     return found if isinstance(found, dict) else {}
 
 
-def load(store: str | os.PathLike[str]) -> Any:
-    """The results of a store as a DataFrame, one row per finished run, ordered by ``sample``.
+def part_files(results: Path) -> list[Path]:
+    """The part files of a store's ``results/`` (dathc's names only), in name order."""
+    if not results.is_dir():
+        return []
+    return sorted(p for p in results.iterdir() if _PART.match(p.name) and p.is_file() and not p.is_symlink())
+
+
+def _read_columns(part: Path, columns: list[str] | None) -> Any:
+    import pyarrow.parquet as pq
+
+    try:
+        return pq.read_table(part, columns=columns)
+    except (OSError, ValueError, KeyError) as exc:
+        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise OutputError(f"{part}: an unreadable part of the store ({first}); move it away and run again") from None
+
+
+def index_parts(
+    results: Path, planned: dict[int, str] | None = None, where: str = ""
+) -> tuple[dict[int, str], dict[Path, set[int]], list[str]]:
+    """Which run each part holds, every run keyed once by its ``sample`` and checked by its ``run_id``.
+
+    Parameters
+    ----------
+    results : Path
+        A store's ``results/`` directory.
+    planned : dict, optional
+        sample -> run_id of the store's plan: each part's rows are checked against it
+        (:func:`check_plan`, naming the part), the check of a resume and of ``dathc sweep summarize``.
+    where : str
+        The option and the store, for the messages.
+
+    Returns
+    -------
+    held : dict
+        sample -> run_id of every run the store holds, each once.
+    repeated : dict
+        part -> samples of its rows that an earlier part (in name order) already holds with the same
+        run_id: a copied part; these rows are left out of every count.
+    notes : list of str
+        One warning line per part with repeated rows, naming it and what to do.
 
     Raises
     ------
     OutputError
-        When ``store`` is not a sweep store.
+        A part that does not read, a part holding a run ``planned`` does not plan, or a sample held
+        by two parts with different run_ids (one line naming the part).
+    """
+    held: dict[int, str] = {}
+    home: dict[int, Path] = {}
+    repeated: dict[Path, set[int]] = {}
+    notes: list[str] = []
+    for part in part_files(results):
+        table = _read_columns(part, ["sample", "run_id"])
+        rows = list(zip(table.column("sample").to_pylist(), table.column("run_id").to_pylist(), strict=True))
+        if planned is not None:
+            check_plan(dict(rows), planned, f"{where}: {RESULTS}/{part.name}" if where else str(part))
+        again: set[int] = set()
+        of: set[str] = set()
+        for sample, rid in rows:
+            if sample not in held:
+                held[sample], home[sample] = rid, part
+            elif held[sample] == rid:
+                again.add(sample)
+                of.add(home[sample].name)
+            else:
+                raise OutputError(
+                    f"{part}: holds run {sample} with run_id {rid}, but {home[sample].name} holds it with run_id "
+                    f"{held[sample]}; one of the two parts is not of this store: move it away"
+                )
+        if again:
+            repeated[part] = again
+            whole = "a copy of" if len(again) == table.num_rows else f"{len(again)} runs repeating"
+            notes.append(
+                f"{part}: {whole} runs already in {_describe(sorted(of))} ({len(again)} runs); "
+                "each run is counted once: move the copy out of the store"
+            )
+    return held, repeated, notes
+
+
+def check_plan(held: dict[int, str], planned: dict[int, str], where: str) -> None:
+    """Refuse a store that holds a run its sweep does not plan (one check, for resume and for summarize).
+
+    Parameters
+    ----------
+    held : dict
+        sample -> run_id of the runs the store holds (:func:`index_parts`).
+    planned : dict
+        sample -> run_id of the sweep's plan.
+    where : str
+        The option and the store, for the message.
+
+    Raises
+    ------
+    OutputError
+        A run of another sample number or other parameters (a part of another sweep).
+    """
+    for sample, rid in held.items():
+        want = planned.get(sample)
+        if want is None:
+            raise OutputError(
+                f"{where}: holds run {sample}, which this sweep does not plan (it plans samples 0 to "
+                f"{len(planned) - 1}); a part of another sweep? move it out of the store, or give a new "
+                "directory name"
+            )
+        if want != rid:
+            raise OutputError(
+                f"{where}: holds run {sample} with other parameters (run_id {rid}) than this sweep plans; "
+                "a part of another sweep? move it out of the store, or give a new directory name"
+            )
+
+
+def read_results(
+    store: str | os.PathLike[str], notes: list[str] | None = None, planned: dict[int, str] | None = None
+) -> Any:
+    """The results of a store as a DataFrame, each run once, ordered by ``sample``.
+
+    Parameters
+    ----------
+    store : path
+        The store.
+    notes : list, optional
+        Receives a warning line per part whose rows another part already holds (left out).
+    planned : dict, optional
+        sample -> run_id of the store's plan: every row is checked against it (:func:`check_plan`).
+
+    Raises
+    ------
+    OutputError
+        When ``store`` is not a sweep store, a part does not read, or the parts disagree (or
+        disagree with ``planned``).
     """
     import pandas as pd
+    import pyarrow as pa
+    import pyarrow.compute as pc
 
     path = Path(store)
     marker = _marker(path) if path.is_dir() else None
     if marker is None or marker.get("kind") != KIND:
         raise OutputError(f"{store}: not a dathc sweep store (write one with `dathc sweep SWEEP.toml --out {store}`)")
-    if not any((path / RESULTS).glob("part-*.parquet")):
+    held, repeated, found = index_parts(path / RESULTS, planned, os.fspath(store))
+    if notes is not None:
+        notes += found
+    tables: list[Any] = []
+    for part in part_files(path / RESULTS):
+        table = _read_columns(part, None)
+        if part in repeated:
+            drop = pa.array(sorted(repeated[part]), type=table.schema.field("sample").type)
+            table = table.filter(pc.invert(pc.is_in(table.column("sample"), value_set=drop)))
+        if tables and not table.schema.equals(tables[0].schema, check_metadata=False):
+            raise OutputError(
+                f"{part}: has other columns than {part_files(path / RESULTS)[0].name}; "
+                "a part of another sweep? move it out of the store"
+            )
+        tables.append(table)
+    if not tables:
         return pd.DataFrame()
-    frame = pd.read_parquet(path / RESULTS)
+    frame = pa.concat_tables(tables).to_pandas()
     return frame.sort_values("sample", kind="stable").reset_index(drop=True)
+
+
+def read_checked(store: str | os.PathLike[str]) -> tuple[Any, int, list[str]]:
+    """A store's results checked as a resume checks them: no file dathc did not write
+    (:func:`refuse_foreign`), every run of the store's own plan (:func:`check_plan`), each run once.
+
+    Returns
+    -------
+    (DataFrame, int, list of str)
+        The results (:func:`read_results`), the runs the store's sweep plans, warning lines.
+
+    Raises
+    ------
+    OutputError
+        Not a sweep store, a foreign file, a run of another sweep or plan, an unreadable part.
+    """
+    from dathc.sweep.plan import planned_ids
+
+    path = Path(store)
+    shown = os.fspath(store)
+    marker = _marker(path) if path.is_dir() else None
+    if marker is None or marker.get("kind") != KIND:
+        raise OutputError(f"{shown}: not a dathc sweep store (write one with `dathc sweep SWEEP.toml --out {shown}`)")
+    refuse_foreign(path, shown)
+    found = marker.get("settings")
+    try:
+        planned = planned_ids(found if isinstance(found, dict) else {})
+    except ValueError as exc:
+        raise OutputError(f"{shown}: the store's marker {MARKER} does not describe a sweep ({exc})") from None
+    notes: list[str] = []
+    frame = read_results(path, notes, planned)
+    return frame, len(planned), notes
+
+
+def load(store: str | os.PathLike[str]) -> Any:
+    """The results of a store as a DataFrame, one row per finished run, ordered by ``sample``.
+
+    A run that two parts hold (a part copied under another name) is read once, with a
+    :class:`UserWarning` naming the copy (:func:`read_results` hands the lines to a caller instead).
+
+    Raises
+    ------
+    OutputError
+        When ``store`` is not a sweep store, or its parts disagree on a run.
+    """
+    import warnings
+
+    notes: list[str] = []
+    frame = read_results(store, notes)
+    for n in notes:
+        warnings.warn(n, UserWarning, stacklevel=2)
+    return frame

@@ -14,10 +14,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from dathc.errors import OutputError
-from dathc.sweep.execute import Cluster, Outcome, check_scheduler, run_dask, run_local, workers_of
+from dathc.sweep.execute import Cluster, Outcome, check_scheduler, check_workers, run_dask, run_local, workers_of
+from dathc.sweep.factors import not_acting
 from dathc.sweep.plan import Run, batch_size, batches, make_plan
-from dathc.sweep.spec import Sweep, load_sweep, resolved_text
+from dathc.sweep.spec import Sweep, check_size, load_sweep, resolved_text
 from dathc.sweep.store import Store, open_store
 from dathc.sweep.worker import TIMESERIES, BatchJob, results_schema
 
@@ -34,6 +34,9 @@ class Progress:
         The store.
     outcome : Outcome
         Batches given up (lost workers).
+    warnings : list of str
+        One line each: a factor that does not act on the base rig
+        (:func:`dathc.sweep.factors.not_acting`), a part of the store that repeats runs of another.
     """
 
     planned: int
@@ -41,6 +44,7 @@ class Progress:
     store: Path
     ran: int = 0
     outcome: Outcome = field(default_factory=Outcome)
+    warnings: list[str] = field(default_factory=list)
 
     @property
     def todo(self) -> int:
@@ -49,16 +53,9 @@ class Progress:
 
 
 def _todo(store: Store, plan: list[Run], where: str) -> list[Run]:
-    """The planned runs the store does not hold; refuses a store whose rows are of other parameters."""
-    held = store.finished()
-    by_sample = {r.sample: r for r in plan}
-    for sample, rid in held.items():
-        run = by_sample.get(sample)
-        if run is None or run.run_id != rid:
-            raise OutputError(
-                f"{where}: holds run {sample} with other parameters (run_id {rid}) than this sweep plans; "
-                "give a new directory name"
-            )
+    """The planned runs the store does not hold; refuses a store whose rows are of other parameters
+    (:func:`dathc.sweep.store.index_parts` with the plan, the check ``dathc sweep summarize`` makes too)."""
+    held = store.finished({r.sample: r.run_id for r in plan}, where)
     return [r for r in plan if r.sample not in held]
 
 
@@ -71,6 +68,7 @@ def run_sweep(
     batch: int | None = None,
     on_start: Callable[[Progress], None] | None = None,
     on_rows: Callable[[list[dict[str, Any]]], None] | None = None,
+    allow_large: bool = False,
 ) -> Progress:
     """Run a sweep file into a store (resuming one of the same sweep).
 
@@ -91,6 +89,10 @@ def run_sweep(
         Called once with the :class:`Progress` before the first run.
     on_rows : callable, optional
         Called with each batch's rows once they are in the store.
+    allow_large : bool
+        Run a sweep past the size budget (:func:`dathc.sweep.spec.check_size`: more than
+        :data:`~dathc.sweep.sampling.RUN_BUDGET` runs or a store of more than
+        :data:`~dathc.sweep.spec.STORE_BUDGET` bytes), refused without it before anything is planned.
 
     Returns
     -------
@@ -100,16 +102,18 @@ def run_sweep(
     Raises
     ------
     ConfigError
-        A bad sweep file or base system file (one line naming the key and the rule).
+        A bad sweep file or base system file (one line naming the key and the rule), or a sweep past
+        the size budget without ``allow_large`` (one line with the estimate and the budget).
     OutputError
         A store that may not be written, or one of a different sweep.
     """
     sched = check_scheduler(scheduler)
-    if jobs is not None and jobs < 1:
-        raise ValueError(f"--jobs: {jobs} must be at least 1")
+    if jobs is not None:
+        check_workers(jobs, "--jobs")  # 1 to 4 per core: more only floods the machine
     if batch is not None and batch < 1:
         raise ValueError(f"--batch: {batch} must be at least 1")
     sweep = load_sweep(sweep_file)
+    check_size(sweep, allow_large)
     plan = make_plan(sweep)
     inputs = [Path(sweep_file), sweep.base_path]
     store = open_store(out, sweep.resolved(), resolved_text(sweep), inputs=inputs)
@@ -133,6 +137,7 @@ def _fill(
     """Run the planned runs the store lacks, each batch's rows written as it comes back."""
     todo = _todo(store, plan, where)
     progress = Progress(len(plan), len(plan) - len(todo), store.path)
+    progress.warnings = [*not_acting(sweep.factors, sweep.base), *store.notes]
     if on_start is not None:
         on_start(progress)
     schema = results_schema(sweep.keys)

@@ -86,6 +86,20 @@ def estimate(frame: Any) -> Estimate:
     return Estimate(k, n, k / n if n else math.nan, low, high)
 
 
+def runs_text(runs: int, planned: int | None, store: str) -> str:
+    """How many runs a store holds of those its sweep plans: ``"120 of 240 planned runs (unfinished:
+    resume with ...)"``, so that a count over a part of the plan never passes for the whole sweep."""
+    if planned is None:
+        return f"{runs} runs"
+    text = f"{runs} of {planned} planned runs"
+    if runs < planned:
+        text += (
+            f" (unfinished: resume with `dathc sweep SWEEP.toml --out {store}`, SWEEP.toml the sweep that "
+            f"made it, as in {store}/sweep.toml)"
+        )
+    return text
+
+
 def factor_keys(frame: Any) -> list[str]:
     """The factor columns of a store's frame: those between ``run_id`` and ``status``."""
     cols = list(frame.columns)

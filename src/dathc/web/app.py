@@ -4,7 +4,8 @@
 ``/openapi.json`` (the interactive docs pages of FastAPI load their scripts from a CDN, so they are
 off: the page must work on a network without internet). Every refused request gets one line naming
 the field and the rule (422), a body beyond :data:`~dathc.web.limits.MAX_BODY` gets 413, a full
-queue 503 with ``Retry-After``.
+queue 503 with ``Retry-After``, a ``Host`` header that does not name this server 400 (DNS
+rebinding); no CORS header is ever sent, so a page of another site cannot read an answer.
 """
 
 from __future__ import annotations
@@ -12,19 +13,20 @@ from __future__ import annotations
 import asyncio
 import difflib
 import json
-from collections.abc import AsyncIterator, Awaitable, Callable, MutableMapping
+from collections.abc import AsyncIterator, Awaitable, Callable, MutableMapping, Sequence
 from contextlib import asynccontextmanager
 from functools import lru_cache
 from importlib import resources
 from typing import Any
 
-from fastapi import FastAPI, HTTPException, Request
+from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, HTMLResponse, JSONResponse, Response
 from fastapi.staticfiles import StaticFiles
 from pydantic import BaseModel
 
 from dathc._version import __version__
+from dathc.errors import one_line
 from dathc.web import limits
 from dathc.web.inputs import InputError, Rig, build_rig, read_diameters
 from dathc.web.models import Case, CheckRequest, CheckResponse, JobStatus, Problem, RigRequest, RigResponse
@@ -45,39 +47,159 @@ _CSP = (
 _PROBLEMS: dict[int | str, dict[str, Any]] = {422: {"model": Problem, "description": "a value breaks a rule"}}
 
 
-class BodyTooLarge(HTTPException):
-    """A request body beyond the limit (413)."""
-
-    def __init__(self, limit: int) -> None:
-        super().__init__(413, f"body: larger than {limit} bytes, the most the web checker reads")
+LOOPBACK_HOSTS = ("localhost", "127.0.0.1", "[::1]")
+"""Host names every server answers to (the names of this machine's loopback addresses)."""
 
 
-class BodyLimit:
-    """ASGI middleware: refuse a body beyond ``limit`` bytes, by its Content-Length or as it streams in."""
+async def _refuse(scope: Scope, receive: Receive, send: Send, status: int, detail: str, field: str) -> None:
+    body = {"detail": detail, "field": field, "key": None, "errors": [{"field": field, "message": detail}]}
+    await JSONResponse(body, status_code=status)(scope, receive, send)
+
+
+def host_name(header: str) -> str:
+    """The host of a ``Host`` header without its port, lower case: ``[::1]:8000`` -> ``[::1]``."""
+    text = header.strip().lower()
+    if text.startswith("["):
+        return text[: text.find("]") + 1] if "]" in text else text
+    name = text.rsplit(":", 1)[0] if text.count(":") == 1 else text
+    return name.rstrip(".")
+
+
+class HostCheck:
+    """ASGI middleware: answer only requests whose ``Host`` header names this server (400
+    otherwise), so that a page of another site cannot reach the API through DNS rebinding."""
+
+    def __init__(self, app: Callable[[Scope, Receive, Send], Awaitable[None]], hosts: Sequence[str]) -> None:
+        self.app, self.hosts = app, frozenset(host_name(h) for h in hosts)
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] not in ("http", "websocket"):
+            await self.app(scope, receive, send)
+            return
+        raw = dict(scope.get("headers") or []).get(b"host", b"").decode("latin-1")
+        if host_name(raw) in self.hosts:
+            await self.app(scope, receive, send)
+            return
+        if scope["type"] != "http":
+            await send({"type": "websocket.close", "code": 1008})
+            return
+        shown = raw[:60] if raw.isprintable() else repr(raw[:60])
+        names = ", ".join(sorted(self.hosts))
+        await _refuse(
+            scope,
+            receive,
+            send,
+            400,
+            f"host: {shown!r} is not a name of this server ({names}); open the address dathc serve printed",
+            "host",
+        )
+
+
+class _Big:
+    """An integer of a JSON body with more digits than :data:`~dathc.web.limits.MAX_INT_DIGITS`."""
+
+    def __init__(self, digits: int) -> None:
+        self.digits = digits
+
+
+def _int(text: str) -> int | _Big:
+    digits = len(text.lstrip("-"))
+    return _Big(digits) if digits > limits.MAX_INT_DIGITS else int(text)
+
+
+def _path(parts: tuple[str | int, ...]) -> str:
+    out = ""
+    for part in parts:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out or "body"
+
+
+def json_problem(body: bytes) -> tuple[str, str] | None:
+    """What is wrong with a JSON body beyond its syntax, as ``(field, one line)``: nesting deeper
+    than :data:`~dathc.web.limits.MAX_JSON_DEPTH`, an integer longer than
+    :data:`~dathc.web.limits.MAX_INT_DIGITS` digits, text that is not UTF-8; None when it reads
+    (malformed JSON is left to the API's own message)."""
+    try:
+        value = json.loads(body, parse_int=_int)
+    except RecursionError:
+        return "body", f"body: arrays or objects nested too deeply, at most {limits.MAX_JSON_DEPTH} levels"
+    except json.JSONDecodeError:
+        return None
+    except ValueError as exc:  # not UTF-8, or a number Python will not read
+        return "body", f"body: cannot be read as JSON ({one_line(str(exc))[:120]}); send UTF-8 JSON"
+    stack: list[tuple[Any, tuple[str | int, ...]]] = [(value, ())]
+    while stack:
+        item, where = stack.pop()
+        if isinstance(item, _Big):
+            field = _path(where)
+            return field, (
+                f"{field}: a number of {item.digits} digits, at most {limits.MAX_INT_DIGITS}; "
+                "write a large value with an exponent (2.2e2)"
+            )
+        if isinstance(item, dict | list):
+            if len(where) >= limits.MAX_JSON_DEPTH:
+                field = _path(where[:1])
+                return field, f"{field}: nested too deeply, at most {limits.MAX_JSON_DEPTH} levels of arrays or objects"
+            pairs = item.items() if isinstance(item, dict) else enumerate(item)
+            stack.extend((v, (*where, k)) for k, v in reversed(list(pairs)))
+    return None
+
+
+class RequestBody:
+    """ASGI middleware: read a request's body before the app sees it, within ``limit`` bytes (413,
+    by its Content-Length before reading any of it, or as it streams in) and
+    :data:`~dathc.web.limits.BODY_TIMEOUT` seconds (408); refuse a JSON body of the API nested too
+    deeply or with a huge integer (422 naming the field, :func:`json_problem`)."""
 
     def __init__(self, app: Callable[[Scope, Receive, Send], Awaitable[None]], limit: int) -> None:
         self.app, self.limit = app, limit
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
-        if scope["type"] != "http":
+        if scope["type"] != "http" or scope.get("method") in ("GET", "HEAD", "OPTIONS", "DELETE"):
             await self.app(scope, receive, send)
             return
+        too_large = f"body: larger than {self.limit} bytes, the most the web checker reads"
         declared = dict(scope.get("headers") or []).get(b"content-length")
         if declared is not None and (not declared.isdigit() or int(declared) > self.limit):
-            response = JSONResponse({"detail": BodyTooLarge(self.limit).detail, "field": "body"}, status_code=413)
-            await response(scope, receive, send)
+            await _refuse(scope, receive, send, 413, too_large, "body")
             return
+        loop = asyncio.get_running_loop()
+        deadline = loop.time() + limits.BODY_TIMEOUT
+        chunks: list[bytes] = []
         seen = 0
-
-        async def counted() -> Message:
-            nonlocal seen
-            message = await receive()
-            seen += len(message.get("body", b""))
+        while True:
+            try:
+                message = await asyncio.wait_for(receive(), max(0.0, deadline - loop.time()))
+            except TimeoutError:
+                detail = f"body: not sent within {limits.BODY_TIMEOUT:g} s; send the request at once"
+                await _refuse(scope, receive, send, 408, detail, "body")
+                return
+            if message["type"] == "http.disconnect":
+                return
+            chunk = message.get("body", b"")
+            seen += len(chunk)
             if seen > self.limit:
-                raise BodyTooLarge(self.limit)
-            return message
+                await _refuse(scope, receive, send, 413, too_large, "body")
+                return
+            chunks.append(chunk)
+            if not message.get("more_body", False):
+                break
+        body = b"".join(chunks)
+        if body and scope.get("path") in _MODELS:
+            problem = json_problem(body)
+            if problem is not None:
+                await _refuse(scope, receive, send, 422, problem[1], problem[0])
+                return
+        replayed = False
 
-        await self.app(scope, counted, send)
+        async def replay() -> Message:
+            nonlocal replayed
+            if replayed:
+                return await receive()
+            replayed = True
+            return {"type": "http.request", "body": body, "more_body": False}
+
+        await self.app(scope, replay, send)
 
 
 def _field(loc: tuple[Any, ...] | list[Any], kind: str = "") -> str:
@@ -126,7 +248,9 @@ def _plotly_js() -> str:
     return str(resources.files(plotly).joinpath("package_data/plotly.min.js"))
 
 
-def create_app(workers: int = limits.DEFAULT_WORKERS, queue: int = limits.DEFAULT_QUEUE) -> FastAPI:
+def create_app(
+    workers: int = limits.DEFAULT_WORKERS, queue: int = limits.DEFAULT_QUEUE, hosts: Sequence[str] = ()
+) -> FastAPI:
     """The web checker as an ASGI application; its worker pool starts and stops with the app.
 
     Parameters
@@ -135,6 +259,9 @@ def create_app(workers: int = limits.DEFAULT_WORKERS, queue: int = limits.DEFAUL
         Worker processes for simulations.
     queue : int
         Simulations that may wait for a worker before the API answers 503.
+    hosts : sequence of str
+        Host names it answers to besides :data:`LOOPBACK_HOSTS` (the ``--host`` it listens on);
+        a request with another ``Host`` header gets 400.
     """
     pool = SimulationPool(workers, queue)
 
@@ -156,7 +283,8 @@ def create_app(workers: int = limits.DEFAULT_WORKERS, queue: int = limits.DEFAUL
         lifespan=lifespan,
     )
     app.state.pool = pool
-    app.add_middleware(BodyLimit, limit=limits.MAX_BODY)
+    app.add_middleware(RequestBody, limit=limits.MAX_BODY)
+    app.add_middleware(HostCheck, hosts=[*LOOPBACK_HOSTS, *hosts])
     _handlers(app)
     _routes(app, pool)
     _job_routes(app, pool)
@@ -243,9 +371,10 @@ def _job_routes(app: FastAPI, pool: SimulationPool) -> None:
     @app.get("/api/jobs/{job_id}", response_model=JobStatus, tags=["simulation"])
     async def job(job_id: str) -> Any:
         """A simulation's progress, and its result once done."""
-        found = pool.job(job_id)
+        found = pool.job(job_id, reading=True)
         if found is None:
-            return _problem(404, f"job: no such job (the last {limits.JOBS_KEPT} finished are kept)", "job_id")
+            kept = f"a result is kept {limits.RESULT_KEPT / 60:g} minutes after the job ends"
+            return _problem(404, f"job: no such job ({kept}); simulate again", "job_id")
         status = json.dumps(found.status_dict())
         if found.status != "done" or found.answer is None:
             return Response(status, media_type="application/json")

@@ -39,8 +39,41 @@ DEFAULT_WORKERS = 2
 DEFAULT_QUEUE = 8
 """Jobs that may wait for a free worker (beyond the running ones) before the API answers 503."""
 
-JOBS_KEPT = 16
-"""Finished jobs whose results are kept for the page and its downloads (the oldest go first)."""
+RESULT_KEPT = 600.0
+"""Every finished job (done or failed) stays readable at least this long after it finished [s],
+read or not: the server answers new work 503 rather than drop an unread result sooner."""
+
+READ_GRACE = 120.0
+"""A job whose result was read may be dropped for room this long after the first read [s] (the
+page's downloads follow the read)."""
 
 JOB_TTL = 3600.0
 """Seconds a finished job is kept at most [s]."""
+
+RESULTS_BYTES = 256 * 1024 * 1024
+"""Memory the server keeps for results, their runs and their downloads, the jobs waiting or running
+included (an estimate from their samples until they finish) [bytes]: past it, new work gets 503."""
+
+JOBS_MAX = 1000
+"""Most jobs kept at once (finished, waiting and running)."""
+
+MAX_JSON_DEPTH = 32
+"""Deepest nesting of arrays and objects read in a request body (a request needs 3)."""
+
+MAX_INT_DIGITS = 100
+"""Most digits of an integer in a request body (a diameter in mm has 4)."""
+
+HEADER_TIMEOUT = 10.0
+"""Seconds a connection may take to send a request's headers (from its opening, or from the end of
+the previous response); then it is closed (slow clients, slowloris) [s]."""
+
+BODY_TIMEOUT = 30.0
+"""Seconds a request may take to send its body (at most :data:`MAX_BODY` bytes); then 408 [s]."""
+
+MAX_CONNECTIONS = 1000
+"""Open connections at most (``dathc serve --max-connections``; fewer where the process may open
+fewer files): one more closes the oldest connection still waiting for its headers, or is refused."""
+
+TASK_GRACE = 60.0
+"""Seconds a worker may run past a task's budget (:data:`MAX_WALL_TIME` for a simulation) before it
+is killed and replaced [s]: a worker that hangs never holds its place for good."""

@@ -14,12 +14,15 @@ import math
 import os
 import signal
 import tempfile
+from multiprocessing.connection import Connection
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from dathc.children import die_with_parent
+from dathc.errors import one_line
 from dathc.io.config import SolverSettings
 from dathc.model.system import SystemParameters
 
@@ -34,12 +37,51 @@ DOWNLOADS = {
 """The files a finished run offers besides ``system.toml``, with their media types."""
 
 
-def init_worker(progress: Any) -> None:
-    """Initialise a worker process: Ctrl-C is the server's to handle (it stops the workers), and
-    progress goes to ``progress``, a multiprocessing queue."""
+def init_worker(progress: Any, parent: int | None = None) -> None:
+    """Initialise a worker process: it ends when the server ends (even by ``kill -9``), Ctrl-C is
+    the server's to handle (it stops the workers), and progress goes to ``progress``, a
+    multiprocessing queue.
+
+    Parameters
+    ----------
+    progress : multiprocessing.Queue or None
+        Where ``(job id, t, t_end)`` goes.
+    parent : int, optional
+        The server's process id, as the server saw it (:func:`dathc.children.die_with_parent`; the
+        workers are started from the pool's threads, so the watchdog alone, no kernel signal).
+    """
     global _progress
+    die_with_parent(parent)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     _progress = progress
+
+
+def worker_main(conn: Connection, progress: Any, parent: int) -> None:
+    """A worker process of :class:`dathc.web.pool.SimulationPool`: warm up, then run the tasks that
+    arrive on ``conn`` (``(function, args)``) one at a time and send back ``("ok", result)`` or
+    ``("error", type name, one line)``, until ``None`` or the pipe closes."""
+    init_worker(progress, parent)
+    try:
+        warm()
+    except Exception:  # noqa: BLE001 - a failing warm-up shows in the first task instead
+        pass
+    while True:
+        try:
+            task = conn.recv()
+        except (EOFError, OSError):
+            return
+        if task is None:
+            return
+        fn, args = task
+        try:
+            out: tuple[Any, ...] = ("ok", fn(*args))
+        except Exception as exc:  # noqa: BLE001 - every failure goes back as one line
+            text = str(exc).strip()
+            out = ("error", type(exc).__name__, one_line(text.splitlines()[0] if text else type(exc).__name__))
+        try:
+            conn.send(out)
+        except (OSError, ValueError):  # the server is gone
+            return
 
 
 def warm() -> int:

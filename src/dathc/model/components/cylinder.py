@@ -276,6 +276,33 @@ def chamber_volumes(
     return v1 + V10, v2 + V20
 
 
+VOLUME_FLOOR = 0.5
+"""Fraction of a dead volume that no stroke can sweep [-] (see :func:`oil_volume`). Assumed: half;
+the dead volume is mostly port, valve and hose, which no piston reaches."""
+
+
+@njit(cache=True, error_model="numpy")
+def oil_volume(V: float, V_dead: float):  # type: ignore[no-untyped-def]
+    """The volume a chamber's oil fills, and its derivative by the geometric volume ``V``: ``(V_o, dV_o/dV)``.
+
+    ``V_o = V`` (Eqs. 22, 24) while ``V >= m``, ``m = VOLUME_FLOOR * V_dead`` [m^3]; below,
+    ``V_o = m exp((V - m) / m)``, C1 at ``m`` and positive however far the stages press into their
+    end stops. The penalty stops (Eqs. 29-30) let a stage sink below full retraction (or beyond
+    its stroke) by their compliance, ``F / K``: each stage 69 um under the paper's beam at rest,
+    3.7 mL of the cap side of case 8. That is the deflection of steel, and it cannot sweep the
+    oil in a port, a valve or a hose: before issue 18 a dead volume smaller than it (1 or 2 mL)
+    made ``V`` negative, ``beta / V`` negative, and inflow then lowered the pressure to vacuum,
+    where the cavity law held it while the pump's oil vanished. Rigs whose dead volume exceeds
+    twice the stops' swept volume (the paper's 0.5 L: 0.7 %) see ``V_o = V`` exactly.
+    The pressure equation then reads ``dp/dt = beta_eff / V_o (q - dV_o/dV dV/dt)``.
+    """
+    m = VOLUME_FLOOR * V_dead
+    if V >= m:
+        return V, 1.0
+    e = math.exp((V - m) / m)
+    return m * e, e
+
+
 @njit(cache=True, error_model="numpy")
 def displacement_flows(v: NDArray[np.float64], piston: NDArray[np.float64], annulus: NDArray[np.float64]):  # type: ignore[no-untyped-def]
     """Rates of the chamber volumes [m^3/s] (Eqs. 21 and 23 for N stages).

@@ -1,0 +1,83 @@
+"""Start-up of every command, as a user meets it: each command timed as a whole process (not a test).
+
+In one run on this machine, each command line below is started ``--repeats`` times as a fresh
+``python -m dathc ...`` process and its wall time taken (median); ``python -c pass`` is timed the same
+way in the same run as the baseline (the interpreter's own start). The targets are those of issue 22
+on 2 idle cores; the table says, for each command, its median, the baseline-subtracted median and
+whether the target is met.
+
+The numba cache is warmed first (one run of each command), so the numbers are those of a user's
+second and later commands, not of a fresh install's first compilation.
+
+Usage: ``python benchmarks/bench_startup.py [--repeats 5] [--json]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+TARGETS: dict[str, float] = {
+    "--help": 0.3,
+    "check 220 200 160 100": 0.3,
+    "simulate rig.toml --out RUN": 1.2,
+    "plot run --out fig.png": 1.5,
+    "explain run": 1.5,
+    "assess --case 8 --load F1 --samples 0": 2.0,
+}
+"""Command line (``RUN`` a fresh directory each time) -> target wall time [s] on 2 idle cores."""
+
+
+def _time(argv: list[str], cwd: Path) -> float:
+    start = time.perf_counter()
+    r = subprocess.run(argv, cwd=cwd, capture_output=True, text=True)
+    elapsed = time.perf_counter() - start
+    if r.returncode not in (0, 1):
+        raise SystemExit(f"{' '.join(argv)}: exit {r.returncode}: {r.stderr.strip()[-300:]}")
+    return elapsed
+
+
+def _argv(line: str, k: int) -> list[str]:
+    return [sys.executable, "-m", "dathc", *line.replace("RUN", f"run{k}").split()]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        cwd = Path(tmp)
+        subprocess.run([sys.executable, "-m", "dathc", "init", "rig.toml"], cwd=cwd, check=True, capture_output=True)
+        subprocess.run(_argv("simulate rig.toml --out run", 0), cwd=cwd, check=True, capture_output=True)
+        for line in TARGETS:  # warm the numba cache and the OS's file cache
+            _time(_argv(line, 1000), cwd)
+        base = statistics.median(_time([sys.executable, "-c", "pass"], cwd) for _ in range(args.repeats))
+        rows = []
+        for line, target in TARGETS.items():
+            times = [_time(_argv(line, k), cwd) for k in range(args.repeats)]
+            med = statistics.median(times)
+            rows.append({"command": f"dathc {line}", "median_s": med, "over_python_s": med - base, "target_s": target})
+    machine = f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
+    if args.json:
+        print(json.dumps({"machine": machine, "python_c_pass_s": base, "commands": rows}, indent=2))
+        return
+    print(f"start-up on {machine}; `python -c pass` {base:.3f} s; medians of {args.repeats}")
+    for r in rows:
+        verdict = "met" if r["median_s"] <= r["target_s"] else f"missed by {r['median_s'] - r['target_s']:.2f} s"
+        print(
+            f"  {r['command']:<48} {r['median_s']:6.2f} s  (+{r['over_python_s']:.2f} s over python)"
+            f"  target {r['target_s']:.1f} s: {verdict}"
+        )
+
+
+if __name__ == "__main__":
+    main()
