@@ -10,14 +10,13 @@ any line that starts with the rest. A command shown without output must succeed;
 from __future__ import annotations
 
 import doctest
-import os
 import re
 import shlex
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+
+from clitools import run_cli
 
 README = Path(__file__).parents[1] / "README.md"
 BLOCK = re.compile(r"^```(console|pycon)\n(.*?)^```", re.S | re.M)
@@ -55,20 +54,14 @@ def test_readme_has_examples() -> None:
     assert len(_blocks("console")) >= 4 and _blocks("pycon")
 
 
-def test_console_examples_are_real_output(tmp_path: Path) -> None:
-    env = {**os.environ, "COLUMNS": "100", "NO_COLOR": "1", "TERM": "dumb"}
+def test_console_examples_are_real_output(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    for name, value in {"COLUMNS": "100", "NO_COLOR": "1", "TERM": "dumb"}.items():
+        monkeypatch.setenv(name, value)
     for block in _blocks("console"):
         for cmd, expected, status in _commands(block):
             argv = shlex.split(cmd)
             assert argv[0] == "dathc", cmd
-            r = subprocess.run(
-                [sys.executable, "-m", "dathc", *argv[1:]],
-                cwd=tmp_path,
-                capture_output=True,
-                text=True,
-                timeout=600,
-                env=env,
-            )
+            r = run_cli(*argv[1:], cwd=tmp_path)  # in process: the same main() as the installed command
             actual = [line.rstrip() for line in (r.stdout + r.stderr).splitlines()]
             wants_error = any(line.startswith("dathc: error:") for line in expected)
             want = status if status is not None else (2 if wants_error else 0)

@@ -119,6 +119,7 @@ def test_command_lookup_matches_the_linear_scan() -> None:
         assert command(t, tc, uc) == scan(t, tc, uc)
 
 
+@pytest.mark.slow
 def test_a_million_command_points_finish() -> None:
     """10^6 points (a measured command at 10 kHz) ran for hours with the O(n) lookup; now seconds."""
     n = 1_000_000

@@ -130,6 +130,7 @@ class PeakMemory:
         return self.peak
 
 
+@pytest.mark.slow
 def test_two_hundred_simulations_at_once_are_each_answered_with_bounded_memory(tmp_path: Path) -> None:
     pytest.importorskip("psutil")
     n = 200
@@ -156,6 +157,7 @@ def test_two_hundred_simulations_at_once_are_each_answered_with_bounded_memory(t
         print(f"\n{len(accepted)} of {n} got a result, the rest 503; peak resident {peak / 1e6:.0f} MB")
 
 
+@pytest.mark.slow
 def test_clients_that_retry_and_poll_every_8_s_lose_no_result(tmp_path: Path) -> None:
     """The issue's lost results: 40 clients (the issue had 60) that retry after each 503 as Retry-After says
     and look at their job every 8 s; every accepted job is still there when its client comes back."""
