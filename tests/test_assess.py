@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import json
 import re
-import subprocess
 from pathlib import Path
 
 import pytest
@@ -18,9 +17,7 @@ from dathc.errors import ConfigError
 from dathc.io.config import load_system_file, system_file_from_dict
 from dathc.model.envelope import envelope
 
-
-def _run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
-    return run_cli(*args, cwd=cwd)
+_run = run_cli  # the one CLI runner (tests/clitools.py)
 
 
 @pytest.fixture(scope="module")

@@ -3,15 +3,12 @@
 from __future__ import annotations
 
 import json
-import subprocess
 
 import pytest
 
 from clitools import run_cli
 
-
-def _run(*args: str) -> subprocess.CompletedProcess[str]:
-    return run_cli(*args)
+_run = run_cli  # the one CLI runner (tests/clitools.py)
 
 
 def test_case1_json() -> None:

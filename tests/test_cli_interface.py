@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import subprocess
 from pathlib import Path
 
 import pytest
@@ -13,8 +12,7 @@ from clitools import run_cli
 PNG = b"\x89PNG\r\n\x1a\n"
 
 
-def _run(*args: str | Path, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
-    return run_cli(*args, cwd=cwd)
+_run = run_cli  # the one CLI runner (tests/clitools.py)
 
 
 @pytest.mark.parametrize("command", ["check", "simulate", "reproduce", "plot", "explain", "init"])

@@ -19,8 +19,7 @@ from clitools import run_cli
 ROOT = Path(__file__).parents[1]
 
 
-def _run(*args: str | Path, cwd: Path | None = None, timeout: float = 300) -> subprocess.CompletedProcess[str]:
-    return run_cli(*args, cwd=cwd)
+_run = run_cli  # the one CLI runner (tests/clitools.py)
 
 
 def test_simulate_prints_the_verdict_in_words_and_json_on_request(tmp_path: Path) -> None:

@@ -125,3 +125,39 @@ def test_any_unnested_order_raises(d: tuple[float, float, float, float], perm: l
     else:
         with pytest.raises(DesignError, match="must be smaller than"):
             check(*shuffled)
+
+
+def test_the_two_stage_check_is_the_n_stage_result_in_the_papers_names() -> None:
+    """One engine: the paper's S1-S4, lambda and verdict are the N = 2 view of the N-stage check."""
+    from dathc.model import nstage
+    from dathc.model.constraint import paper_areas, paper_view
+
+    for c in cases().values():
+        d = (c.d1, c.d2, c.d3, c.d4)
+        r, n = check(*d), nstage.check_stages(d)
+        (term,) = n.terms
+        assert r == paper_view(n) == n.paper
+        assert r.meets_constraint == n.meets_constraint == term.meets == (r.lam < -1.0)
+        assert r.annulus_margin == term.margin and r.lam == pytest.approx(term.lam, rel=1e-12)
+        assert r.areas == paper_areas(n.areas) and r.warnings == n.warnings
+    with pytest.raises(ValueError, match="two stages"):
+        paper_areas(nstage.stage_areas((0.25, 0.24, 0.2, 0.185, 0.15, 0.12)))
+
+
+@pytest.mark.parametrize(
+    ("d", "message"),
+    [
+        ((0.22, 0.18, 0.14, 0.15), "d4 = 150 mm must be smaller than d3 = 140 mm"),
+        ((0.22, 0.14, 0.18, 0.1), "d3 = 180 mm must be smaller than d2 = 140 mm (rod 1 is a tube"),
+        ((6.78e18, 0.18, 0.14, 0.1), "d1 = 6.78e+21 mm must lie in [1, 5000] mm"),
+        ((0.22, 0.18, math.nan, 0.1), "d3 = nan must be finite"),
+    ],
+)
+def test_one_diameter_validation_for_two_and_n_stages(d: tuple[float, ...], message: str) -> None:
+    from dathc.model import nstage
+    from dathc.model.constraint import validate_diameters
+
+    for validate in (lambda: validate_diameters(*d), lambda: nstage.validate_diameters(d), lambda: check(*d)):
+        with pytest.raises(DesignError) as err:
+            validate()
+        assert str(err.value).startswith(message)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import subprocess
 from pathlib import Path
@@ -12,9 +13,7 @@ import pytest
 from clitools import run_cli
 from dathc.design import example_requirements_text
 
-
-def _run(*args: str) -> subprocess.CompletedProcess[str]:
-    return run_cli("design", *args)
+_run = functools.partial(run_cli, "design")  # the one CLI runner (tests/clitools.py), for `dathc design`
 
 
 @pytest.fixture()

@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from dathc.design import (
+    CHECKS,
     Requirements,
-    StageRequirements,
     example_requirements_text,
     nscreen,
     requirements_from_dict,
@@ -63,7 +63,7 @@ def three() -> Any:
 
 def test_three_stage_requirements() -> None:
     req = _req(3)
-    assert isinstance(req, StageRequirements) and req.n_stages == 3
+    assert type(req) is Requirements and req.n_stages == 3  # one requirements type for every N
     assert req.strokes == pytest.approx((0.65, 0.65, 0.65))  # total 1950 mm split equally
     assert req.dead_length == pytest.approx(0.25)
     assert (req.beam.x_o1, req.beam.y_o1) == pytest.approx((THREE_STAGE.x_o1, THREE_STAGE.y_o1))
@@ -110,6 +110,16 @@ def test_per_stage_strokes_are_checked_one_by_one() -> None:
     assert _error(data).startswith("stroke.strokes[1]: -1 mm must be greater than zero")
     data["stroke"]["strokes"] = "650 mm"
     assert _error(data).startswith("stroke.strokes: expected a list of lengths, one per stage")
+
+
+def test_two_stage_files_need_the_paper_strokes() -> None:
+    data = _data(2)
+    del data["stroke"]["x12max"]
+    assert _error(data) == "stroke.x12max: required key is missing"
+    del data["stroke"]["x1max"]
+    assert _error(data) == "stroke.x1max: required key is missing (and 1 more error)"
+    del data["stroke"]
+    assert _error(data) == "stroke: required key is missing"
 
 
 def test_two_stage_files_refuse_the_n_stage_keys() -> None:
@@ -247,20 +257,56 @@ def test_column_segments_and_stage_masses() -> None:
 # the checks -----------------------------------------------------------------------------------
 
 
-def test_n_stage_evaluation_of_two_stages_matches_the_two_stage_screen() -> None:
-    """The generalised checks reduce to the paper's for N = 2 (Table 3 designs on the paper's rig)."""
+def _paper_margins(req: Any, d1: Any, d2: Any, d3: Any, d4: Any) -> dict[str, Any]:
+    """The two-stage checks written out in the paper's areas S1-S4 and its load case (the former
+    two-stage screen), as an independent reference for N = 2 of the N-stage screen."""
+    p, eta, s, total = req.force.max_pressure, req.force.efficiency, req.walls, sum(req.strokes)
+    lc = ck.load_case(req.beam_parameters(), req.strokes[0])
+    S1, S2, S3, S4 = Q * (d1**2 - d3**2), Q * (d1**2 - d2**2), Q * d3**2, Q * (d3**2 - d4**2)
+    lam = (d1**2 * d4**2 - d2**2 * d3**2) / ((d1**2 - d3**2) * (d3**2 - d4**2))  # Eq. 9
+    sa = req.material.yield_strength / s.safety_factor
+    _, D = ck.barrel_outer_diameter(p, d1, sa, s.barrel_min, s.barrel_step)
+    L_ext = lc.L0 + total
+    b = min(req.strokes[1] + req.buckling.rod_extra, L_ext)
+    E = req.material.elastic_modulus
+    P_cr = ck.stepped_column_critical_load(
+        E * ck.tube_second_moment(d2, d3), E * ck.tube_second_moment(d4, 0.0), L_ext - b, b
+    )
+    return {
+        "lambda": req.constraint.lambda_max - lam,
+        "annulus": (S4 - S2 - req.constraint.annulus_margin_min) / S4,
+        "push1": eta * p * Q * d1**2 / lc.push1 - 1,
+        "push2": eta * p * Q * d3**2 / lc.push2 - 1,
+        "pull": p * S4 / lc.pull - 1,
+        "stroke": np.full_like(d1, total / lc.stroke - 1),
+        "barrel": sa / ck.hoop_stress(p, d1, D) - 1,
+        "envelope": np.full_like(d1, np.inf),  # no barrel_outer_max in the example
+        "tube": sa / ck.hoop_stress(p, d3, d2) - 1,
+        "tube_wall": 0.5 * (d2 - d3) / s.tube_min - 1,
+        "buckling": P_cr / req.buckling.safety_factor / lc.push - 1,
+        "erect_time": req.times.erect_max / ck.erecting_time(lc.s1, lc.s2, d1, d3, req.pump.flow) - 1,
+        "lower_time": req.times.lower_max / ck.lowering_time(lc.s1, lc.s2, S2, S4, req.lowering_flow) - 1,
+        "mass": ck.steel_mass(lc.L0, D, d1, d2, d3, d4, req.material.density),
+        "S": (S1, S2, S3, S4),
+    }
+
+
+def test_n_stage_evaluation_of_two_stages_is_the_paper_screen() -> None:
+    """The generalised checks reduce to the paper's for N = 2 (Table 3 designs on the paper's rig),
+    and the two-stage screen is N = 2 of them, with the paper's names."""
     req = requirements_from_dict(_data(2))
     d = np.array([[c.d1, c.d2, c.d3, c.d4] for c in cases().values()]).T
-    old = screen(req, *d).columns
-    loads = stage_loads(req.beam_parameters(), req.strokes)
-    new = nscreen.evaluate(req, loads, tuple(d), req.strokes, None)
-    same = {"lambda": "lambda", "annulus": "annulus", "push1": "push1", "push2": "push2", "pull": "pull"}
-    same |= {"stroke": "stroke", "barrel": "barrel", "envelope": "envelope", "tube": "tube1"}
-    same |= {"tube_wall": "tube_wall1", "buckling": "buckling", "erect_time": "erect_time", "lower_time": "lower_time"}
-    for two, n in same.items():
-        np.testing.assert_allclose(new[f"margin_{n}"], old[f"margin_{two}"], rtol=1e-12, err_msg=two)
-    np.testing.assert_allclose(new["mass"], old["mass"], rtol=1e-12)
-    assert np.all(np.isinf(new["margin_closed_length"]))  # no dead length: no closed-length limit
+    s = screen(req, *d)
+    ref = _paper_margins(req, *d)
+    assert s.check_names == tuple(c.name for c in CHECKS) and "closed_length" not in s.check_names
+    for name in s.check_names:
+        np.testing.assert_allclose(s.columns[f"margin_{name}"], ref[name], rtol=1e-12, err_msg=name)
+    np.testing.assert_allclose(s.columns["mass"], ref["mass"], rtol=1e-12)
+    for name, value in zip(("S1", "S2", "S3", "S4"), ref["S"], strict=True):
+        np.testing.assert_allclose(s.columns[name], value, rtol=1e-12, err_msg=name)
+    assert "margin_closed_length" not in s.columns  # no dead length: no closed-length limit
+    direct = nscreen.evaluate(req, stage_loads(req.beam_parameters(), req.strokes), tuple(d), req.strokes, None)
+    assert set(direct) == set(s.columns)  # one screen: screen() is nscreen.evaluate for N = 2 too
 
 
 def test_every_candidate_of_the_three_stage_screen_meets_the_constraint(three: Any) -> None:

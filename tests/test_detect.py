@@ -39,11 +39,11 @@ def test_runaway_faster_than_inflow_is_flagged() -> None:
     v2 = np.where(t >= 1.0, -q2 / S2, 0.0)
     v2[(t >= 5.0) & (t < 5.5)] = -5 * q2[0] / min(S2, S4)
     out = detect(_series(np.zeros(n), v2, q2), (S2, S4), PHI_MAX)
-    assert out["overspeed_descent"] and out["flow_excess"] and not out["stage1_reversal"]
+    assert out["overspeed_descent"] and out["flow_excess"] and not out["stage_reversal"]
     assert out["onset_time"] == pytest.approx(5.0)
 
 
-def test_stage1_reversal_is_flagged_and_a_bounce_is_not() -> None:
+def test_stage_reversal_is_flagged_and_a_bounce_is_not() -> None:
     n = 1000
     t = np.arange(n) * 0.01
     q2 = np.full(n, 1e-3)
@@ -54,8 +54,8 @@ def test_stage1_reversal_is_flagged_and_a_bounce_is_not() -> None:
     rev = np.zeros(n)
     rev[(t >= 4.0) & (t < 5.0)] = 0.03  # 30 mm outward against the command
     out = detect(_series(rev, v2, q2), (S2, S4), PHI_MAX)
-    assert out["stage1_reversal"] and out["overspeed_descent"]
-    assert out["stage1_reversal_distance"] == pytest.approx(0.03, rel=0.05)
+    assert out["stage_reversal"] and out["overspeed_descent"]
+    assert out["reversal_distance"] == pytest.approx(0.03, rel=0.05)
     assert 4.0 < out["onset_time"] < 4.3
 
 
@@ -64,19 +64,22 @@ def test_not_erected() -> None:
     d = _series(np.zeros(n), np.zeros(n), np.zeros(n))
     d["phi"] = np.minimum(d["phi"], math.radians(40))
     out = detect(d, (S2, S4), PHI_MAX)
-    assert not out["erected"] and out["max_angle_deg"] == pytest.approx(40, abs=0.5)
+    assert not out["erected"] and out["max_angle"] == pytest.approx(math.radians(40), abs=math.radians(0.5))
 
 
 def test_solver_failure_raises_simulation_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    import dataclasses
+
     from dathc import SimulationError
+    from dathc.model.system import SystemParameters
     from dathc.paper import system
-    from dathc.solvers import backend_scipy as solvers_scipy
     from dathc.solvers import driver as solver
 
     def broken(t, y, p, tc, uc):  # type: ignore[no-untyped-def]
         return np.full(y.shape, np.nan)
 
-    monkeypatch.setattr(solvers_scipy, "rhs", broken)
+    real = SystemParameters.compiled  # the problem carries the model's right-hand side: break it there
+    monkeypatch.setattr(SystemParameters, "compiled", lambda self: dataclasses.replace(real(self), rhs=broken))
     with pytest.raises(SimulationError, match=r"t = .* state: x1="):
         solver.integrate(system(8, "F1"), t_end=1.0, method="lsoda")
 

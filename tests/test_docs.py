@@ -38,3 +38,8 @@ def test_no_slot_is_numbered_by_hand() -> None:
     pattern = re.compile(r"^(X\d|V\d|P_?[A-Z0-9]+|CHI\d|XS|K_[A-Z0-9_]+|N_STATES|N_PARAMS)\s*(,.*)?=\s*\d", re.M)
     bad = [f"{p.name}: {m.group(0)}" for p in src.rglob("*.py") for m in pattern.finditer(p.read_text())]
     assert not bad, bad
+    # nor indexes a packed block, the valve block or the CVODE user data by a bare integer, nor picks a
+    # valve kind by its number (tests/test_declared_once.py: the blocks are named)
+    indexed = re.compile(r"\b(p\[(K_)?HOLD(ING)?\s*\+\s*\d|blk\[\d|user\[\d|data\[\d|kind\s*==\s*\d)")
+    bad = [f"{p.name}: {m.group(0)}" for p in src.rglob("*.py") for m in indexed.finditer(p.read_text())]
+    assert not bad, bad

@@ -22,14 +22,17 @@ LAYERS = {
     "solvers": 2,
     "simulation": 3,
     "io": 4,
-    "paper": 5,
-    "design": 5,
-    "sweep": 5,
-    "assess": 5,
-    "report": 6,
-    "cli": 7,
-    "web": 7,
+    "batch": 5,
+    "paper": 6,
+    "design": 7,
+    "sweep": 8,
+    "assess": 9,
+    "report": 10,
+    "web": 11,
+    "cli": 12,
 }
+"""One level per folder, in the real order (the foundation's single modules share level 0): an import
+from a folder to one at its own or a higher level fails."""
 
 
 def _module(path: Path) -> str:
@@ -91,3 +94,41 @@ def test_the_layers_see_a_reach_up() -> None:
     tree = ast.parse(src)
     node = tree.body[0]
     assert isinstance(node, ast.ImportFrom) and _layer(node.module or "") == LAYERS["cli"] > LAYERS["model"]
+
+
+def _is_model(target: str) -> bool:
+    return target == "dathc.model" or target.startswith("dathc.model.")
+
+
+def test_the_solvers_import_no_model() -> None:
+    """The solvers know no model: a problem brings its functions (dathc.solvers.base.Model), so no
+    module of dathc.solvers imports a dathc.model module, not even lazily or for type checking."""
+    bad = [
+        f"{_module(path)} imports {target}"
+        for path in (SRC / "solvers").rglob("*.py")
+        for target in _imports(path)
+        if _is_model(target)
+    ]
+    assert not bad, "\n".join(sorted(set(bad)))
+    # the check can fail: each way of importing the model is seen
+    for src in ("from dathc.model.system import evaluate", "from dathc import model", "import dathc.model.audit"):
+        targets = [a.name for n in ast.walk(ast.parse(src)) if isinstance(n, ast.Import) for a in n.names] + [
+            f"{n.module}.{a.name}" for n in ast.walk(ast.parse(src)) if isinstance(n, ast.ImportFrom) for a in n.names
+        ]
+        assert any(_is_model(t) for t in targets), src
+
+
+def test_every_two_stage_branch_says_why() -> None:
+    """Two stages are N = 2 of the N-stage code: a branch on N == 2 left in the package says why in a
+    comment on its line or on one of the two lines above it."""
+    import re
+
+    branch = re.compile(r"\b(?:n|n_stages|stages|len\(d\)\s*//\s*2)\s*==\s*2\b")
+    silent = []
+    for path in SRC.rglob("*.py"):
+        lines = path.read_text().splitlines()
+        for i, line in enumerate(lines):
+            code = line.split("#", 1)[0]
+            if branch.search(code) and not any("#" in lines[j] for j in range(max(0, i - 2), i + 1)):
+                silent.append(f"{path.relative_to(SRC)}:{i + 1}: {line.strip()}")
+    assert not silent, "\n".join(silent)

@@ -141,8 +141,8 @@ def test_healthy_case_sequence(case8: SimulationResult) -> None:
 def test_violating_case_runs_away(case1: SimulationResult) -> None:
     """Case 1: stage 1 moves against the command and the beam descends far faster than the pump allows."""
     s = case1.summary
-    assert s["erected"] and s["overspeed_descent"] and s["stage1_reversal"]
-    assert s["stage1_reversal_distance"] > 0.05
+    assert s["erected"] and s["overspeed_descent"] and s["stage_reversal"]
+    assert s["reversal_distance"] > 0.05
     assert s["peak_retraction_speed"] > 5 * s["steady_retraction_speed"]
     assert 50.0 < s["onset_time"] < 100.0
     kinds = [e.kind for e in case1.events]
@@ -155,12 +155,12 @@ def test_summary_keys(case1: SimulationResult) -> None:
         "load",
         "lambda",
         "erected",
-        "max_angle_deg",
+        "max_angle",
         "overspeed_descent",
         "peak_retraction_speed",
         "steady_retraction_speed",
         "onset_time",
-        "stage1_reversal",
+        "stage_reversal",
     ):
         assert key in case1.summary
 

@@ -48,6 +48,18 @@ def meeting_designs(draw: st.DrawFn, n_min: int = 3, n_max: int = 6) -> Design:
     return tuple(reversed(inner))
 
 
+def _eq9(d1: float, d2: float, d3: float, d4: float) -> float:
+    """The paper's lambda written out in the diameters (Eq. 9): a reference independent of the engine,
+    of which ``constraint.structural_parameter`` is now the N = 2 view."""
+    return (d1**2 * d4**2 - d2**2 * d3**2) / ((d1**2 - d3**2) * (d3**2 - d4**2))
+
+
+def _paper_areas(d1: float, d2: float, d3: float, d4: float) -> two.Areas:
+    """S1-S4 written out in the diameters (paper §2.2, under Eqs. 1 and 2)."""
+    q = math.pi / 4
+    return two.Areas(S1=q * (d1**2 - d3**2), S2=q * (d1**2 - d2**2), S3=q * d3**2, S4=q * (d3**2 - d4**2))
+
+
 def _clear(r: ns.NStageResult) -> bool:
     """No pair within rounding of a boundary (margin 0 or lambda 0), where float signs cannot be trusted."""
     scale = max(r.areas.annulus)
@@ -71,10 +83,18 @@ def _all_floating(a: ns.StageAreas) -> list[ns.FloatingState]:
 
 def test_two_stage_areas_are_the_papers() -> None:
     d = (0.220, 0.180, 0.140, 0.125)
-    a, s = two.areas(*d), ns.stage_areas(d)
+    a, s = _paper_areas(*d), ns.stage_areas(d)
     assert s.bore == pytest.approx((a.S1 + a.S3, a.S3), rel=1e-14)
     assert s.annulus == pytest.approx((a.S2, a.S4), rel=1e-14)
     assert s.piston == pytest.approx((a.S1, a.S3), rel=1e-14)
+    view = ns.check_stages(d).paper  # the paper's names are a view of the N-stage result
+    assert (view.areas.S1, view.areas.S2, view.areas.S3, view.areas.S4) == pytest.approx(
+        (a.S1, a.S2, a.S3, a.S4), rel=1e-14
+    )
+    assert view.lam == pytest.approx(_eq9(*d), rel=1e-12) and view.annulus_margin == pytest.approx(a.S4 - a.S2)
+    assert two.check(*d) == view and two.areas(*d) == view.areas and two.structural_parameter(*d) == view.lam
+    with pytest.raises(ValueError, match="two stages"):
+        _ = ns.check_stages((0.25, 0.24, 0.2, 0.185, 0.15, 0.12)).paper
 
 
 def test_symbolic_two_stage_terms_are_eq9() -> None:
@@ -135,9 +155,9 @@ def test_symbolic_three_stage_floating_pairs(outer: int, inner: int) -> None:
 )
 def test_two_stage_numbers(d: Design) -> None:
     r = ns.check_stages(d)
-    a = two.areas(*d)
+    a = _paper_areas(*d)
     (t,) = r.terms
-    assert t.lam == pytest.approx(two.structural_parameter(*d), rel=1e-12)
+    assert t.lam == pytest.approx(_eq9(*d), rel=1e-12)
     assert t.coupling == pytest.approx(two.coupling_coefficient(a), rel=1e-12)
     assert t.margin == pytest.approx(two.annulus_margin(a), rel=1e-12)
     assert r.meets_constraint == two.check(*d).meets_constraint
@@ -147,13 +167,13 @@ def test_two_stage_numbers(d: Design) -> None:
 @given(designs(2, 2))
 @settings(max_examples=400, deadline=None)
 def test_two_stage_verdict_is_lambda_below_minus_one(d: Design) -> None:
-    a = two.areas(*d)
+    a = _paper_areas(*d)
     assume(abs(a.S4 - a.S2) > 1e-9 * a.S2)  # off the boundary lambda = -1, where rounding decides
     r = ns.check_stages(d)
-    assert r.meets_constraint == two.meets_constraint(two.structural_parameter(*d))
-    assert r.terms[0].lam == pytest.approx(two.structural_parameter(*d), rel=1e-9, abs=1e-9)
+    assert r.meets_constraint == two.meets_constraint(_eq9(*d))
+    assert r.terms[0].lam == pytest.approx(_eq9(*d), rel=1e-9, abs=1e-9)
     # the paper's two load cases: compression where lambda > 0, tension where -1 <= lambda < 0
-    lam = two.structural_parameter(*d)
+    lam = _eq9(*d)
     assume(abs(lam) > 1e-9)
     assert r.carries_compression == (lam > 0)
     assert r.carries_tension == (-1 < lam < 0)
@@ -163,7 +183,7 @@ def test_two_stage_verdict_is_lambda_below_minus_one(d: Design) -> None:
 @settings(max_examples=200, deadline=None)
 def test_group_contact_is_eq3(d: Design, F: float, p2: float) -> None:
     """The generalised Eq. 3 (D9) for N = 2 is the paper's: F12 = m4 S1 / (S1 + S3)."""
-    a = two.areas(*d)
+    a = _paper_areas(*d)
     expected = two.margin_inequality4(a, F, p2) * a.S1 / (a.S1 + a.S3)
     got = ns.group_contact(ns.stage_areas(d), 1, 2, F, p2)
     assert got == pytest.approx(expected, rel=1e-9, abs=1e-9 * (abs(F) + p2 * a.S1))
@@ -220,9 +240,9 @@ def test_each_term_is_eq9_on_four_consecutive_diameters(d: Design) -> None:
     r = ns.check_stages(d)
     for t in r.terms:
         window = d[2 * t.outer - 2 : 2 * t.outer + 2]
-        assert t.lam == pytest.approx(two.structural_parameter(*window), rel=1e-9, abs=1e-9)
+        assert t.lam == pytest.approx(_eq9(*window), rel=1e-9, abs=1e-9)
         rounding = 1e-14 * r.areas.bore[t.outer - 1]  # constraint.areas squares before it subtracts
-        assert t.margin == pytest.approx(two.annulus_margin(two.areas(*window)), rel=1e-12, abs=rounding)
+        assert t.margin == pytest.approx(two.annulus_margin(_paper_areas(*window)), rel=1e-12, abs=rounding)
 
 
 def test_group_contact_from_stage_balances() -> None:
@@ -284,9 +304,9 @@ def test_merged_to_two_stages_is_the_papers_lambda(d: Design, data: st.DataObjec
     d2 = _merge(_merge(d, c, n), 1, c - 1)  # merging one stage (c = n, or c = 2) changes nothing
     assert len(d2) == 4
     term = ns.pair_term(ns.stage_areas(d), 1, c)
-    assert term.lam == pytest.approx(two.structural_parameter(*d2), rel=1e-9, abs=1e-9)
+    assert term.lam == pytest.approx(_eq9(*d2), rel=1e-9, abs=1e-9)
     assume(abs(term.margin) > 1e-9 * ns.stage_areas(d).annulus[c - 1])
-    assert term.meets == two.meets_constraint(two.structural_parameter(*d2))
+    assert term.meets == two.meets_constraint(_eq9(*d2))
 
 
 @given(meeting_designs())

@@ -61,7 +61,7 @@ def test_a_tiny_dead_volume_erects_the_beam_and_balances(tmp_path: Path, dead: s
     sp, _ = load_system(_rig(tmp_path, V_dead1=dead))
     res = simulate(sp)
     s = res.summary
-    assert s["erected"] and s["max_angle_deg"] > 89.5, s.get("not_erected_reason")
+    assert s["erected"] and s["max_angle"] > math.radians(89.5), s.get("not_erected_reason")
     assert float(np.min(res.data["p1"])) > -0.05e6  # p1 no longer sits at vacuum
     assert float(np.max(res.data["x1"])) > 0.9  # stage 1 makes its stroke
     assert s["plausible"] and s["warnings"] == []

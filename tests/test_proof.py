@@ -129,7 +129,7 @@ def _tiny_frame():  # type: ignore[no-untyped-def]
         {
             "sample": range(4), "status": "ok", "erected": True, "lambda": [r[0] for r in rows],
             "envelope_margin": [r[1] for r in rows], "overspeed_descent": [r[2] for r in rows],
-            "meets_condition": [r[0] < -1 for r in rows], "stage1_reversal": [r[2] for r in rows],
+            "meets_condition": [r[0] < -1 for r in rows], "stage_reversal": [r[2] for r in rows],
             "reversal_stage": [1.0 if r[2] else None for r in rows], "onset_time": [None, None, 101.0, 102.0],
             "reversal_distance": [0.0, 0.0, 0.02, 0.01], "beam.G": 58e3,
             **{f"cylinder.d{i}": 0.2 - 0.03 * i for i in range(1, 5)},

@@ -52,7 +52,7 @@ def _edited(saved: Path, tmp_path: Path, summary: dict | None = None, csv: str |
 SUMMARY_EDITS = [
     ({"erected": "yes"}, "key 'erected' must be true or false"),
     ({"erected": None}, "key 'erected' must be true or false"),
-    ({"max_angle_deg": "90"}, "key 'max_angle_deg' must be a number"),
+    ({"max_angle": "1.5"}, "key 'max_angle' must be a number"),
     ({"onset_time": [1]}, "key 'onset_time' must be a number"),
     ({"events": [{"t": "x", "kind": "command", "text": "a"}]}, "key 'events.0.t' must be a number"),
     ({"events": "none"}, "key 'events' must be a list"),

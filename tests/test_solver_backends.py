@@ -98,3 +98,65 @@ def test_a_backend_failure_becomes_a_simulation_error(monkeypatch: pytest.Monkey
         solver.integrate(system(8, "F1"), t_end=1.0, method="radau")
     msg = str(info.value)
     assert msg.startswith("integrator failed at t = 0.2500 s (step size too small); state: x1=")
+
+
+def test_the_backends_integrate_a_model_they_were_given() -> None:
+    """The solvers know no model: a problem brings its functions. A decay dy/dt = -k y, its C
+    callbacks compiled here, integrates with every backend to exp(-k t), and CVODE's counters come
+    back in the result (no module global)."""
+    import dataclasses
+
+    from numba import carray, cfunc, njit
+
+    from dathc.model.compiled import C_SIGNATURE
+    from dathc.solvers.base import Problem
+
+    @cfunc(C_SIGNATURE)
+    def decay(t, y_ptr, out_ptr, data):  # type: ignore[no-untyped-def]
+        carray(out_ptr, (1,))[0] = -data[0] * carray(y_ptr, (1,))[0]
+        return 0
+
+    @cfunc(C_SIGNATURE)
+    def decay_jac(t, y_ptr, J_ptr, data):  # type: ignore[no-untyped-def]
+        carray(J_ptr, (1,))[0] = -data[0]
+        return 0
+
+    @njit
+    def rhs(t, y, p, tc, uc):  # type: ignore[no-untyped-def]
+        return -p[0] * y
+
+    @njit
+    def jac(t, y, p, tc, uc, scale):  # type: ignore[no-untyped-def]
+        return np.full((1, 1), -p[0])
+
+    k, t_all = 2.0, np.linspace(0.0, 1.0, 11)
+    problem = Problem(
+        p=np.array([k]), tc=np.zeros(2), uc=np.zeros(2), y0=np.array([1.0]), t_all=t_all,
+        cuts=np.array([0.5, 1.0]), ends=np.array([6, 11]), rtol=1e-10, atol=np.array([1e-12]),
+        scale=np.array([1.0]), max_step=0.1, rhs=rhs, jacobian=jac,
+        c_rhs=decay.address, c_jac=decay_jac.address, c_data=np.array([k]),
+    )  # fmt: skip
+    assert not hasattr(cvode, "LAST_STATS")
+    for name, b in solver.BACKENDS.items():
+        t, Y, stats = b.integrate(problem)
+        assert Y.shape == (11, 1) and np.allclose(Y[:, 0], np.exp(-k * t), rtol=1e-6), name
+        assert stats["segments"] == 2 and stats["rhs_evals"] > 0, name
+    t, Y, stats = solver.CVODE.integrate(problem)
+    assert stats["steps"] > 0 and stats["jac_evals"] > 0
+    with pytest.raises(ValueError, match="C callbacks"):
+        solver.CVODE.integrate(dataclasses.replace(problem, c_data=None))
+
+
+def test_the_c_callbacks_load_from_the_cache() -> None:
+    """The model's C callbacks and CVODE's adapters are module-level cfuncs, not closures, so a new
+    process loads them from numba's on-disk cache instead of compiling them (seconds) again."""
+    import subprocess
+    import sys
+
+    code = (
+        "from dathc.model import compiled; from dathc.solvers import cvode; "
+        "print([f.cache_hits for f in (compiled._rhs_c, compiled._jac_c, cvode._rhs_c, cvode._jac_c)])"
+    )
+    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300) for _ in "12"]
+    assert all(r.returncode == 0 for r in runs), runs[-1].stderr
+    assert runs[-1].stdout.split() == ["[1,", "1,", "1,", "1]"]

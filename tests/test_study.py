@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
@@ -39,13 +41,13 @@ def test_meeting_designs_never_run_away(all48: list[SimulationResult]) -> None:
     for r in all48:
         if r.summary["case"] >= 7:
             assert not r.summary["overspeed_descent"], summary_row(r)
-            assert r.summary["stage1_reversal_distance"] < 5e-3
+            assert r.summary["reversal_distance"] < 5e-3
 
 
 def test_not_erected_is_a_result_with_a_reason(all48: list[SimulationResult]) -> None:
     not_up = [r for r in all48 if not r.summary["erected"]]
     for r in not_up:
-        assert r.summary["max_angle_deg"] < 90.0
+        assert r.summary["max_angle"] < math.radians(90.0)
         assert r.summary["not_erected_reason"]
     # stage 2 of d3 = 110 mm cannot lift load F2 at the 21 MPa relief setting
     stalled = {(r.summary["case"], r.summary["load"]) for r in not_up if "stalled" in r.summary["not_erected_reason"]}
@@ -79,4 +81,4 @@ def test_random_designs_meeting_the_constraint_never_run_away(d: tuple[float, fl
     s = res.summary
     assume(s["erected"])
     assert not s["overspeed_descent"], (d, s["lambda"])
-    assert s["stage1_reversal_distance"] < 5e-3
+    assert s["reversal_distance"] < 5e-3

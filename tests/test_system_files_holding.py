@@ -29,6 +29,7 @@ from dathc.io.config import (
 )
 from dathc.io.config_keys import LOAD_HOLDING_DEFAULT, TOP_KEYS, VALVES
 from dathc.model import packing
+from dathc.model.components import load_holding
 from dathc.model.components.counterbalance import CounterbalanceParameters
 from dathc.model.components.load_holding import BLOCK, KINDS
 from dathc.model.components.pilot_check import PilotCheckParameters
@@ -104,8 +105,9 @@ def test_pilot_check_values_in_engineering_units() -> None:
     # the compiled model gets the pilot-check kind and its opening law
     p = pack(sp)
     assert p[packing.SLOT["holding_kind"]] == VALVES.index("pilot_check") == 1
-    block = p[packing.HOLDING : packing.HOLDING + BLOCK]
-    assert block[:4] == pytest.approx([6.0, 0.3e6, ref.dp_open, 0.05]) and block[4] == pytest.approx(pc.K_m)
+    block = dict(zip(load_holding.names("pilot_check"), p[packing.HOLDING : packing.HOLDING + BLOCK], strict=True))
+    law = [block[n] for n in ("pilot_ratio", "p_spring", "dp_open", "tau_m")]
+    assert law == pytest.approx([6.0, 0.3e6, ref.dp_open, 0.05]) and block["K_m"] == pytest.approx(pc.K_m)
 
 
 def test_pilot_check_resolved_file_writes_the_choice_and_reads_back_equal() -> None:

@@ -78,6 +78,8 @@ def test_check_gives_the_library_verdict_for_the_paper_cases(client: TestClient,
         expected.areas.S4
     )
     assert got["annulus_margin"] == pytest.approx(expected.annulus_margin)
+    (term,) = got["terms"]  # one engine: the two-stage verdict is its N-stage term's
+    assert term["meets"] is got["meets_constraint"] and term["margin"] == got["annulus_margin"]
 
 
 def test_check_of_n_stages_gives_every_term(client: TestClient) -> None:
@@ -195,7 +197,7 @@ def test_a_requirements_file_is_simulated_as_design_verify_does(client: TestClie
     got = job["result"]["summary"]
     assert job["result"]["headline"] == headline(expected)
     assert got["erected"] is expected["erected"] and got["overspeed_descent"] is expected["overspeed_descent"]
-    assert got["max_angle_deg"] == pytest.approx(expected["max_angle_deg"])
+    assert got["max_angle"] == pytest.approx(expected["max_angle"])
     resolved = system_file_from_dict(tomllib.loads(client.get(job["downloads"]["system.toml"]).text))
     assert resolved.system == expected_rig  # the download re-runs it with `dathc simulate`
 
@@ -336,9 +338,9 @@ def _free_text(annotation: Any) -> bool:
 def test_no_key_of_a_requirements_file_takes_text_or_a_path() -> None:
     """The requirements format has no path key (keep it so): every value is a number, a whole number
     or one of a few words, and an unknown key is refused by the model."""
-    from dathc.design.requirements import Requirements, StageRequirements
+    from dathc.design.requirements import Requirements
 
-    assert not _free_text(Requirements) and not _free_text(StageRequirements)
+    assert not _free_text(Requirements)
     assert Requirements.model_config.get("extra") == "forbid"
     assert _free_text(dict[str, Path]) and _free_text(str | None)  # the probe sees a path
 

@@ -17,6 +17,7 @@ alone (:mod:`dathc.model.envelope`); neither is derived from lambda.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -97,9 +98,7 @@ class Assessment:
         return self.level in SAFE_LEVELS
 
 
-def level_of(
-    meets: bool, envelope: Envelope, nominal: dict[str, Any], mc: MonteCarlo | None
-) -> tuple[str, str]:
+def level_of(meets: bool, envelope: Envelope, nominal: Mapping[str, Any], mc: MonteCarlo | None) -> tuple[str, str]:
     """The level and its one-sentence reason (module docstring for the rules)."""
     if nominal.get("overspeed_descent"):
         onset = nominal.get("onset_time")
@@ -126,7 +125,7 @@ def level_of(
 
 
 def assess(
-    sp: SystemParameters, nominal: dict[str, Any], mc: MonteCarlo | None = None, envelope: Envelope | None = None
+    sp: SystemParameters, nominal: Mapping[str, Any], mc: MonteCarlo | None = None, envelope: Envelope | None = None
 ) -> Assessment:
     """The assessment of a rig from its system, its nominal run's summary and a Monte Carlo."""
     from dathc.model.envelope import envelope as compute

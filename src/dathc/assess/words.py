@@ -7,6 +7,7 @@ import re
 
 from dathc.assess.verdict import Assessment
 from dathc.model.envelope import Margin
+from dathc.simulation.summary import RunSummary
 
 
 def _deg(rad: float) -> str:
@@ -61,15 +62,14 @@ def simulation_line(a: Assessment) -> str:
     """The nominal run: headline, speeds and which stage moved against the command."""
     from dathc.simulation.verdict import headline
 
-    s = a.nominal
+    s = RunSummary.from_dict(a.nominal)
     parts = [headline(s)]
-    peak, steady = s.get("peak_retraction_speed"), s.get("steady_retraction_speed")
-    if isinstance(peak, int | float) and isinstance(steady, int | float):
-        parts.append(f"peak retraction {peak * 1e3:.0f} mm/s, steady {steady * 1e3:.1f} mm/s")
-    dist = s.get("reversal_distances") or []
+    peak, steady = s.peak_retraction_speed, s.steady_retraction_speed
+    parts.append(f"peak retraction {peak * 1e3:.0f} mm/s, steady {steady * 1e3:.1f} mm/s")
+    dist = s.reversal_distances
     if dist:
         k = max(range(len(dist)), key=lambda i: dist[i])
-        stage = s.get("reversal_stage")
+        stage = s.reversal_stage
         who = f"stage {stage}" if stage else f"stage {k + 1} (within tolerance)"
         parts.append(f"{who} moved {max(dist) * 1e3:.1f} mm against the command")
     return "; ".join(parts)
@@ -113,10 +113,10 @@ def evidence(a: Assessment) -> list[tuple[str, str]]:
 def disagreement(a: Assessment) -> str | None:
     """Why the constraint and the simulation disagree on a run, in one sentence; None when they agree
     (or the run never erected, so it has no descent to judge)."""
-    s = a.nominal
-    if not s.get("erected"):
+    s = RunSummary.from_dict(a.nominal)
+    if not s.erected:
         return None
-    fault = bool(s.get("overspeed_descent"))
+    fault = s.overspeed_descent
     if a.constraint.meets != fault:
         return None
     r = a.envelope.worst.get("retract")

@@ -82,6 +82,8 @@ def _proof(args: argparse.Namespace) -> int:
     samples += [(f"{t}: {n} designs, seed {seed}", (sub, n, seed, k)) for t, sub, n, seed, k in wanted if n > 0]
     frames = []
     for label, (sub, n, seed, stages) in samples:
+        # two samplers: the two-stage proof draws Table 3-like designs on the paper's rig, proof3 the
+        # three-stage designs on the three-stage rig (docs/constraint.md 11.6)
         runner = run_proof if stages == 2 else proof3.run
         frame = runner(n, seed, args.proof / sub, jobs=args.jobs)
         frames.append((label, frame))

@@ -84,12 +84,13 @@ def run(args: argparse.Namespace) -> int:
     d = [parse_length(text, field=name) for name, text in zip(names, args.diameters, strict=True)]
     if rig is not None:
         rig = _with_diameters(rig, d, args.rig)
-    if count == 4:
-        result = check(*d)
-        meets, data, text = result.meets_constraint, result.to_dict(), _format(result)
+    nres = check_stages(d)
+    if nres.n_stages == 2:  # the paper's view of its two stages: S1-S4, lambda (Eq. 9), its wording
+        result = nres.paper
+        data, text = result.to_dict(), _format(result)
     else:
-        nres = check_stages(d)
-        meets, data, text = nres.meets_constraint, nres.to_dict(), _format_stages(nres)
+        data, text = nres.to_dict(), _format_stages(nres)
+    meets = nres.meets_constraint
     if rig is not None:
         env = envelope_evidence(rig)
         data["envelope"] = env

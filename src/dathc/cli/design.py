@@ -118,9 +118,9 @@ def _least(v: Any) -> str:
 def _legend(names: list[str], objective: str, req: Any, wide: bool, show_fails: bool) -> str:
     n, lambda_max = req.n_stages, req.constraint.lambda_max
     parts = [_lb().OBJECTIVE_LEGEND[objective]]
-    if n == 2 and req.constraint.overspeed == "envelope":
+    if n == 2 and req.constraint.overspeed == "envelope":  # the paper's lambda and the envelope: two stages
         parts.append("lambda: structural parameter (Eq. 9), shown only: the envelope rule decides (float check)")
-    elif n == 2:
+    elif n == 2:  # the paper's lambda (Eq. 9) exists only for two stages
         parts.append(f"lambda: structural parameter (Eq. 9), must be < {lambda_max:g}")
     else:
         parts += [
@@ -152,13 +152,13 @@ def _pair_cell(v: Any) -> str:
 
 def _lead(v: Any) -> list[str]:
     """The diameters [mm] and the constraint cell of a table row (lambda for two stages)."""
-    if v.n_stages > 2:
+    if v.n_stages > 2:  # 2N diameters as one column; the paper's four get a column each
         return ["/".join(f"{d * 1e3:g}" for d in v.diameters)]
     return [f"{d * 1e3:g}" for d in v.diameters]
 
 
 def _constraint_cell(v: Any) -> str:
-    if v.n_stages > 2:
+    if v.n_stages > 2:  # the paper's lambda (Eq. 9) exists only for two stages
         return _pair_cell(v)
     lam = next((c for c in v.checks if c.name == "lambda"), None)
     cell = f"{v.metrics['lambda']:+.2f}"
@@ -178,7 +178,7 @@ def _table(title: str, verdicts: list[Any], objective: str, req: Any, show_fails
     head, scale, fmt = _lb().OBJECTIVE_HEADS[objective]
     print(title)
     t = Table()
-    if n == 2:
+    if n == 2:  # the paper's table: d1-d4 and lambda (Eq. 9), as it has always printed
         heads: tuple[str, ...] = ("#", "d1\n[mm]", "d2\n[mm]", "d3\n[mm]", "d4\n[mm]", head, "lambda\n[-]")
     else:
         heads = ("#", f"design d1/../d{2 * n}\n[mm]", head, "pair margin\n[cm^2]")
@@ -233,7 +233,7 @@ def _why(req: Any, texts: list[str], as_json: bool) -> int:
         print(json.dumps(v.to_dict(), indent=2))
         return 0 if v.feasible else 1
     shown = ", ".join(f"d{i} = {x * 1e3:g} mm" for i, x in enumerate(v.diameters, 1))
-    print(shown if n == 2 else f"{n} stages: {shown}")
+    print(shown if n == 2 else f"{n} stages: {shown}")  # the paper's cylinder needs no stage count
     width = max(11, *(len(c.name) for c in v.checks))
     for c in v.checks:
         state = "pass" if c.passed else "FAIL"
@@ -313,7 +313,7 @@ def _print_json(req: Any, objective: str, found: _Found) -> None:
 
     s = found.screen
     out: dict[str, Any] = {"objective": objective}
-    if req.n_stages > 2:
+    if req.n_stages > 2:  # the N-stage keys, absent from the two-stage JSON it has always printed
         out |= {"stages": req.n_stages, "strokes": list(req.strokes), "dead_length": req.dead_length}
         out |= {"load": s.load.to_dict(), "tree": s.space.to_dict() if s.space else None}
     out |= {"candidates": len(s), "feasible": int(s.feasible.sum()), "top": [v.to_dict() for v in found.best]}
@@ -329,7 +329,7 @@ def _print_json(req: Any, objective: str, found: _Found) -> None:
 def _titles(req: Any, s: Any, found: _Found, objective: str) -> tuple[str, str]:
     """What the search found (the first line) and the title of its table."""
     n = req.n_stages
-    if n == 2:
+    if n == 2:  # two stages screen every standard nesting: no candidate tree to describe
         if found.best:
             n_ok = int(s.feasible.sum())
             return "", f"{n_ok} of {len(s)} standard designs pass every check; best {len(found.best)} by {objective}"
@@ -384,7 +384,7 @@ def _verify_table(rows: list[Any], n_stages: int = 2) -> None:
 
     print("screen versus full simulation")
     t = Table()
-    met = "lambda\n< max" if n_stages == 2 else "constraint\nmet"
+    met = "lambda\n< max" if n_stages == 2 else "constraint\nmet"  # the paper's lambda: two stages only
     for col in ("design [mm]", "screen", met, "simulated", "max angle\n[deg]", "agrees"):
         t.add_column(escape(col), justify="right")
     notes: list[str] = []

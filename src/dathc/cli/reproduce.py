@@ -91,22 +91,6 @@ def _t_end(value: float | None) -> float | None:
     return value
 
 
-def _job(
-    case: int, load: str, t_end: float | None, fmt: str, directory: str, frame: bool
-) -> tuple[dict[str, Any], Any]:
-    """One run in a worker: simulate, write its time series into the study, return its summary (and
-    its frame, for the report)."""
-    from dathc.io.outputs import atomic_write
-    from dathc.io.rundir import run_summary, write_timeseries
-    from dathc.io.studydir import run_key
-    from dathc.paper import run as run_case
-
-    res = run_case(case, load, t_end=t_end)
-    name = f"{run_key(case, load)}.{fmt}"
-    atomic_write(Path(directory) / name, lambda p: write_timeseries(res, p, fmt))
-    return run_summary(res), res.to_frame() if frame else None
-
-
 def _execute(
     todo: list[tuple[int, str]],
     jobs: int,
@@ -116,81 +100,23 @@ def _execute(
     quiet: bool,
     frames_for: set[tuple[int, str]],
 ) -> tuple[dict[str, Any], dict[str, Any], dict[str, str], bool]:
-    """Run ``todo``; journal each run as it finishes. Returns (summaries, frames, failures, interrupted)."""
-    from concurrent.futures.process import BrokenProcessPool
+    """Run ``todo`` with a progress bar (:func:`dathc.paper.reproduce.run_study`: the one batch engine,
+    each run journalled as it finishes). Returns (summaries, frames, failures, interrupted)."""
+    from dathc.paper.reproduce import run_study
 
-    import pyarrow.csv
-    import pyarrow.parquet  # noqa: F401 - the writers, imported once here and inherited by the workers
-
-    from dathc import paper  # noqa: F401
-    from dathc.io.studydir import append_journal, file_digest, run_key
-
-    summaries: dict[str, Any] = {}
-    frames: dict[str, Any] = {}
-    failures: dict[str, str] = {}
     progress = make_progress("runs", quiet)
-
-    def done(key: str, fn: Any) -> None:
-        try:
-            summary, frame = fn()
-            digest = file_digest(directory / f"{key}.{fmt}")  # the file as written, checked on resume
-        except BrokenProcessPool:  # a worker died (killed, out of memory): its runs failed, to be rerun
-            failures[key] = "a worker process died while running it (killed, or out of memory?)"
-        except (ValueError, RuntimeError, ArithmeticError, OSError) as exc:
-            failures[key] = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        else:
-            summaries[key] = summary
-            if frame is not None:
-                frames[key] = frame
-            entry = {"key": key, "status": "ok", "file": f"{key}.{fmt}", **digest, "summary": summary}
-            append_journal(directory, [entry])
-        if key in failures:
-            append_journal(directory, [{"key": key, "status": "failed", "error": failures[key]}])
-        progress.update(task, advance=1, failed=len(failures))
-
-    interrupted = False
     with progress:
         task = progress.add_task("runs", total=len(todo), failed=0)
-        try:
-            if jobs <= 1:
-                for c, ld in todo:
-                    want = (c, ld) in frames_for
-                    done(run_key(c, ld), lambda c=c, ld=ld, w=want: _job(c, ld, t_end, fmt, str(directory), w))
-            else:
-                _pool(todo, jobs, lambda c, ld: (t_end, fmt, str(directory), (c, ld) in frames_for), done)
-        except KeyboardInterrupt:
-            interrupted = True
-    return summaries, frames, failures, interrupted
-
-
-def _pool(todo: list[tuple[int, str]], jobs: int, extra: Any, done: Any) -> None:
-    """Run ``_job`` for ``todo`` over ``jobs`` worker processes; ``done(key, result)`` as each finishes.
-
-    On Ctrl-C or SIGTERM the workers are killed at once (a run a worker finished now would not be
-    journalled, so it is run again next time) and the interrupt is raised again.
-    """
-    from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-
-    from dathc.children import kill_workers, pool_args, signals_held, worker_init
-    from dathc.io.studydir import run_key
-
-    # the workers ignore Ctrl-C and SIGTERM (this process stops them) and die with this process
-    ex = ProcessPoolExecutor(max_workers=jobs, initializer=worker_init, initargs=pool_args())
-    pending: dict[Future[Any], str] = {}
-    try:
-        with signals_held():  # the workers are forked here; a Ctrl-C meanwhile is raised after
-            for c, ld in todo:
-                pending[ex.submit(_job, c, ld, *extra(c, ld))] = run_key(c, ld)
-        while pending:
-            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in finished:
-                done(pending.pop(fut), fut.result)
-    except BaseException:
-        kill_workers(ex)
-        raise
-    finally:
-        with signals_held():
-            ex.shutdown(wait=True, cancel_futures=True)
+        out = run_study(
+            todo,
+            jobs,
+            directory,
+            t_end=t_end,
+            fmt=fmt,
+            frames_for=frames_for,
+            on_done=lambda runs: progress.update(task, advance=1, failed=len(runs.failures)),
+        )
+    return out.summaries, out.frames, out.failures, out.interrupted
 
 
 def run(args: argparse.Namespace) -> int:
@@ -202,7 +128,7 @@ def run(args: argparse.Namespace) -> int:
     from dathc.solvers.tolerances import DEFAULT_RTOL
 
     if args.jobs is not None:
-        from dathc.sweep.execute import check_workers
+        from dathc.batch.executor import check_workers
 
         check_workers(args.jobs, "--jobs")  # 1 to 4 per core: more only floods the machine
     t_end = _t_end(args.t_end)
@@ -414,7 +340,7 @@ def _print_table(rows: list[dict[str, Any]]) -> None:
             f"{r['lambda']:.2f}",
             "meets" if meets_constraint(r["lambda"]) else "violates",
             "yes" if erected else "[yellow]no[/]",
-            f"{r['max_angle_deg']:.1f}",
+            f"{math.degrees(r['max_angle']):.1f}",
             ("[bold red]YES[/]" if r["overspeed_descent"] else "no") if erected else "-",
             "" if r.get("onset_time") is None or not erected else f"{r['onset_time']:.2f}",
             f"{r['peak_retraction_speed'] * 1e3:.0f}" if erected else "-",

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -105,8 +106,6 @@ def run(args: argparse.Namespace) -> int:
                 progress=progress,
                 max_wall_time=args.max_time,
             )
-        if origin:
-            res.summary = {**origin, **res.summary}
         if out is not None:
             source = str(args.system) if args.system else f"case {args.case}, load {origin.get('load')}"
             text = resolved_toml(sp, settings, source=source, origin=origin or None)
@@ -168,34 +167,37 @@ class _RunProgress:
             self.bar.stop()
 
 
-def _words(s: dict[str, Any]) -> str:
+def _words(summary: Mapping[str, Any]) -> str:
     """The human verdict: the headline of ``explain``, the constraint and the speeds."""
+    import math
+
     from dathc.model.constraint import meets_constraint
+    from dathc.simulation.summary import RunSummary
     from dathc.simulation.verdict import headline
 
-    who = f"Case {s['case']} under load {s.get('load')}" if s.get("case") is not None else "This rig"
+    s = RunSummary.from_dict(summary)
+    who = f"Case {s.case} under load {s.load}" if s.case is not None else "This rig"
     lines = [f"{who}: {headline(s)}"]
-    lam = s.get("lambda")
-    if lam is not None:
-        verdict = "meets" if meets_constraint(lam) else "violates"
-        lines.append(f"  lambda = {lam:.2f}: {verdict} the constraint lambda < -1")
-    elif s.get("meets_condition") is not None:
-        terms = s.get("pair_terms", [])
+    if s.lam is not None:
+        verdict = "meets" if meets_constraint(s.lam) else "violates"
+        lines.append(f"  lambda = {s.lam:.2f}: {verdict} the constraint lambda < -1")
+    elif s.meets_condition is not None:
+        terms = s.pair_terms or ()
         annuli = ", ".join(f"C{p['inner']} - C{p['outer']} = {p['margin'] * 1e4:+.1f} cm^2" for p in terms)
         failing = [f"{p['outer']}-{p['inner']}" for p in terms if not p.get("meets")]
-        verdict = "meets" if s["meets_condition"] else f"violates (pair {', '.join(failing)})"
+        verdict = "meets" if s.meets_condition else f"violates (pair {', '.join(failing)})"
         lines.append(f"  {len(terms) + 1} stages, {annuli}: {verdict} the generalised condition")
-    if s.get("reversal_stage"):
+    if s.reversal_stage:
         lines.append(
-            f"  stage {s['reversal_stage']} moved against the retract command "
-            f"({max(s.get('reversal_distances') or [0.0]) * 1e3:.0f} mm)"
+            f"  stage {s.reversal_stage} moved against the retract command "
+            f"({max(s.reversal_distances, default=0.0) * 1e3:.0f} mm)"
         )
-    if s.get("erected"):
+    if s.erected:
         lines.append(
-            f"  retraction: peak {s.get('peak_retraction_speed', 0.0) * 1e3:.0f} mm/s, "
-            f"steady {s.get('steady_retraction_speed', 0.0) * 1e3:.0f} mm/s"
+            f"  retraction: peak {s.peak_retraction_speed * 1e3:.0f} mm/s, "
+            f"steady {s.steady_retraction_speed * 1e3:.0f} mm/s"
         )
     else:
-        lines.append(f"  the beam rose to {s.get('max_angle_deg', float('nan')):.1f} deg")
-    lines += [f"  warning: {w}" for w in s.get("warnings", [])]
+        lines.append(f"  the beam rose to {math.degrees(s.max_angle):.1f} deg")
+    lines += [f"  warning: {w}" for w in s.warnings]
     return "\n".join(lines)

@@ -15,13 +15,11 @@ from typing import TYPE_CHECKING, Any
 from dathc.design.objectives import OBJECTIVES
 
 if TYPE_CHECKING:
-    from dathc.design.requirements import Requirements, StageRequirements, load_requirements, requirements_from_dict
+    from dathc.design.requirements import Requirements, load_requirements, requirements_from_dict
     from dathc.design.screening import CHECKS, CheckOutcome, DesignVerdict, Screen, candidates, screen, why
 
 _LAZY = {
-    **dict.fromkeys(
-        ("Requirements", "StageRequirements", "load_requirements", "requirements_from_dict"), "requirements"
-    ),
+    **dict.fromkeys(("Requirements", "load_requirements", "requirements_from_dict"), "requirements"),
     **dict.fromkeys(("CHECKS", "CheckOutcome", "DesignVerdict", "Screen", "candidates", "screen", "why"), "screening"),
 }
 
@@ -44,7 +42,6 @@ __all__ = [
     "DesignVerdict",
     "Requirements",
     "Screen",
-    "StageRequirements",
     "candidates",
     "example_requirements_text",
     "load_requirements",
@@ -77,7 +74,7 @@ def example_requirements_text(name: str = "req.toml", stages: int = 2) -> str:
 
     if isinstance(stages, bool) or not isinstance(stages, int) or not STAGES_MIN <= stages <= STAGES_MAX:
         raise ValueError(f"stages: expected a whole number from {STAGES_MIN} to {STAGES_MAX}, got {stages!r}")
-    if stages == 2:
+    if stages == 2:  # the paper's rig, shipped as a file; N >= 3 from the three-stage rig
         text = resources.files("dathc").joinpath("data/design_example.toml").read_text(encoding="utf-8")
     else:
         text = stage_example_text(stages)

@@ -1,7 +1,8 @@
 """One line per check that says what was compared, in engineering units (``dathc design --why``).
 
-:func:`two_stage_detail` for the paper's two stages, :func:`stage_detail` for N >= 3; both read one
-row of the screen's columns (SI units, :mod:`dathc.design.screening`, :mod:`dathc.design.nscreen`).
+:func:`two_stage_detail` words the paper's two stages (S1-S4, x1max + x12max), :func:`stage_detail`
+N >= 3; both read one row of the screen's columns and its :class:`~dathc.design.stages.StageLoads`
+(SI units, :mod:`dathc.design.nscreen`).
 """
 
 from __future__ import annotations
@@ -9,18 +10,18 @@ from __future__ import annotations
 import math
 import re
 
-from dathc.design import checks as ck
 from dathc.design.requirements import Requirements
 from dathc.design.stages import StageLoads
 
 kN, MPa, mm, cm2 = 1e-3, 1e-6, 1e3, 1e4
 
 
-def two_stage_detail(name: str, r: dict[str, float], req: Requirements, load: ck.LoadCase) -> str:
-    """The human detail of check ``name`` of a two-stage design (row ``r`` of the screen, SI units)."""
-    kN, MPa, mm, cm2 = 1e-3, 1e-6, 1e3, 1e4
+def two_stage_detail(name: str, r: dict[str, float], req: Requirements, load: StageLoads) -> str:
+    """The human detail of check ``name`` of a two-stage design (row ``r`` of the screen, SI units),
+    in the paper's names (S1-S4, x1max + x12max); ``load`` is the N = 2 :class:`StageLoads`."""
     p = req.force.max_pressure
     deg = math.degrees
+    switch = load.angles[1]  # stage 1 reaches x1max, stage 2 starts
     if name == "lambda":
         return f"lambda = {r['lambda']:.3f}, must be < {req.constraint.lambda_max:.2f}"
     if name == "float":
@@ -35,29 +36,32 @@ def two_stage_detail(name: str, r: dict[str, float], req: Requirements, load: ck
         )
     if name == "push1":
         return (
-            f"stage 1 pushes {r['thrust1'] * kN:.1f} kN at {p * MPa:g} MPa; largest load {load.push1 * kN:.1f} kN "
-            f"at {deg(load.phi_push1):.1f} deg (stage 1 moves 0-{deg(load.phi_switch):.1f} deg)"
+            f"stage 1 pushes {r['thrust1'] * kN:.1f} kN at {p * MPa:g} MPa; largest load {load.push[0] * kN:.1f} kN "
+            f"at {deg(load.phi_push[0]):.1f} deg (stage 1 moves 0-{deg(switch):.1f} deg)"
         )
     if name == "push2":
-        if load.s2 <= 0:
+        if not load.moves(2):
             return "stage 2 does not move (the stroke ends within x1max)"
         return (
-            f"stage 2 pushes {r['thrust2'] * kN:.1f} kN; largest load {load.push2 * kN:.1f} kN at "
-            f"{deg(load.phi_push2):.1f} deg (stage 2 moves {deg(load.phi_switch):.1f}-{deg(req.beam.phi_max):.1f} deg)"
+            f"stage 2 pushes {r['thrust2'] * kN:.1f} kN; largest load {load.push[1] * kN:.1f} kN at "
+            f"{deg(load.phi_push[1]):.1f} deg (stage 2 moves {deg(switch):.1f}-{deg(req.beam.phi_max):.1f} deg)"
         )
     if name == "pull":
-        if load.pull <= 0:
+        if load.pull[0] > 0:  # a pull while stage 1 moves is held by its annulus S2: the per-stage words
+            return _stage_force("pull", 0, r, req, load)
+        if load.pull_max <= 0:
             return "the load never pulls"
         return (
             f"annulus S4 holds {r['hold'] * kN:.1f} kN; "
-            f"largest pull {load.pull * kN:.1f} kN at {deg(load.phi_pull):.1f} deg"
+            f"largest pull {load.pull_max * kN:.1f} kN at {deg(load.phi_pull[1]):.1f} deg"
         )
     if name == "stroke":
+        s1, s2 = load.used
         return (
             f"stroke needed L(phi_max) - L(0) = {load.L_top * mm:.0f} - {load.L0 * mm:.0f} "
             f"= {load.stroke * mm:.0f} mm, "
-            f"available x1max + x12max = {(req.stroke.x1max + req.stroke.x12max) * mm:.0f} mm "
-            f"(stage 1 {load.s1 * mm:.0f} mm, stage 2 {load.s2 * mm:.0f} mm)"
+            f"available x1max + x12max = {sum(load.strokes) * mm:.0f} mm "
+            f"(stage 1 {s1 * mm:.0f} mm, stage 2 {s2 * mm:.0f} mm)"
         )
     return _walls_and_times(name, r, req)
 

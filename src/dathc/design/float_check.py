@@ -48,8 +48,7 @@ def with_envelope(req: Requirements, s: Screen) -> Screen:
     for i in np.flatnonzero(ok):
         d = (float(cols[k][i]) for k in ("d1", "d2", "d3", "d4"))
         force[i] = envelope(rig(req, *d)).margin
-    load = s.load
-    scale = max(getattr(load, "push", 0.0), getattr(load, "pull", 0.0), 1.0)
+    scale = max(s.load.push_max, s.load.pull_max, 1.0)
     cols["float_force"] = force
     cols["margin_float"] = force / scale
     return replace(s, columns=cols, checks=checks)

@@ -69,7 +69,7 @@ def _split(name: str) -> tuple[str, str]:
 
 def short(name: str, n_stages: int = 2) -> str:
     """The table heading of check ``name`` (``"buckl"``; for N >= 3 ``"t_wall2"``, ``"dC"``)."""
-    if n_stages == 2 or name in ("lambda", "push1", "push2"):
+    if n_stages == 2 or name in ("lambda", "push1", "push2"):  # two stages: the paper's headings (S4-S2)
         return _SHORT.get(name, name)
     if name in _STAGE_SHORT:
         return _STAGE_SHORT[name]
@@ -79,7 +79,7 @@ def short(name: str, n_stages: int = 2) -> str:
 
 def legend(name: str, n_stages: int = 2) -> str | None:
     """What the short heading of check ``name`` means (None for lambda, which the legend names apart)."""
-    if n_stages == 2:
+    if n_stages == 2:  # two stages: the paper's legends (S4 - S2, the stage-1 tube)
         return _LEGEND.get(name)
     if name in _STAGE_LEGEND:
         return _STAGE_LEGEND[name]

@@ -1,12 +1,15 @@
-"""The design screen for a cylinder of N >= 3 stages: every check, per stage, on NumPy arrays.
+"""The checks of the design screen for a cylinder of N = 2..6 stages, per stage, on NumPy arrays.
 
-The candidates come from the stage-by-stage tree of :mod:`dathc.design.tree` (nestings of standard
-diameters that meet the overspeed constraint); :func:`evaluate` computes every check's margin for
-all of them at once, generalising :mod:`dathc.design.screening` stage by stage. The physics is that of
-:mod:`dathc.design.checks` and :mod:`dathc.design.stages`; ``docs/design.md`` gives the derivation
-and sources. Column names: diameters ``d1 .. d2N``, bores ``B1 .. BN`` and annuli ``C1 .. CN``
-[m^2], per-pair ``dC_12``, ``lambda_12``, per-stage ``thrust1``, ``hold1``, ``mass1``, per-tube
-``tube_wall1``, ``sigma_tube1``, and ``margin_<check>`` for every check of :func:`stage_checks`.
+:func:`evaluate` computes every check's margin for all candidates at once; two stages are N = 2 of
+the same checks (the paper's cylinder). For N >= 3 the candidates come from the stage-by-stage tree
+of :mod:`dathc.design.tree` (nestings of standard diameters that meet the overspeed constraint,
+:func:`candidates`). The physics is that of :mod:`dathc.design.checks` and :mod:`dathc.design.stages`;
+``docs/design.md`` gives the derivation and sources. Column names: diameters ``d1 .. d2N``, bores
+``B1 .. BN`` and annuli ``C1 .. CN`` [m^2], per-pair ``dC_12``, ``lambda_12``, per-stage
+``thrust1``, ``hold1``, ``mass1``, per-tube ``tube_wall1``, ``sigma_tube1`` (:func:`tube_name`: for
+two stages, which have one tube, ``tube_wall``, ``sigma_tube``), and ``margin_<check>`` for every
+check of :func:`stage_checks`. Two stages also get the paper's names ``S1 .. S4`` and ``hold``
+(:func:`paper_columns`).
 """
 
 from __future__ import annotations
@@ -30,8 +33,21 @@ RELAXED_POOL = 20_000
 closest designs (fewest failed checks, least shortfall) are chosen from a wide pool."""
 
 
-def stage_checks(n: int) -> tuple[CheckSpec, ...]:
-    """The checks of an N-stage design, in the order of the tables (N >= 2)."""
+def tube_name(base: str, k: int, n: int) -> str:
+    """The name of a per-tube check or column: ``tube2``, ``sigma_tube2``; ``tube`` for two stages.
+
+    A two-stage cylinder has one tube, stage 1's: its checks keep the names the README, docs/design.md
+    and the tables of ``dathc design --out`` have always used (``tube``, ``tube_wall``).
+    """
+    return base if n == 2 else f"{base}{k}"  # one tube: the two-stage names users have always seen
+
+
+def stage_checks(n: int, closed_length: bool = True) -> tuple[CheckSpec, ...]:
+    """The checks of an N-stage design, in the order of the tables (N >= 2).
+
+    ``closed_length``: whether the requirements give a ``dead_length`` to check the closed length
+    against (files of three or more stages do; a two-stage file's ``[stroke]`` has no such key).
+    """
     out = [
         CheckSpec(
             "lambda", "overspeed", "lambda_(k,k+1) < lambda_max for every k (D8, D11); margin at the worst", True
@@ -44,14 +60,25 @@ def stage_checks(n: int) -> tuple[CheckSpec, ...]:
     out += [
         CheckSpec("pull", "force", "p C_k >= largest pulling load while stage k moves, every k"),
         CheckSpec("stroke", "stroke", "sum of the stage strokes >= L(phi_max) - L(0)"),
-        CheckSpec("closed_length", "stroke", "largest stage stroke + dead_length <= L(0), the closed length"),
+    ]
+    if closed_length:
+        out.append(
+            CheckSpec("closed_length", "stroke", "largest stage stroke + dead_length <= L(0), the closed length")
+        )
+    out += [
         CheckSpec("barrel", "walls", "barrel hoop stress at p <= yield / SF"),
         CheckSpec("envelope", "walls", "barrel outer diameter <= barrel_outer_max"),
     ]
     for k in range(1, n):
         out += [
-            CheckSpec(f"tube{k}", "walls", f"stage-{k} tube (d{2 * k + 1} in d{2 * k}) hoop stress at p <= yield / SF"),
-            CheckSpec(f"tube_wall{k}", "walls", f"stage-{k} tube wall (d{2 * k} - d{2 * k + 1})/2 >= tube_min"),
+            CheckSpec(
+                tube_name("tube", k, n),
+                "walls",
+                f"stage-{k} tube (d{2 * k + 1} in d{2 * k}) hoop stress at p <= yield / SF",
+            ),
+            CheckSpec(
+                tube_name("tube_wall", k, n), "walls", f"stage-{k} tube wall (d{2 * k} - d{2 * k + 1})/2 >= tube_min"
+            ),
         ]
     out += [
         CheckSpec("buckling", "buckling", f"{n}-segment stepped-column Euler load >= SF x compressive load"),
@@ -164,13 +191,15 @@ def _forces(c: dict[str, FloatArray], req: Requirements, loads: StageLoads, n: i
 
 
 def _strokes(c: dict[str, FloatArray], strokes: Sequence[float], dead: float | None, loads: StageLoads) -> None:
-    """Stroke and closed length: design-independent, one value for every candidate."""
+    """Stroke and closed length: design-independent, one value for every candidate (no closed
+    length without a dead length: a two-stage file gives none)."""
     ones = np.ones_like(c["d1"])
     total = float(sum(strokes))
     c["margin_stroke"] = ones * (total / loads.stroke - 1.0 if loads.stroke > 0 else np.inf)
-    closed = max(strokes) + (dead if dead is not None else 0.0)
-    c["closed_length"] = ones * closed
-    c["margin_closed_length"] = ones * (loads.L0 / closed - 1.0 if dead is not None else np.inf)
+    if dead is not None:
+        closed = max(strokes) + dead
+        c["closed_length"] = ones * closed
+        c["margin_closed_length"] = ones * (loads.L0 / closed - 1.0)
 
 
 def _walls(c: dict[str, FloatArray], req: Requirements, n: int) -> None:
@@ -185,10 +214,11 @@ def _walls(c: dict[str, FloatArray], req: Requirements, n: int) -> None:
     c["margin_envelope"] = lim / D - 1.0 if lim is not None else np.full_like(D, np.inf)
     for k in range(1, n):
         outer, bore = c[f"d{2 * k}"], c[f"d{2 * k + 1}"]
-        c[f"tube_wall{k}"] = 0.5 * (outer - bore)
-        c[f"sigma_tube{k}"] = ck.hoop_stress(p, bore, outer)
-        c[f"margin_tube{k}"] = sigma_a / c[f"sigma_tube{k}"] - 1.0
-        c[f"margin_tube_wall{k}"] = c[f"tube_wall{k}"] / s.tube_min - 1.0
+        wall, sigma = tube_name("tube_wall", k, n), tube_name("sigma_tube", k, n)
+        c[wall] = 0.5 * (outer - bore)
+        c[sigma] = ck.hoop_stress(p, bore, outer)
+        c[f"margin_{tube_name('tube', k, n)}"] = sigma_a / c[sigma] - 1.0
+        c[f"margin_{wall}"] = c[wall] / s.tube_min - 1.0
 
 
 def _buckling(c: dict[str, FloatArray], req: Requirements, loads: StageLoads, strokes: Sequence[float], n: int) -> None:
@@ -241,7 +271,7 @@ def evaluate(
     strokes : sequence of float
         ``s_1 .. s_N`` [m].
     dead_length : float or None
-        The closed length that is not stroke [m]; None: no closed-length limit (margin ``inf``).
+        The closed length that is not stroke [m]; None: no closed-length columns (no limit).
     """
     n = len(diameters) // 2
     c: dict[str, FloatArray] = {f"d{i + 1}": np.asarray(d, dtype=float) for i, d in enumerate(diameters)}
@@ -251,4 +281,12 @@ def evaluate(
     _walls(c, req, n)
     _buckling(c, req, loads, strokes, n)
     _times_and_mass(c, req, loads, n)
+    if n == 2:  # the paper's S1-S4 exist only for two stages
+        c.update(paper_columns(c))
     return c
+
+
+def paper_columns(c: dict[str, FloatArray]) -> dict[str, FloatArray]:
+    """The paper's names of a two-stage screen's columns (D13): ``S1 = B1 - B2``, ``S2 = C1``,
+    ``S3 = B2``, ``S4 = C2`` [m^2] and ``hold = hold2`` [N], the pull the stage-2 annulus S4 holds."""
+    return {"S1": c["B1"] - c["B2"], "S2": c["C1"], "S3": c["B2"], "S4": c["C2"], "hold": c["hold2"]}

@@ -11,11 +11,11 @@ pump, strokes) use the same declaration (:data:`dathc.io.config_keys.SECTIONS`),
 the others are declared in :data:`~dathc.design.specs.SPECS`. Every error is one line naming the key
 path and the rule, raised as :class:`~dathc.errors.ConfigError`.
 
-The top-level key ``stages`` (2 to 6, default 2) sets the number of stages N. With N = 2 the file is
-read as before into :class:`Requirements` (``[stroke]`` holds ``x1max`` and ``x12max``). With N >= 3
-it is read into :class:`StageRequirements`, whose ``[stroke]`` holds either ``strokes`` (one length per
-stage, outer to inner) or ``total`` (split equally), and ``dead_length`` (the closed length that is not
-stroke), declared in :data:`~dathc.design.specs.STAGE_SPECS`; ``docs/design.md`` gives the model.
+The top-level key ``stages`` (2 to 6, default 2) sets the number of stages N; one
+:class:`Requirements` holds every N. Its ``[stroke]`` (:class:`StrokeSection`) holds, for two stages,
+the paper's ``x1max`` and ``x12max``; for N >= 3 either ``strokes`` (one length per stage, outer to
+inner) or ``total`` (split equally), and ``dead_length`` (the closed length that is not stroke),
+declared in :data:`~dathc.design.specs.STAGE_SPECS`; ``docs/design.md`` gives the model.
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ from dathc.model.components.beam import BeamParameters
 from dathc.model.nstage import STAGES_MAX, STAGES_MIN
 from dathc.units import Spec, read_value, show
 
-__all__ = ["SPECS", "STAGE_SPECS", "TOP_MAX", "Requirements", "StageRequirements", "load_requirements"]
+__all__ = ["SPECS", "STAGE_SPECS", "TOP_MAX", "Requirements", "StrokeSection", "load_requirements"]
 
 TOP_MAX = 100_000
 """Most designs ``objective.top`` asks for."""
@@ -114,17 +114,6 @@ class PumpSection(_Section):
         return self.displacement * self.speed * self.volumetric_efficiency
 
 
-class StrokeSection(_Section):
-    """``x1max`` and ``x12max`` [m] in (0, 50] m: stroke of stage 1 in the barrel and of stage 2 in stage 1."""
-
-    x1max: Annotated[float, _shared("cylinder", "x1max")]
-    x12max: Annotated[float, _shared("cylinder", "x12max")]
-
-    def stage_strokes(self, n_stages: int = 2) -> tuple[float, ...]:
-        """``(x1max, x12max)`` [m]: the stroke of each stage in the part outside it."""
-        return (self.x1max, self.x12max)
-
-
 def _list_of_lengths(value: Any) -> Any:
     if not isinstance(value, list | tuple):
         raise ValueError(f'expected a list of lengths, one per stage (e.g. ["650 mm", "650 mm"]), got {show(value)}')
@@ -134,20 +123,29 @@ def _list_of_lengths(value: Any) -> Any:
 _Strokes = Annotated[tuple[Annotated[float, _stage_key("stroke.strokes")], ...], BeforeValidator(_list_of_lengths)]
 
 
-class StageStrokeSection(_Section):
-    """Strokes of a cylinder of N >= 3 stages: ``strokes`` (N lengths [m] in (0, 50] m, outer to inner,
-    each stage's stroke in the part outside it) or ``total`` [m] in (0, 300] m, split equally over
-    the stages; ``dead_length`` [m] in [0, 50] m, the closed length that is not stroke."""
+class StrokeSection(_Section):
+    """The strokes [m], each stage's in the part outside it, outer to inner.
 
+    Two stages: ``x1max`` and ``x12max`` in (0, 50] m (the paper's names: stage 1 in the barrel,
+    stage 2 in stage 1). N >= 3 stages: ``strokes`` (N lengths in (0, 50] m) or ``total`` in
+    (0, 300] m, split equally over the stages; and ``dead_length`` in [0, 50] m, the closed length
+    that is not stroke. Which keys a file needs for its ``stages`` is checked by
+    :func:`requirements_from_dict`.
+    """
+
+    x1max: Annotated[float, _shared("cylinder", "x1max")] | None = None
+    x12max: Annotated[float, _shared("cylinder", "x12max")] | None = None
     strokes: _Strokes | None = None
     total: Annotated[float, _stage_key("stroke.total")] | None = None
-    dead_length: Annotated[float, _stage_key("stroke.dead_length")]
+    dead_length: Annotated[float, _stage_key("stroke.dead_length")] | None = None
 
     def stage_strokes(self, n_stages: int) -> tuple[float, ...]:
         """The stroke of each stage in the part outside it [m], outer to inner (``total`` split equally)."""
+        if self.x1max is not None and self.x12max is not None:  # two stages, the paper's keys
+            return (self.x1max, self.x12max)
         if self.strokes is not None:
             return self.strokes
-        assert self.total is not None  # one of the two, checked by requirements_from_dict
+        assert self.total is not None  # one of them, checked by requirements_from_dict
         return (self.total / n_stages,) * n_stages
 
 
@@ -223,9 +221,11 @@ def _stages(v: Any) -> int:
 
 
 class Requirements(_Section):
-    """Everything ``dathc design`` needs, SI units (see ``data/design_example.toml``).
+    """Everything ``dathc design`` needs, SI units (see ``data/design_example.toml``), for N = 2..6 stages.
 
-    A two-stage cylinder (``stages = 2``, the default); :class:`StageRequirements` for N >= 3.
+    ``stages = 2`` (the default) is the paper's cylinder; every section reads the same for any N except
+    ``[stroke]`` (:class:`StrokeSection`). ``walls.tube_min`` bounds every tube wall
+    ``(d(2k) - d(2k+1))/2`` and ``buckling.rod_extra`` lengthens the innermost rod (``docs/design.md``).
     """
 
     stages: Annotated[int, BeforeValidator(_stages)] = STAGES_DEFAULT
@@ -262,19 +262,9 @@ class Requirements(_Section):
         """The stroke of each stage in the part outside it [m], outer to inner."""
         return self.stroke.stage_strokes(self.stages)
 
-
-class StageRequirements(Requirements):
-    """The requirements of a cylinder of N >= 3 stages: ``[stroke]`` is a :class:`StageStrokeSection`.
-
-    Every other section reads as for two stages; ``walls.tube_min`` bounds every tube wall
-    ``(d(2k) - d(2k+1))/2`` and ``buckling.rod_extra`` lengthens the innermost rod (``docs/design.md``).
-    """
-
-    stroke: StageStrokeSection  # type: ignore[assignment]  # N >= 3: strokes or total, and dead_length
-
     @property
-    def dead_length(self) -> float:
-        """The closed length that is not stroke [m]."""
+    def dead_length(self) -> float | None:
+        """The closed length that is not stroke [m]; None for two stages (no closed-length check)."""
         return self.stroke.dead_length
 
 
@@ -297,7 +287,7 @@ def _stage_count(data: dict[str, Any]) -> int:
     stroke = data.get("stroke")
     if not isinstance(stroke, dict):
         return n
-    if n == 2:
+    if n == 2:  # two stages keep the paper's stroke names, x1max and x12max
         for key in _STAGE_STROKE:
             if key in stroke:
                 raise ConfigError(
@@ -314,9 +304,26 @@ def _stage_count(data: dict[str, Any]) -> int:
     return n
 
 
-def _check_stage_strokes(req: StageRequirements) -> None:
-    """One of ``strokes`` and ``total``, and N strokes (raises :class:`ConfigError`)."""
+def _missing(keys: list[str]) -> ConfigError:
+    """The message pydantic gives a missing key: ``stroke.x1max: required key is missing``."""
+    more = len(keys) - 1
+    return ConfigError(
+        f"stroke.{keys[0]}: required key is missing"
+        + (f" (and {more} more error{'s' if more > 1 else ''})" if more else "")
+    )
+
+
+def _check_strokes(req: Requirements) -> None:
+    """The ``[stroke]`` keys the file's ``stages`` needs (raises :class:`ConfigError`): ``x1max`` and
+    ``x12max`` for two stages; ``dead_length``, one of ``strokes`` and ``total``, and N strokes for N >= 3."""
     s, n = req.stroke, req.stages
+    if n == 2:  # the paper's names of its two strokes
+        missing = [k for k in _TWO_STAGE_STROKE if getattr(s, k) is None]
+        if missing:
+            raise _missing(missing)
+        return
+    if s.dead_length is None:
+        raise _missing(["dead_length"])
     if s.strokes is None and s.total is None:
         raise ConfigError(
             "stroke.strokes: required key is missing: give stroke.strokes (one length per stage, outer to inner) "
@@ -334,24 +341,22 @@ def requirements_from_dict(data: dict[str, Any]) -> Requirements:
     Returns
     -------
     Requirements
-        A :class:`Requirements` for two stages, a :class:`StageRequirements` for ``stages = 3`` to 6.
+        For ``stages`` = 2 (the default) to 6.
 
     Raises
     ------
     ConfigError
         One line ``key.path: rule``, as for system files (:mod:`dathc.io.config`).
     """
-    n = _stage_count(data)
-    model: type[Requirements] = Requirements if n == 2 else StageRequirements
+    _stage_count(data)
     try:
-        req = model.model_validate(data)
+        req = Requirements.model_validate(data)
         req.beam_parameters()
     except ValidationError as exc:
-        raise ConfigError(validation_message(exc, model)) from None
+        raise ConfigError(validation_message(exc, Requirements)) from None
     except DesignError as exc:
         raise ConfigError(one_line(str(exc).splitlines()[0])) from None
-    if isinstance(req, StageRequirements):
-        _check_stage_strokes(req)
+    _check_strokes(req)
     return req
 
 

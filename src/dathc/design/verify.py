@@ -13,11 +13,11 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
-from dathc.design.requirements import Requirements, StageRequirements
+from dathc.batch import pool_map
+from dathc.design.requirements import Requirements
 from dathc.design.screening import DesignVerdict
 from dathc.design.stages import stage_masses
 from dathc.errors import DesignError
@@ -27,6 +27,7 @@ from dathc.model.components.pump import PumpParameters
 from dathc.model.components.supply import SupplyParameters
 from dathc.model.system import CommandProfile, SystemParameters
 from dathc.simulation import simulate
+from dathc.simulation.summary import RunSummary
 
 PAPER_COMMAND = CommandProfile()
 """The paper's scenario (§4.1): extend at +100 % to 50 s, retract at -20 % to 100 s."""
@@ -95,11 +96,10 @@ def rig(req: Requirements, *diameters: float) -> SystemParameters:
             f"diameters: expected {2 * req.n_stages} (d1 .. d{2 * req.n_stages}) for stages = {req.n_stages}, "
             f"got {len(diameters)}"
         )
-    if isinstance(req, StageRequirements):
-        cylinder = stage_cylinder(req, diameters)
+    if req.n_stages == 2:  # the paper's rig has stage masses (its defaults); N >= 3: the steel estimate
+        cylinder = CylinderParameters(diameters=tuple(diameters), strokes=req.strokes)
     else:
-        d1, d2, d3, d4 = diameters
-        cylinder = CylinderParameters.two_stage(d1, d2, d3, d4, x1max=req.stroke.x1max, x12max=req.stroke.x12max)
+        cylinder = stage_cylinder(req, diameters)
     return SystemParameters(
         cylinder=cylinder,
         beam=req.beam_parameters(),
@@ -121,7 +121,7 @@ def describe(req: Requirements) -> str:
     eta = "" if pu.volumetric_efficiency == 1.0 else f" at eta_v {pu.volumetric_efficiency:g}"
     strokes = " + ".join(f"{s * 1e3:.0f}" for s in req.strokes)
     cylinder = f"strokes {strokes} mm"
-    if req.n_stages > 2:
+    if req.n_stages > 2:  # the N-stage rig's masses are the steel estimate: say so (two stages: the paper's)
         cylinder = f"{req.n_stages} stages, {cylinder}, stage masses of the screen's steel estimate (docs/design.md)"
     return (
         f"simulated the requirements' rig: {cylinder}, "
@@ -190,16 +190,21 @@ class Verification:
 
 def _simulate(sp: SystemParameters, max_wall_time: float | None) -> dict[str, Any]:
     try:
-        s = simulate(sp, max_wall_time=max_wall_time).summary
+        s = RunSummary.from_dict(simulate(sp, max_wall_time=max_wall_time).summary)
         return {
-            "erected": bool(s["erected"]),
-            "overspeed_descent": bool(s["overspeed_descent"]),
-            "max_angle_deg": float(s["max_angle_deg"]),
-            "reason": s.get("not_erected_reason"),
-            "warnings": tuple(s.get("warnings", ())),
+            "erected": s.erected,
+            "overspeed_descent": s.overspeed_descent,
+            "max_angle_deg": math.degrees(s.max_angle),  # this record's (and --verify's JSON) unit
+            "reason": s.not_erected_reason,
+            "warnings": s.warnings,
         }
     except Exception as exc:  # a failed run is reported next to the others, not raised
         return {"error": f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"}
+
+
+def _simulate_task(sp: SystemParameters, max_wall_time: float | None) -> dict[str, Any]:
+    """:func:`_simulate` on a worker (looked up there, so a stand-in set on the module is used)."""
+    return _simulate(sp, max_wall_time)
 
 
 def verify(
@@ -227,20 +232,8 @@ def verify(
         raise ValueError(f"max_wall_time = {max_wall_time:g} s must be positive")
     rigs = [rig(req, *v.diameters) for v in verdicts]
     n = workers or max(1, min(len(verdicts), os.cpu_count() or 1))
-    from dathc.children import kill_workers, pool_args, signals_held, worker_init
-
-    # the workers leave Ctrl-C to this process, which stops them, and die with it (kill -9 included)
-    pool = ProcessPoolExecutor(max_workers=n, initializer=worker_init, initargs=pool_args())
-    try:
-        with signals_held():  # the workers are forked here; a Ctrl-C meanwhile is raised after
-            futures = [pool.submit(_simulate, sp, max_wall_time) for sp in rigs]
-        results = [f.result() for f in futures]
-    except BaseException:
-        kill_workers(pool)
-        raise
-    finally:
-        with signals_held():
-            pool.shutdown(wait=True, cancel_futures=True)
+    # the one executor: the workers leave Ctrl-C to this process, which stops them, and die with it
+    results = pool_map(_simulate_task, [(sp, max_wall_time) for sp in rigs], n)
     out = []
     for v, r, sp in zip(verdicts, results, rigs, strict=True):
         lam = next((c for c in v.checks if c.name == "lambda"), None)
@@ -256,7 +249,7 @@ def verify(
                 error=r.get("error"),
                 reason=r.get("reason"),
                 warnings=r.get("warnings", ()),
-                masses=sp.cylinder.masses if req.n_stages > 2 else (),
+                masses=sp.cylinder.masses if req.n_stages > 2 else (),  # estimated masses only (not the paper's)
             )
         )
     return out

@@ -83,11 +83,14 @@ __all__ = [
     "SECTIONS",
     "LoadedSystem",
     "SolverSettings",
+    "SystemValues",
     "all_fields_covered",
+    "build_system",
     "example_system_text",
     "load_system",
     "load_system_file",
     "quantity",
+    "read_values",
     "resolved_toml",
     "system_file_from_dict",
     "system_from_dict",
@@ -333,7 +336,7 @@ def _stage_count(raw: dict[str, list[Any]], given: dict[str, float], origin: dic
 
 def _stage_lists(raw: dict[str, list[Any]], n: int) -> dict[str, tuple[float, ...]]:
     """The cylinder's list keys in SI, each element read by its two-stage key's rule, counted against
-    N stages; the diameters nested (``cylinder.diameters: d5 = 190 mm must be smaller than ...``)."""
+    N stages (their nesting: :func:`_check_nesting`)."""
     out: dict[str, tuple[float, ...]] = {}
     for name, values in raw.items():
         stage_list = STAGE_LISTS[name]
@@ -341,12 +344,16 @@ def _stage_lists(raw: dict[str, list[Any]], n: int) -> dict[str, tuple[float, ..
             hint = "" if "diameters" in raw else " (two stages unless cylinder.diameters gives 2N diameters)"
             raise ConfigError(f"cylinder.{name}: expected {stage_list.count_text(n)}, got {len(values)}{hint}")
         out[name] = tuple(read_value(v, stage_list.spec, f"cylinder.{name}[{i}]") for i, v in enumerate(values))
-    if "diameters" in out:
+    return out
+
+
+def _check_nesting(lists: dict[str, tuple[float, ...]]) -> None:
+    """The diameters of ``cylinder.diameters`` nested (``cylinder.diameters: d5 = 190 mm must be smaller than ...``)."""
+    if "diameters" in lists:
         try:
-            validate_diameters(out["diameters"])
+            validate_diameters(lists["diameters"])
         except DesignError as exc:
             raise ConfigError(f"cylinder.diameters: {one_line(str(exc).splitlines()[0])}") from None
-    return out
 
 
 def _cylinder(values: dict[str, float], lists: dict[str, tuple[float, ...]], n: int) -> CylinderParameters:
@@ -360,7 +367,7 @@ def _cylinder(values: dict[str, float], lists: dict[str, tuple[float, ...]], n: 
     for name, stage_list in STAGE_LISTS.items():
         if name in lists:
             fields[name] = lists[name]
-        elif n == 2:
+        elif n == 2:  # a two-stage file may give the stage values by their paper keys (d1, x1max, m1, ...)
             fields[name] = tuple(values[k] for k in stage_list.two_stage)
     return CylinderParameters(**fields)
 
@@ -430,8 +437,85 @@ def _check_walls(cylinder: CylinderParameters, as_list: bool) -> None:
     )
 
 
+@dataclass(frozen=True)
+class SystemValues:
+    """A system file's values read into SI, before its components are built (:func:`build_system`).
+
+    What a sweep changes run by run (:func:`dathc.sweep.keys.apply_values`): a run sets SI values here
+    and is built by the same rules as a file, with no text in between.
+
+    Attributes
+    ----------
+    given : dict
+        The scalar values the file gives [SI], by key path (``"cylinder.d1"``).
+    lists : dict
+        The ``[cylinder]`` list keys the file gives [SI], by name (``"diameters"``).
+    n : int
+        Number of stages.
+    origin : dict
+        The ``[dathc]`` origin (``{"case": 3, "load": "F1"}``).
+    holding : str
+        The load-holding valve's kind.
+    command : CommandProfile
+        The PDCV command.
+    settings : SolverSettings
+        The ``[solver]`` table.
+    """
+
+    given: dict[str, float]
+    lists: dict[str, tuple[float, ...]]
+    n: int
+    origin: dict[str, Any]
+    holding: str
+    command: CommandProfile
+    settings: SolverSettings
+
+
+def read_values(data: dict[str, Any]) -> SystemValues:
+    """Validate a parsed system file's structure and read every value into SI (each by its key's rule
+    and range); the components are built by :func:`build_system`.
+
+    Raises
+    ------
+    ConfigError
+        One line naming the key path and the rule.
+    """
+    doc = validate_structure(data)
+    origin = _origin(doc.dathc)
+    given = _given_values(doc)
+    raw = _raw_lists(doc)
+    n = _stage_count(raw, given, origin)
+    lists = _stage_lists(raw, n)
+    holding = _holding(doc.load_holding)
+    command = _command(None if doc.command is None else doc.command.points)
+    return SystemValues(given, lists, n, origin, holding, command, _solver(doc.solver))
+
+
+def build_system(values: SystemValues) -> LoadedSystem:
+    """The SI parameter objects of a system file's values: the diameters' nesting, the defaults and
+    derived defaults, every component's own rules (``__post_init__``) and the cylinder's walls.
+
+    Raises
+    ------
+    ConfigError
+        One line naming the key path and the rule.
+    """
+    _check_nesting(values.lists)
+    flat, derived = _resolved_values(values.given, values.origin)
+    parts = _components(flat, derived, values.lists, values.n)
+    _check_walls(parts["cylinder"], "diameters" in values.lists)
+    order = [f"{s}.{k}" for s, specs in SECTIONS.items() for k in specs]
+    return LoadedSystem(
+        system=SystemParameters(command=values.command, holding=values.holding, **parts),
+        settings=values.settings,
+        origin=dict(values.origin),
+        derived=tuple(sorted(derived, key=order.index)),
+    )
+
+
 def system_file_from_dict(data: dict[str, Any]) -> LoadedSystem:
-    """Validate a parsed system file and build the SI parameter objects.
+    """Validate a parsed system file and build the SI parameter objects (:func:`read_values`, then
+    :func:`build_system`).
 
     Parameters
     ----------
@@ -448,25 +532,7 @@ def system_file_from_dict(data: dict[str, Any]) -> LoadedSystem:
     ConfigError
         One line naming the key path and the rule.
     """
-    doc = validate_structure(data)
-    origin = _origin(doc.dathc)
-    given = _given_values(doc)
-    raw = _raw_lists(doc)
-    n = _stage_count(raw, given, origin)
-    lists = _stage_lists(raw, n)
-    flat, derived = _resolved_values(given, origin)
-    parts = _components(flat, derived, lists, n)
-    _check_walls(parts["cylinder"], "diameters" in lists)
-    holding = _holding(doc.load_holding)
-    command = _command(None if doc.command is None else doc.command.points)
-    settings = _solver(doc.solver)
-    order = [f"{s}.{k}" for s, specs in SECTIONS.items() for k in specs]
-    return LoadedSystem(
-        system=SystemParameters(command=command, holding=holding, **parts),
-        settings=settings,
-        origin=origin,
-        derived=tuple(sorted(derived, key=order.index)),
-    )
+    return build_system(read_values(data))
 
 
 def system_from_dict(data: dict[str, Any]) -> tuple[SystemParameters, SolverSettings]:

@@ -11,27 +11,23 @@ Both load-holding valves are of one kind, chosen by ``[load_holding] valve``
 The cylinder's stage tuples also have list keys (:data:`STAGE_LISTS`: ``diameters``, ``strokes``, ...),
 whose every element takes the spec of the two-stage key it generalises (``d1``, ``x1max``, ...).
 
-Each range is a physical one, chosen generously so that an extreme but real rig passes (a 700 bar
-relief, a 50 m boom, a 10 L/rev pump) while nonsense (a tank at 1000 MPa, a 220 parsec bore, a
-cavitation pressure above atmospheric) is refused with the range in the message.
+Every key of a component table is generated from its field's one declaration
+(:func:`dathc.model.components._param.param`: unit, physical range, default, doc and source); each
+example is the key's default in the paper's rig, built on first use (:data:`SECTIONS` is lazy).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Mapping, MutableMapping
 from dataclasses import MISSING, dataclass, fields, replace
+from typing import TypeVar
 
+from dathc.model.components._param import declared
 from dathc.model.components.beam import BeamParameters, moment_of_inertia
-from dathc.model.components.counterbalance import CounterbalanceParameters
 from dathc.model.components.cylinder import TWO_STAGE_KEYS, CylinderParameters
-from dathc.model.components.directional_valve import DirectionalValveParameters
-from dathc.model.components.fluid import FluidParameters
 from dathc.model.components.load_holding import KINDS
-from dathc.model.components.pilot_check import PilotCheckParameters
-from dathc.model.components.pump import PumpParameters
-from dathc.model.components.supply import SupplyParameters
-from dathc.model.constraint import DIAMETER_MAX, DIAMETER_MIN
-from dathc.model.nstage import STAGES_MAX, STAGES_MIN
+from dathc.model.components.registry import COMPONENTS
+from dathc.model.nstage import STAGES_MAX
 from dathc.units import Spec, format_value
 
 __all__ = [
@@ -56,230 +52,71 @@ EXAMPLE_CASE = 8
 EXAMPLE_LOAD = "F1"
 """Table 4 load of the default beam and of the example file."""
 
-MPa = 1e6
-_LPM = 1e-3 / 60.0
-_LPM_MPA = _LPM / 1e6
+_CLASSES: dict[str, type] = dict(COMPONENTS)
+"""The component tables in file order, each with the class whose field declarations give its keys."""
 
-# kind, pint dimensionality, display unit, SI unit
-_P = ("a pressure", "[mass] / [length] / [time] ** 2", "MPa", "Pa")
-_L = ("a length", "[length]", "mm", "m")
-_V = ("a volume", "[length] ** 3", "L", "m^3")
-_Q = ("a flow", "[length] ** 3 / [time]", "L/min", "m^3/s")
-_K = ("a flow-pressure gradient", "[length] ** 4 * [time] / [mass]", "L/min/MPa", "m^3/s/Pa")
-_T = ("a time", "[time]", "s", "s")
-_N = ("a plain number", "", "", "")
-_F = ("a force", "[length] * [mass] / [time] ** 2", "N", "N")
-_M = ("a mass", "[mass]", "kg", "kg")
-_C = ("a damping coefficient", "[mass] / [time]", "N*s/m", "N*s/m")
-_S = ("a stiffness", "[mass] / [time] ** 2", "N/m", "N/m")
-_A = ("an angle", "angle", "deg", "rad")
+_V = TypeVar("_V")
 
 
-def _s(
-    t: tuple[str, str, str, str],
-    doc: str,
-    low: float | None,
-    high: float | None,
-    bounds: str = "[]",
-    *,
-    unit: str | None = None,
-    note: str = "",
-    percent: bool = False,
-) -> Spec:
-    return Spec(t[0], t[1], unit or t[2], t[3], doc, low, high, bounds, note, percent)
+class _Lazy(MutableMapping[str, _V]):
+    """A mapping of known keys whose values are built on first use (no tables, pint or numba at
+    import). Setting or deleting an entry (a test's monkeypatch) replaces the built value."""
+
+    def __init__(self, names: tuple[str, ...], build: Callable[[str], _V]) -> None:
+        self._names, self._build = list(names), build
+        self._built: dict[str, _V] = {}
+
+    def __getitem__(self, name: str) -> _V:
+        if name not in self._names:
+            raise KeyError(name)
+        if name not in self._built:
+            self._built[name] = self._build(name)
+        return self._built[name]
+
+    def __setitem__(self, name: str, value: _V) -> None:
+        if name not in self._names:
+            self._names.append(name)
+        self._built[name] = value
+
+    def __delitem__(self, name: str) -> None:
+        self._names.remove(name)
+        self._built.pop(name, None)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(tuple(self._names))
+
+    def __len__(self) -> int:
+        return len(self._names)
+
+    def __repr__(self) -> str:
+        return f"{{{', '.join(repr(n) for n in self._names)}}}"
 
 
-# shared ranges [SI]
-_VOLUME = (1e-6, 1.0)  # 1 mL .. 1 m^3: a port .. a long hose run
-_GRADIENT = (0.0, 1e6 * _LPM_MPA)  # (0, 10^6 L/min/MPa]
-_P_TR = (0.0, 1 * MPa)  # (0, 1 MPa]: regularisation of the orifice root
-_SETTING = (0.1 * MPa, 100 * MPa)  # valve settings 0.1 .. 100 MPa (1000 bar)
-_RATING_DP = (0.01 * MPa, 35 * MPa)  # rated pressure drop of a valve edge
-_COORD = (-100.0, 100.0)  # beam coordinates within 100 m of the hinge
-_STROKE = (0.0, 50.0)  # (0, 50 m]
+def _examples(section: str) -> dict[str, float]:
+    """The example of every key of a section: its default in the paper's rig (case 8, load F1)."""
+    values = class_defaults(section)
+    if section == "cylinder":
+        values.update(case_defaults(EXAMPLE_CASE))
+    if section == "beam":
+        values.update(load_defaults(EXAMPLE_LOAD))
+        values["J"] = BeamParameters(**load_defaults(EXAMPLE_LOAD)).inertia
+    return values
 
-SECTIONS: dict[str, dict[str, Spec]] = {
-    "fluid": {
-        "beta": _s(
-            _P, "effective bulk modulus beta; assumed: mineral oil with a little air", 10 * MPa, 10e9, unit="GPa"
-        ),
-        "p_tank": _s(_P, "tank pressure p_o (gauge); assumed", -0.1 * MPa, 1 * MPa, note="(gauge)"),
-        "p_low": _s(
-            _P,
-            "gauge pressure where the oil is fully cavitated; assumed",
-            -0.101325 * MPa,
-            0.0,
-            "()",
-            note="(gauge: below atmospheric, above absolute vacuum)",
-        ),
-        "dp_low": _s(_P, "range over which beta_eff rises back to beta; assumed", 0.0, 10 * MPa, "(]"),
-        "eps": _s(_N, "beta_eff / beta when cavitated [-]; assumed", 0.0, 1.0, "(]"),
-    },
-    "pump": {
-        "displacement": Spec(
-            "a displacement", "displacement", "mL", "m^3", "geometric displacement V per rev; Table 1", 1e-7, 1e-2
-        ),  # 0.1 mL .. 10 L per revolution
-        "speed": Spec("a shaft speed", "speed", "rpm", "rev/s", "shaft speed n; Table 1", 1 / 60, 20000 / 60),
-        "volumetric_efficiency": _s(_N, "eta_v at rated_pressure [-]; assumed", 0.0, 1.0, "(]", percent=True),
-        "rated_pressure": _s(_P, "pressure where volumetric_efficiency holds; assumed: the relief setting", *_SETTING),
-        "V_p": _s(_V, "outlet volume between pump and check valve; assumed", *_VOLUME),
-    },
-    "supply": {
-        "p_k4": _s(_P, "check-valve cracking pressure p_k4, below p_k3; assumed", 0.0, 10 * MPa, "(]"),
-        "k_c4": _s(_K, "check-valve flow-pressure gradient k_c4; assumed: pump flow per 0.5 MPa", *_GRADIENT, "(]"),
-        "p_k3": _s(_P, "relief valve cracking pressure p_k3; Table 1", *_SETTING),
-        "k_r3": _s(_K, "relief flow-pressure gradient k_r3; assumed: pump flow per 1 MPa", *_GRADIENT, "(]"),
-        "V_r": _s(_V, "supply volume between check valve, relief valve and PDCV; assumed", *_VOLUME),
-    },
-    "pdcv": {
-        "q_rated": _s(_Q, "flow at full opening; Table 1", 0.01 * _LPM, 10000 * _LPM),
-        "dp_rated": _s(_P, "pressure drop per metering edge at q_rated; assumed", *_RATING_DP),
-        "tau": _s(_T, "spool time constant; assumed", 1e-4, 10.0),
-        "p_tr": _s(_P, "transition pressure of the regularised orifice; assumed", *_P_TR, "(]"),
-    },
-    "counterbalance": {
-        "p_mk": _s(_P, "main-stage setting p_mk; Table 1", *_SETTING),
-        "dp_open": _s(_P, "p_mmax - p_mk of Eq. 18: kappa x 0.7 MPa; Table 1", 0.0, 100 * MPa, "(]"),
-        "kappa": _s(_N, "pilot ratio [-]; Table 1", 0.0, 100.0, "(]"),
-        "q_main": _s(_Q, "main-stage flow at maximum opening; Table 1", 0.01 * _LPM, 10000 * _LPM),
-        "dp_main": _s(_P, "pressure drop at which q_main holds; assumed", *_RATING_DP),
-        "p_ck": _s(_P, "check-stage cracking pressure; Table 1", 0.0, 10 * MPa, "(]"),
-        "k_c": _s(_K, "check-stage flow-pressure gradient; Table 1", *_GRADIENT, "(]"),
-        "tau_m": _s(_T, "time constant of the main-stage opening; assumed", 1e-4, 100.0),
-        "V_line": _s(_V, "volume between PDCV port and valve V_cv; assumed", *_VOLUME),
-        "p_tr": _s(_P, "transition pressure of the regularised orifice; assumed", *_P_TR, "(]"),
-    },
-    "pilot_check": {
-        "pilot_ratio": _s(
-            _N,
-            "pilot piston area over seat area R [-]; assumed: 4, mid-range of cartridge POCVs (3:1-10:1)",
-            0.0,
-            100.0,
-            "(]",
-        ),
-        "p_spring": _s(
-            _P, "spring force over seat area; assumed: 0.2 MPa, a typical POCV cracking pressure", 0.0, 10 * MPa, "(]"
-        ),
-        "dp_open": _s(
-            _P,
-            "pilot-pressure rise from first to full opening; assumed: 0.5 MPa, a poppet opens over a small pilot range",
-            0.0,
-            100 * MPa,
-            "(]",
-        ),
-        "q_main": _s(
-            _Q,
-            "reverse (piloted) flow at full opening; assumed: 60 L/min, as the counterbalance valve (Table 1)",
-            0.01 * _LPM,
-            10000 * _LPM,
-        ),
-        "dp_main": _s(
-            _P, "pressure drop at which q_main holds; assumed: 1 MPa, as the counterbalance valve", *_RATING_DP
-        ),
-        "p_ck": _s(
-            _P,
-            "free-flow (check) cracking pressure; assumed: 0.17 MPa, as the paper's check stage",
-            0.0,
-            10 * MPa,
-            "(]",
-        ),
-        "k_c": _s(_K, "free-flow gradient; assumed: 450 L/min/MPa, as the paper's check stage", *_GRADIENT, "(]"),
-        "tau_m": _s(
-            _T, "poppet time constant; assumed: 0.02 s, a poppet of a few grams against its spring", 1e-4, 100.0
-        ),
-        "V_line": _s(_V, "volume between PDCV port and valve; assumed: 1 L, as for the counterbalance valve", *_VOLUME),
-        "p_tr": _s(
-            _P,
-            "transition pressure of the regularised orifice; assumed: 0.05 MPa, as the counterbalance valve",
-            *_P_TR,
-            "(]",
-        ),
-    },
-    "cylinder": {
-        "d1": _s(_L, "barrel bore; Table 3", DIAMETER_MIN, DIAMETER_MAX),
-        "d2": _s(_L, "rod-1 (tube) outer diameter; Table 3", DIAMETER_MIN, DIAMETER_MAX),
-        "d3": _s(_L, "tube bore (piston 2); Table 3", DIAMETER_MIN, DIAMETER_MAX),
-        "d4": _s(_L, "rod-2 diameter; Table 3", DIAMETER_MIN, DIAMETER_MAX),
-        "x1max": _s(_L, "stroke of stage 1; Table 1", *_STROKE, "(]"),
-        "x12max": _s(_L, "stroke of stage 2 relative to stage 1; Table 1", *_STROKE, "(]"),
-        "m1": _s(_M, "stage-1 mass; assumed", 0.0, 1e5, "(]"),
-        "m2": _s(_M, "stage-2 mass; assumed", 0.0, 1e5, "(]"),
-        "F_coul1": _s(_F, "Coulomb friction, barrel-stage 1 (Eq. 27); assumed", 0.0, 1e7, "(]"),
-        "F_coul2": _s(_F, "Coulomb friction, stage 1-stage 2 (Eq. 28); assumed", 0.0, 1e7, "(]"),
-        "k_f1": _s(_C, "viscous friction coefficient, stage 1; assumed", 0.0, 1e9, "(]"),
-        "k_f2": _s(_C, "viscous friction coefficient, stage 2; assumed", 0.0, 1e9, "(]"),
-        "v_s": Spec(
-            "a velocity",
-            "[length] / [time]",
-            "mm/s",
-            "m/s",
-            "velocity scale of the smoothed Coulomb sign",
-            0.0,
-            1.0,
-            "(]",
-        ),
-        "K01": _s(_S, "end-stop stiffness, barrel-stage 1 (Eq. 29); assumed", 0.0, 1e13, "(]"),
-        "K12": _s(_S, "end-stop stiffness, stage 1-stage 2 (Eq. 30); assumed", 0.0, 1e13, "(]"),
-        "c01": _s(_C, "end-stop damping, barrel-stage 1; assumed", 0.0, 1e10, "(]"),
-        "c12": _s(_C, "end-stop damping, stage 1-stage 2; assumed", 0.0, 1e10, "(]"),
-        "delta_c": _s(_L, "penetration over which the end-stop damping builds up; assumed", 0.0, 0.01, "(]"),
-        "V_dead1": _s(_V, "cap-side dead volume V10; assumed", *_VOLUME),
-        "V_dead2": _s(_V, "rod-side dead volume (V20 less the stroke volumes); assumed", *_VOLUME),
-    },
-    "beam": {
-        "x_o1": _s(_L, "barrel-end hinge o1, x; Table 2 / Table 4", *_COORD),
-        "y_o1": _s(_L, "barrel-end hinge o1, y; Table 2 / Table 4", *_COORD),
-        "x_o2": _s(_L, "rod-end hinge o2 with the beam horizontal, x; Table 2 / Table 4", *_COORD),
-        "y_o2": _s(_L, "rod-end hinge o2 with the beam horizontal, y; Table 2 / Table 4", *_COORD),
-        "x_g": _s(_L, "centre of gravity of beam plus load, x; Table 2 / Table 4", *_COORD),
-        "y_g": _s(_L, "centre of gravity of beam plus load, y; Table 2 / Table 4", *_COORD),
-        "G": _s(_F, "weight of beam plus load; Table 2 / Table 4", 0.0, 1e9, "(]", unit="kN"),
-        "J": Spec(
-            "a moment of inertia",
-            "[mass] * [length] ** 2",
-            "kg*m^2",
-            "kg*m^2",
-            "moment of inertia about o; leave out for the assumed slender beam (4/3) (G/g) l_g^2",
-            0.0,
-            1e11,
-            "(]",
-        ),
-        "phi_max": _s(_A, "upright stop; assumed: vertical", 0.0, 3.141592653589793, "()"),
-        "K_stop": Spec(
-            "a rotational stiffness",
-            "[length] ** 2 * [mass] / [time] ** 2",
-            "N*m/rad",
-            "N*m/rad",
-            "stop stiffness; assumed",
-            0.0,
-            1e14,
-            "(]",
-        ),
-        "c_stop": Spec(
-            "a rotational damping",
-            "[length] ** 2 * [mass] / [time]",
-            "N*m*s/rad",
-            "N*m*s/rad",
-            "stop damping; assumed",
-            0.0,
-            1e12,
-            "(]",
-        ),
-        "delta_c": _s(_A, "penetration over which the stop damping builds up; assumed", 0.0, 0.1, "(]", unit="rad"),
-    },
-}
+
+def _section_specs(section: str) -> dict[str, Spec]:
+    """The keys of a component table, generated from its class's declarations (:func:`param`); a stage
+    tuple of the cylinder gives its two-stage keys (``d1``-``d4``, ``x1max``, ...)."""
+    examples = _examples(section)
+    out: dict[str, Spec] = {}
+    for name, d in declared(_CLASSES[section]).items():
+        for key, brief in d.keys or ((name, d.brief),):
+            out[key] = replace(d.spec(examples.get(key)), doc=brief)
+    return out
+
+
+SECTIONS: Mapping[str, dict[str, Spec]] = _Lazy(tuple(_CLASSES), _section_specs)
 """Every key of every component table, in file order, with its range [SI]."""
 
-_CLASSES: dict[str, type] = {
-    "fluid": FluidParameters,
-    "pump": PumpParameters,
-    "supply": SupplyParameters,
-    "pdcv": DirectionalValveParameters,
-    "counterbalance": CounterbalanceParameters,
-    "pilot_check": PilotCheckParameters,
-    "cylinder": CylinderParameters,
-    "beam": BeamParameters,
-}
 
 COMMAND_TIME = Spec("a time", "[time]", "s", "s", "time of a command point", 0.0, 1e5)
 """A ``[command] points`` time: seconds when bare (the documented pair form ``[time, command]``)."""
@@ -385,22 +222,6 @@ def class_defaults(section: str) -> dict[str, float]:
     return out
 
 
-def _with_examples() -> None:
-    """Give every spec its example: the default of the paper's rig (case 8, load F1)."""
-    base = {"cylinder": case_defaults(EXAMPLE_CASE), "beam": load_defaults(EXAMPLE_LOAD)}
-    for section, specs in SECTIONS.items():
-        values = {**class_defaults(section), **base.get(section, {})}
-        if section == "beam":
-            b = BeamParameters(**base["beam"])
-            values["J"] = b.inertia
-        for key, spec in specs.items():
-            if key in values:
-                specs[key] = replace(spec, example=values[key])
-
-
-_with_examples()
-
-
 @dataclass(frozen=True)
 class StageList:
     """A list-valued key of ``[cylinder]``: one stage tuple of
@@ -438,16 +259,6 @@ class StageList:
         return f"{2 * n} values (2N diameters, outer to inner)" if self.per_diameter else f"{n} values (one per stage)"
 
 
-_LIST_DOCS = {
-    "diameters": "2N diameters, outer to inner: barrel bore, stage-1 outer diameter, stage-1 bore, ..., "
-    f"stage-N rod, for N = {STAGES_MIN} to {STAGES_MAX} stages; for two stages d1-d4 (Table 3)",
-    "strokes": "stroke of each stage relative to the one outside it; for two stages x1max, x12max (Table 1)",
-    "masses": "mass of each stage; assumed",
-    "coulomb_friction": "Coulomb friction of each stage's seals on the part outside it (Eqs. 27-28); assumed",
-    "viscous_friction": "viscous friction coefficient of each stage (Eqs. 27-28); assumed",
-    "stop_stiffness": "end-stop stiffness of each stage on the part outside it (Eqs. 29-30); assumed",
-    "stop_damping": "end-stop damping of each stage on the part outside it (Eqs. 29-30); assumed",
-}
 _REQUIRED_FOR_N = ("strokes", "masses")
 """The stage tuples without a default for N != 2 (:class:`CylinderParameters` says so)."""
 
@@ -459,24 +270,22 @@ def _list_default(name: str, pair: tuple[float, float], spec: Spec) -> str:
     return f"{first} for each stage" if first == inner else f"{first} for stage 1, {inner} for each inner stage"
 
 
-def _stage_lists() -> dict[str, StageList]:
-    cyl = SECTIONS["cylinder"]
-    out = {
-        "diameters": StageList(
-            replace(cyl["d1"], doc=_LIST_DOCS["diameters"]),
-            ("d1", "d2", "d3", "d4"),
-            True,
-            f"d1-d4 of Table 3's case {EXAMPLE_CASE} (or the [dathc] case): two stages",
-            False,
-        )
-    }
-    for name, pair, values in TWO_STAGE_KEYS:
-        spec = replace(cyl[pair[0]], doc=_LIST_DOCS[name])
-        out[name] = StageList(spec, pair, False, _list_default(name, values, spec), name not in _REQUIRED_FOR_N)
-    return out
+def _stage_list(name: str) -> StageList:
+    """A stage tuple's list key, from its declaration; each element takes its first two-stage key's
+    example."""
+    d = declared(CylinderParameters)[name]
+    spec = replace(SECTIONS["cylinder"][d.keys[0][0]], doc=d.brief)
+    keys = tuple(k for k, _ in d.keys)
+    if name == "diameters":
+        default = f"d1-d4 of Table 3's case {EXAMPLE_CASE} (or the [dathc] case): two stages"
+        return StageList(spec, keys, True, default, False)
+    values = next(v for n, _, v in TWO_STAGE_KEYS if n == name)
+    return StageList(spec, keys, False, _list_default(name, values, spec), name not in _REQUIRED_FOR_N)
 
 
-STAGE_LISTS: dict[str, StageList] = _stage_lists()
+STAGE_LISTS: Mapping[str, StageList] = _Lazy(
+    tuple(name for name, d in declared(CylinderParameters).items() if d.keys), _stage_list
+)
 """The list-valued keys of ``[cylinder]`` (named as the class's stage tuples), in file order; each element
 is read with the rule of the two-stage key it generalises (``diameters`` like ``d1``)."""
 

@@ -39,8 +39,6 @@ from dathc.io.config_keys import (
     STAGE_LISTS,
     VALVES,
     Spec,
-    case_defaults,
-    load_defaults,
     nstage_cylinder_keys,
     slender_beam_inertia,
 )
@@ -263,7 +261,7 @@ def example_system_text(name: str = "system.toml", stages: int = 2) -> str:
         Another number of stages: ``init: --stages 4 is not supported; choose 2 ... or 3 ...``.
     """
     sp = _example_system(check_example_stages(stages))
-    if stages == 2:
+    if stages == 2:  # the paper's rig is the two-stage example; other N are the three-stage rig's
         out, notes = _example_header(name), {}
     else:
         out, notes = _three_stage_header(name, sp), _three_stage_notes(sp)
@@ -321,22 +319,12 @@ def check_example_stages(stages: int) -> int:
 
 
 def _example_system(stages: int) -> SystemParameters:
-    """The system of an example file: the paper's rig, or the three-stage rig on its moved hinge."""
-    if stages == 2:
-        return SystemParameters(
-            cylinder=CylinderParameters.two_stage(**case_defaults(EXAMPLE_CASE)),
-            beam=BeamParameters(**load_defaults(EXAMPLE_LOAD)),
-        )
-    from dathc.model.tables import THREE_STAGE
+    """The system of an example file: the paper's rig, or the three-stage rig on its moved hinge
+    (both built by :mod:`dathc.model.rigs`)."""
+    from dathc.model.rigs import paper_system, three_stage_rig
 
-    rig = THREE_STAGE
-    times, values = rig.command()
-    cylinder = CylinderParameters(diameters=rig.diameters, strokes=rig.strokes, masses=rig.masses)
-    return SystemParameters(
-        cylinder=cylinder,
-        beam=BeamParameters(**rig.beam_geometry()),
-        command=CommandProfile(times=times, values=values),
-    )
+    # the paper's rig is the two-stage example; other N are the three-stage verification rig's
+    return paper_system(EXAMPLE_CASE, EXAMPLE_LOAD) if stages == 2 else three_stage_rig()
 
 
 _UNIT_LINES = [

@@ -106,7 +106,8 @@ def write_timeseries(res: SimulationResult, path: Path, fmt: str = "csv") -> Non
 
 
 def run_summary(res: SimulationResult) -> dict[str, Any]:
-    """What ``summary.json`` holds: the summary without bulky fields, the events, the units."""
+    """What ``summary.json`` holds: the summary's JSON form
+    (:meth:`dathc.simulation.summary.RunSummary.to_dict`) without the bulky ``intervals``, and the events."""
     out = {k: v for k, v in res.summary.items() if k != "intervals"}
     out["events"] = [e.to_dict() for e in res.events]
     return out

@@ -128,6 +128,7 @@ def check_finished(
         the run is to be run again.
     """
     from dathc.io.summary_schema import is_summary
+    from dathc.simulation.summary import upgrade
 
     wanted = None if keys is None else set(keys)
     out: dict[str, dict[str, Any]] = {}
@@ -146,7 +147,7 @@ def check_finished(
             continue
         why = _broken(directory, name, entry)
         if why is None:
-            out[key] = entry["summary"]
+            out[key] = upgrade(entry["summary"])  # a journal of an older dathc: its keys converted
         else:
             broken[key] = f"{name}: {why}"
     return out, broken

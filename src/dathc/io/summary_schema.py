@@ -1,18 +1,25 @@
 """The shape of a saved run summary, checked when a run is read back (``plot``, ``explain``).
 
-A ``summary.json`` edited by hand (wrong types, missing keys, nulls) is refused with one line
-naming the file and the key, instead of failing somewhere inside a figure or a sentence.
+The schema is generated from :class:`dathc.simulation.summary.RunSummary`'s fields (a field added
+there is a key checked here). A ``summary.json`` edited by hand (wrong types, missing keys, nulls)
+is refused with one line naming the file and the key, instead of failing somewhere inside a figure
+or a sentence; one written by an older dathc (``max_angle_deg``, ``stage1_reversal``) is read with
+its keys converted (:func:`dathc.simulation.summary.upgrade`).
 """
 
 from __future__ import annotations
 
 import math
+import types
+import typing
+from collections.abc import Mapping
 from typing import Annotated, Any
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, StrictBool, StrictFloat, StrictInt, StrictStr
+from pydantic import AfterValidator, BaseModel, ConfigDict, StrictBool, StrictFloat, StrictInt, StrictStr, create_model
 from pydantic import ValidationError as _ValidationError
 
 from dathc.errors import ConfigError
+from dathc.simulation.summary import FIELDS, LEGACY_KEYS, Field, upgrade
 
 
 def _finite(v: float) -> float:
@@ -31,26 +38,45 @@ class _Event(BaseModel):
     text: StrictStr
 
 
-class _Summary(BaseModel):
-    model_config = ConfigDict(extra="allow")
-    erected: StrictBool
-    overspeed_descent: StrictBool
-    max_angle_deg: Real
-    onset_time: Real | None = None
-    retract_start: Real | None = None
-    peak_retraction_speed: Real = 0.0
-    steady_retraction_speed: Real = 0.0
-    stage1_reversal: StrictBool = False
-    stage1_reversal_distance: Real = 0.0
-    stage1_reversal_start: Real | None = None
-    reversal_stage: StrictInt | None = None
-    reversal_distances: list[Real] = []
-    flow_excess: StrictBool = False
-    not_erected_reason: StrictStr | None = None
-    case: StrictInt | None = None
-    load: StrictStr | None = None
-    events: list[_Event] = []
-    warnings: list[StrictStr] = []
+def _pydantic(tp: Any) -> Any:
+    """The strict pydantic type of a :class:`RunSummary` field's annotation (tuples read as lists)."""
+    origin, args = typing.get_origin(tp), typing.get_args(tp)
+    if origin in (typing.Union, types.UnionType):
+        parts = [_pydantic(a) for a in args]
+        out = parts[0]
+        for p in parts[1:]:
+            out = out | p
+        return out
+    if origin is tuple:
+        return list[_pydantic(args[0])]  # type: ignore[misc]
+    if origin is dict:
+        return dict[_pydantic(args[0]), _pydantic(args[1])]  # type: ignore[misc]
+    return _SCALARS.get(tp, tp)
+
+
+_SCALARS: dict[Any, Any] = {
+    bool: StrictBool,
+    int: StrictInt,
+    float: Real,
+    str: StrictStr,
+    type(None): type(None),
+    Any: Any,
+}
+
+
+def schema_model(fields: Mapping[str, Field]) -> type[BaseModel]:
+    """The schema of ``summary.json``: every field of ``fields``
+    (:func:`dathc.simulation.summary.fields_of`; the required ones required, the others at their
+    default), plus the file's ``events``."""
+    spec: dict[str, Any] = {}
+    for f in fields.values():
+        spec[f.key] = (_pydantic(f.type), ...) if f.required else (_pydantic(f.type), f.default)
+    spec["events"] = (list[_Event], [])
+    return create_model("_Summary", __config__=ConfigDict(extra="allow"), **spec)
+
+
+_Summary = schema_model(FIELDS)
+_OLD_NAME = {new: old for old, (new, _) in LEGACY_KEYS.items()}
 
 
 _TYPES = {
@@ -66,18 +92,22 @@ _TYPES = {
 
 
 def validate_summary(summary: dict[str, Any], where: str) -> dict[str, Any]:
-    """Check a run summary's keys and types; returns it unchanged.
+    """Check a run summary's keys and types; returns it with the keys of an older dathc converted
+    (``max_angle_deg`` [deg] to ``max_angle`` [rad], ...), everything else unchanged.
 
     Raises
     ------
     ConfigError
-        ``FILE: key 'erected' must be true or false, got "yes"``.
+        ``FILE: key 'erected' must be true or false, got "yes"`` (the key as the file names it).
     """
+    upgraded = upgrade(summary)
     try:
-        _Summary.model_validate(summary)
+        _Summary.model_validate(upgraded)
     except _ValidationError as exc:
         err = exc.errors()[0]
-        loc = [str(p) for p in err["loc"] if str(p) not in ("float", "int", "str", "bool")]
+        loc = [str(p) for p in err["loc"] if str(p) not in ("float", "int", "str", "bool", "none")]
+        if loc and loc[0] in _OLD_NAME and loc[0] not in summary:
+            loc[0] = _OLD_NAME[loc[0]]
         key = ".".join(loc)
         kind = err["type"]
         if kind == "missing":
@@ -85,9 +115,9 @@ def validate_summary(summary: dict[str, Any], where: str) -> dict[str, Any]:
         want = _TYPES.get(kind, str(err["msg"]).lower())
         if "must be finite" in str(err["msg"]):
             want = "finite"
-        got = err.get("input")
+        got = summary.get(loc[0], err.get("input")) if len(loc) == 1 else err.get("input")
         raise ConfigError(f"{where}: key {key!r} must be {want}, got {_short(got)}") from None
-    return summary
+    return upgraded
 
 
 def is_summary(value: Any) -> bool:
@@ -95,7 +125,7 @@ def is_summary(value: Any) -> bool:
     if not isinstance(value, dict):
         return False
     try:
-        _Summary.model_validate(value)
+        _Summary.model_validate(upgrade(value))
     except _ValidationError:
         return False
     return True

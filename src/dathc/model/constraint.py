@@ -1,4 +1,9 @@
-"""The overspeed-descent design constraint of a two-stage DATHC (paper §2.2).
+"""The paper's view of the overspeed-descent constraint: a two-stage DATHC (paper §2.2).
+
+One engine decides the constraint for every N, :mod:`dathc.model.nstage`; this module is its N = 2
+case in the paper's names (D13 in ``docs/constraint.md``): the areas S1-S4, lambda (Eq. 9) and
+the verdict come from :func:`dathc.model.nstage.check_stages` (:func:`paper_view`), and the
+paper's inequalities (4)-(6), which carry friction, gravity and inertia, are written on S1-S4.
 
 Pure functions of SI values. Symbols follow the paper (see ``docs/nomenclature.md``):
 
@@ -6,37 +11,49 @@ Pure functions of SI values. Symbols follow the paper (see ``docs/nomenclature.m
   ``d3`` bore of the stage-1 tube (piston 2), ``d4`` diameter of rod 2 [m];
 * ``S1 = pi (d1^2 - d3^2)/4`` piston-1 ring exposed to p1, ``S2 = pi (d1^2 - d2^2)/4``
   stage-1 annulus exposed to p2, ``S3 = pi d3^2/4`` piston 2, ``S4 = pi (d3^2 - d4^2)/4``
-  stage-2 annulus [m^2].
+  stage-2 annulus [m^2]; in the N-stage names ``S1 = A_1``, ``S2 = C_1``, ``S3 = A_2 = B_2``,
+  ``S4 = C_2``.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
-from dathc.errors import DesignError
+from dathc.model import nstage
+from dathc.model.nstage import DIAMETER_MAX, DIAMETER_MIN, NStageResult, StageAreas
+
+__all__ = [
+    "DIAMETER_MAX",
+    "DIAMETER_MIN",
+    "Areas",
+    "CheckResult",
+    "annulus_margin",
+    "areas",
+    "check",
+    "coupling_coefficient",
+    "lambda_plus_one_from_areas",
+    "margin_inequality4",
+    "margin_inequality5",
+    "meets_constraint",
+    "p2_lower_bound",
+    "paper_areas",
+    "paper_view",
+    "structural_parameter",
+    "validate_diameters",
+]
 
 Value = float | NDArray[np.float64]
 """A scalar or an array of samples (the margins are evaluated along simulated runs)."""
 
-_NAMES = ("d1", "d2", "d3", "d4")
-
-DIAMETER_MIN = 1e-3
-"""Smallest diameter accepted [m]: 1 mm (a pilot-sized rod; below it the model has no meaning)."""
-DIAMETER_MAX = 5.0
-"""Largest diameter accepted [m]: 5 m (beyond the largest press and dam-gate cylinders built).
-
-The range also keeps ``d**2`` and the areas' products finite and nonzero in floating point."""
-
 
 def validate_diameters(d1: float, d2: float, d3: float, d4: float) -> None:
-    """Check that four diameters [m] are finite, positive, in range and nested d1 > d2 > d3 > d4.
+    """Check four diameters [m]: :func:`dathc.model.nstage.validate_diameters` with N = 2.
 
-    The range is [:data:`DIAMETER_MIN`, :data:`DIAMETER_MAX`] = [1 mm, 5 m].
+    Finite, positive, in [:data:`~dathc.model.nstage.DIAMETER_MIN`,
+    :data:`~dathc.model.nstage.DIAMETER_MAX`] = [1 mm, 5 m] and nested d1 > d2 > d3 > d4.
 
     Raises
     ------
@@ -45,45 +62,7 @@ def validate_diameters(d1: float, d2: float, d3: float, d4: float) -> None:
         ``d4 = 150 mm must be smaller than d3 = 140 mm`` or
         ``d1 = 6.78e+21 mm must lie in [1, 5000] mm``.
     """
-    validate_nested((d1, d2, d3, d4), _NAMES)
-
-
-def validate_nested(values: Sequence[float], names: Sequence[str]) -> None:
-    """Check diameters [m] given outer to inner (barrel bore, stage-1 outer, stage-1 bore, ...):
-    each a finite number in range, each smaller than the one before. Used for two stages and for N.
-
-    Raises
-    ------
-    DesignError
-        Naming the first diameter that breaks a rule; a tube's bore that is not smaller than its
-        outer diameter says so.
-    """
-    for name, value in zip(names, values, strict=True):
-        if not isinstance(value, int | float) or isinstance(value, bool):
-            raise DesignError(f"{name} must be a number, got {value!r}")
-        if not math.isfinite(value):
-            raise DesignError(f"{name} = {value} must be finite")
-        if value <= 0.0:
-            raise DesignError(f"{name} = {_mm(value)} must be greater than zero")
-        if not DIAMETER_MIN <= value <= DIAMETER_MAX:
-            raise DesignError(f"{name} = {_mm(value)} must lie in [{DIAMETER_MIN * 1e3:g}, {DIAMETER_MAX * 1e3:g}] mm")
-    for i in range(1, len(values)):
-        if not values[i] < values[i - 1]:
-            # index i (0-based) is d(i+1); an odd name d(2k+1) is the bore of stage k's tube
-            tube = (
-                f" (rod {i // 2} is a tube: its bore {names[i]} must be smaller than its outer diameter {names[i - 1]})"
-                if i % 2 == 0
-                else ""
-            )
-            raise DesignError(
-                f"{names[i]} = {values[i] * 1e3:g} mm must be smaller than {names[i - 1]} = {values[i - 1] * 1e3:g} mm"
-                + tube
-            )
-
-
-def _mm(value: float) -> str:
-    """``value`` [m] as ``"220 mm"`` for a message; in m where mm would overflow (``1e308 m``)."""
-    return f"{value * 1e3:g} mm" if abs(value) < 1e300 else f"{value:g} m"
+    nstage.validate_diameters((d1, d2, d3, d4))
 
 
 @dataclass(frozen=True)
@@ -96,11 +75,29 @@ class Areas:
     S4: float
 
 
+def _require_two(n: int, what: str) -> None:
+    if n != 2:
+        raise ValueError(f"{what}: the paper's S1-S4 and lambda are defined for two stages, got {n}")
+
+
+def paper_areas(a: StageAreas) -> Areas:
+    """S1-S4 [m^2] of the N = 2 stage areas: ``S1 = A_1``, ``S2 = C_1``, ``S3 = A_2``, ``S4 = C_2``.
+
+    Raises
+    ------
+    ValueError
+        For N != 2.
+    """
+    _require_two(a.n_stages, "areas")
+    piston = a.piston
+    return Areas(S1=piston[0], S2=a.annulus[0], S3=piston[1], S4=a.annulus[1])
+
+
 def areas(d1: float, d2: float, d3: float, d4: float) -> Areas:
     """Working areas from the four diameters (paper §2.2, under Eqs. 1 and 2).
 
     ``S1 = pi (d1^2 - d3^2)/4``, ``S2 = pi (d1^2 - d2^2)/4``, ``S3 = pi d3^2/4``,
-    ``S4 = pi (d3^2 - d4^2)/4``.
+    ``S4 = pi (d3^2 - d4^2)/4``: :func:`paper_areas` of :func:`dathc.model.nstage.stage_areas`.
 
     Parameters
     ----------
@@ -112,18 +109,16 @@ def areas(d1: float, d2: float, d3: float, d4: float) -> Areas:
     Areas
         S1-S4 [m^2].
     """
-    validate_diameters(d1, d2, d3, d4)
-    q = math.pi / 4.0
-    return Areas(S1=q * (d1**2 - d3**2), S2=q * (d1**2 - d2**2), S3=q * d3**2, S4=q * (d3**2 - d4**2))
+    return paper_areas(nstage.stage_areas((d1, d2, d3, d4)))
 
 
 def structural_parameter(d1: float, d2: float, d3: float, d4: float) -> float:
     """Structural parameter lambda of the DATHC (Eq. 9).
 
-    ``lambda = (d1^2 d4^2 - d2^2 d3^2) / ((d1^2 - d3^2)(d3^2 - d4^2))`` [-].
+    ``lambda = (d1^2 d4^2 - d2^2 d3^2) / ((d1^2 - d3^2)(d3^2 - d4^2))`` [-]: the term 1-2 of the
+    N-stage constraint, ``lambda_12`` (D8, D13), read from :func:`check` (:func:`paper_view`).
     """
-    validate_diameters(d1, d2, d3, d4)
-    return (d1**2 * d4**2 - d2**2 * d3**2) / ((d1**2 - d3**2) * (d3**2 - d4**2))
+    return check(d1, d2, d3, d4).lam
 
 
 def meets_constraint(lam: float) -> bool:
@@ -210,7 +205,8 @@ def p2_lower_bound(a: Areas, F: Value, f: Value = 0.0) -> Value:
 
 @dataclass(frozen=True)
 class CheckResult:
-    """Outcome of :func:`check` for one design."""
+    """Outcome of :func:`check` for one design: the paper's view of the N = 2 result
+    (:func:`paper_view`; the verdict is the N-stage term 1-2's)."""
 
     d1: float
     d2: float
@@ -258,26 +254,49 @@ class CheckResult:
         }
 
 
-def check(d1: float, d2: float, d3: float, d4: float) -> CheckResult:
-    """Check one design against the constraint, with standard-series warnings.
+def paper_view(r: NStageResult) -> CheckResult:
+    """The paper's names for a two-stage result of :func:`dathc.model.nstage.check_stages` (D13).
 
-    Parameters
-    ----------
-    d1, d2, d3, d4 : float
-        Diameters [m].
+    ``lam`` is the term 1-2's lambda ``lambda_12`` in the paper's arithmetic, Eq. 9 of the same four
+    diameters (equal to round-off, D13; so its digits are those the paper's formula prints),
+    ``annulus_margin`` the term's margin ``C_2 - C_1 = S4 - S2``, ``meets_constraint`` the N-stage
+    verdict (``C_1 < C_2``, equivalently ``lambda < -1``, Eq. 8).
+
+    Raises
+    ------
+    ValueError
+        For N != 2.
     """
-    from dathc.model.standards import series_warnings
-
-    a = areas(d1, d2, d3, d4)
-    lam = structural_parameter(d1, d2, d3, d4)
+    _require_two(r.n_stages, "paper_view")
+    (term,) = r.terms
+    d1, d2, d3, d4 = r.diameters
     return CheckResult(
         d1=d1,
         d2=d2,
         d3=d3,
         d4=d4,
-        areas=a,
-        lam=lam,
-        meets_constraint=meets_constraint(lam),
-        annulus_margin=annulus_margin(a),
-        warnings=tuple(series_warnings(d1, d2, d3, d4)),
+        areas=paper_areas(r.areas),
+        lam=(d1**2 * d4**2 - d2**2 * d3**2) / ((d1**2 - d3**2) * (d3**2 - d4**2)),  # Eq. 9
+        meets_constraint=r.meets_constraint,
+        annulus_margin=term.margin,
+        warnings=r.warnings,
     )
+
+
+def check(d1: float, d2: float, d3: float, d4: float) -> CheckResult:
+    """Check one design against the constraint, with standard-series warnings.
+
+    The N-stage check (:func:`dathc.model.nstage.check_stages`) of four diameters, in the paper's
+    names (:func:`paper_view`).
+
+    Parameters
+    ----------
+    d1, d2, d3, d4 : float
+        Diameters [m].
+
+    Raises
+    ------
+    DesignError
+        From :func:`validate_diameters`.
+    """
+    return paper_view(nstage.check_stages((d1, d2, d3, d4)))

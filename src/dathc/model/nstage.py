@@ -31,13 +31,21 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from itertools import combinations
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from dathc.errors import DesignError
-from dathc.model.constraint import validate_nested
 
+if TYPE_CHECKING:
+    from dathc.model.constraint import CheckResult
+
+DIAMETER_MIN = 1e-3
+"""Smallest diameter accepted [m]: 1 mm (a pilot-sized rod; below it the model has no meaning)."""
+DIAMETER_MAX = 5.0
+"""Largest diameter accepted [m]: 5 m (beyond the largest press and dam-gate cylinders built).
+
+The range also keeps ``d**2`` and the areas' products finite and nonzero in floating point."""
 STAGES_MIN = 2
 """Fewest stages accepted: 2 (the paper's cylinder)."""
 STAGES_MAX = 6
@@ -50,18 +58,18 @@ def diameter_names(n_stages: int) -> tuple[str, ...]:
 
 
 def validate_diameters(diameters: Sequence[float]) -> None:
-    """Check 2N diameters [m], outer to inner, for N = 2..6 stages.
+    """Check 2N diameters [m], outer to inner, for N = 2..6 stages: the one diameter validation.
 
-    The rules of :func:`dathc.model.constraint.validate_diameters`, for any N: an even count from 4 to
-    12; each value a finite number in [:data:`~dathc.model.constraint.DIAMETER_MIN`,
-    :data:`~dathc.model.constraint.DIAMETER_MAX`] = [1 mm, 5 m]; nested, strictly decreasing
-    d1 > d2 > ... > d2N. For N = 2 the messages are the same as the two-stage check's.
+    An even count from 4 to 12; each value a finite number in [:data:`DIAMETER_MIN`,
+    :data:`DIAMETER_MAX`] = [1 mm, 5 m]; nested, strictly decreasing d1 > d2 > ... > d2N. The
+    paper's two-stage check (:func:`dathc.model.constraint.validate_diameters`) is this with N = 2.
 
     Raises
     ------
     DesignError
         One line naming the count or the first diameter that breaks a rule, e.g.
-        ``d5 = 190 mm must be smaller than d4 = 185 mm (rod 2 is a tube: ...)``.
+        ``d4 = 150 mm must be smaller than d3 = 140 mm``, ``d1 = 6.78e+21 mm must lie in [1, 5000] mm``
+        or ``d5 = 190 mm must be smaller than d4 = 185 mm (rod 2 is a tube: ...)``.
     """
     n = len(diameters)
     if n % 2 or not 2 * STAGES_MIN <= n <= 2 * STAGES_MAX:
@@ -69,7 +77,33 @@ def validate_diameters(diameters: Sequence[float]) -> None:
             f"diameters: expected an even number from {2 * STAGES_MIN} to {2 * STAGES_MAX} "
             f"(2N for N = {STAGES_MIN} to {STAGES_MAX} stages), got {n}"
         )
-    validate_nested(diameters, diameter_names(n // 2))
+    names = diameter_names(n // 2)
+    for name, value in zip(names, diameters, strict=True):
+        if not isinstance(value, int | float) or isinstance(value, bool):
+            raise DesignError(f"{name} must be a number, got {value!r}")
+        if not math.isfinite(value):
+            raise DesignError(f"{name} = {value} must be finite")
+        if value <= 0.0:
+            raise DesignError(f"{name} = {_mm(value)} must be greater than zero")
+        if not DIAMETER_MIN <= value <= DIAMETER_MAX:
+            raise DesignError(f"{name} = {_mm(value)} must lie in [{DIAMETER_MIN * 1e3:g}, {DIAMETER_MAX * 1e3:g}] mm")
+    for i in range(1, n):
+        if not diameters[i] < diameters[i - 1]:
+            # index i (0-based) is d(i+1); an odd name d(2k+1) is the bore of stage k's tube
+            tube = (
+                f" (rod {i // 2} is a tube: its bore {names[i]} must be smaller than its outer diameter {names[i - 1]})"
+                if i % 2 == 0
+                else ""
+            )
+            raise DesignError(
+                f"{names[i]} = {diameters[i] * 1e3:g} mm must be smaller than {names[i - 1]} = "
+                f"{diameters[i - 1] * 1e3:g} mm" + tube
+            )
+
+
+def _mm(value: float) -> str:
+    """``value`` [m] as ``"220 mm"`` for a message; in m where mm would overflow (``1e308 m``)."""
+    return f"{value * 1e3:g} mm" if abs(value) < 1e300 else f"{value:g} m"
 
 
 WALL_MIN = 5e-3
@@ -439,6 +473,21 @@ class NStageResult:
     def carries_tension(self) -> bool:
         """True when some floating state carries a tensile load, F < 0 (D12)."""
         return any(p.fails_under == "tension" for p in self.pairs)
+
+    @property
+    def paper(self) -> CheckResult:
+        """The paper's view of a two-stage result: S1-S4, lambda (Eq. 9), the annulus margin S4 - S2.
+
+        The same terms, in the paper's names (:func:`dathc.model.constraint.paper_view`).
+
+        Raises
+        ------
+        ValueError
+            For N != 2 (the paper's lambda and S1-S4 exist only for two stages).
+        """
+        from dathc.model.constraint import paper_view
+
+        return paper_view(self)
 
     @property
     def reason(self) -> str:

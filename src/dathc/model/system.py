@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numba import njit
@@ -40,6 +41,9 @@ from dathc.model.components.pilot_check import PilotCheckParameters
 from dathc.model.components.pump import PumpParameters
 from dathc.model.components.supply import SupplyParameters
 from dathc.model.layout import N_CIRCUIT, N_FIXED_OUTPUTS, Layout, circuit_slot, layout, output_slot
+
+if TYPE_CHECKING:
+    from dathc.model.compiled import CompiledSystem
 
 
 @dataclass(frozen=True)
@@ -121,6 +125,13 @@ class SystemParameters:
         """States and outputs of this system (:func:`dathc.model.layout.layout`)."""
         return layout(self.cylinder.n_stages)
 
+    def compiled(self) -> CompiledSystem:
+        """This system packed, with the compiled functions the solvers integrate it with
+        (:func:`dathc.model.compiled.compile_system`)."""
+        from dathc.model.compiled import compile_system  # it imports this module
+
+        return compile_system(self)
+
 
 # Slots, generated from the declarations (dathc.model.layout, dathc.model.packing); the compiled
 # code reads them as constants. Circuit states are offsets after the stage block of 2N states.
@@ -129,14 +140,18 @@ P1, P2, XS, CHI1, CHI2 = (circuit_slot(n) for n in ("p1", "p2", "x_spool", "chi1
 O_F, O_QP, O_Q1, O_Q2 = (output_slot(n) for n in ("F", "q_pump", "q1", "q2"))
 O_PHI, O_U, O_SPSI, O_MEFF = (output_slot(n) for n in ("phi", "u", "sin_psi", "m_eff"))
 _S = packing.SLOT
-K_N, K_BETA, K_PT, K_PLOW, K_DPLOW, K_EPS = (_S[n] for n in ("n_stages", "beta", "p_tank", "p_low", "dp_low", "eps"))
-K_QG, K_CP, K_VP, K_PK4, K_KC4 = (_S[n] for n in ("q_g", "c_p", "V_p", "p_k4", "k_c4"))
-K_PK3, K_KR3, K_VR, K_KV, K_TAU, K_PTR = (_S[n] for n in ("p_k3", "k_r3", "V_r", "K_v", "tau_v", "p_tr_v"))
-K_VCV, K_KIND, K_V10, K_V20, K_VS, K_DC = (_S[n] for n in ("V_line", "holding_kind", "V10", "V20", "v_s", "delta_c"))
-K_L1, K_L2, K_ALPHA, K_LG, K_THETA, K_G, K_J = (_S[n] for n in ("l1", "l2", "alpha", "l_g", "theta", "G", "J"))
-K_L0, K_PHIMAX, K_KST, K_CST, K_DCB = (_S[n] for n in ("L0", "phi_max", "K_stop", "c_stop", "delta_c_beam"))
-K_B2, K_YO1 = _S["beta2"], _S["y_o1"]
+K_N, K_QG, K_CP, K_KV, K_KIND = (_S[n] for n in ("n_stages", "q_g", "c_p", "K_v", "holding_kind"))
+K_V10, K_V20, K_L1, K_L2, K_ALPHA, K_LG = (_S[n] for n in ("V10", "V20", "l1", "l2", "alpha", "l_g"))
+K_THETA, K_J, K_L0, K_B2 = (_S[n] for n in ("theta", "J", "L0", "beta2"))
+K_BETA, K_PT, K_PLOW, K_DPLOW, K_EPS = (_S[f"fluid.{n}"] for n in ("beta", "p_tank", "p_low", "dp_low", "eps"))
+K_VP = _S["pump.V_p"]
+K_PK4, K_KC4, K_PK3, K_KR3, K_VR = (_S[f"supply.{n}"] for n in ("p_k4", "k_c4", "p_k3", "k_r3", "V_r"))
+K_TAU, K_PTR = (_S[f"pdcv.{n}"] for n in ("tau", "p_tr"))
+K_VS, K_DC = (_S[f"cylinder.{n}"] for n in ("v_s", "delta_c"))
+K_YO1, K_G, K_PHIMAX = (_S[f"beam.{n}"] for n in ("y_o1", "G", "phi_max"))
+K_KST, K_CST, K_DCB = (_S[f"beam.{n}"] for n in ("K_stop", "c_stop", "delta_c"))
 K_HOLD, K_STAGES = packing.HOLDING, packing.STAGES
+K_VCV = K_HOLD + lhv.F_VLINE
 _B = packing.BLOCK
 B_BORE, B_PIST, B_ANN, B_STROKE, B_MASS = (_B[n] for n in ("bore", "piston", "annulus", "strokes", "masses"))
 B_FC, B_KF, B_KS, B_CS = (_B[n] for n in ("coulomb_friction", "viscous_friction", "stop_stiffness", "stop_damping"))

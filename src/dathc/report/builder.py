@@ -209,25 +209,12 @@ def _figures(
     """Draw every figure that has data, over ``jobs`` processes; returns stem -> PNG path and stem -> title."""
     todo = _figure_jobs(runs, fig_dir)
     if jobs > 1 and len(todo) > 1:
-        from concurrent.futures import ProcessPoolExecutor
+        from dathc.batch import pool_map
 
-        from dathc.children import kill_workers, pool_args, signals_held, worker_init
-
-        # largest first: the family figures take most of the time
+        # largest first: the family figures take most of the time; the one executor's workers leave
+        # Ctrl-C to this process, which stops them, and die with it
         order = sorted(todo, key=lambda j: j[1] != "plot_family")
-        # the workers leave Ctrl-C to this process, which stops them, and die with it
-        pool = ProcessPoolExecutor(max_workers=min(jobs, len(todo)), initializer=worker_init, initargs=pool_args())
-        try:
-            with signals_held():  # the workers are forked here; a Ctrl-C meanwhile is raised after
-                futures = [pool.submit(_draw, fn, a, kw) for _, fn, a, kw in order]
-            for f in futures:
-                f.result()
-        except BaseException:
-            kill_workers(pool)
-            raise
-        finally:
-            with signals_held():
-                pool.shutdown(wait=True, cancel_futures=True)
+        pool_map(_draw, [(fn, a, kw) for _, fn, a, kw in order], min(jobs, len(todo)))
     else:
         for _, fn, a, kw in todo:
             _draw(fn, a, kw)

@@ -1,17 +1,21 @@
 """The sequence of events of a run, told in words (``dathc explain`` and the report).
 
-Reads the events the simulation records (``command``, ``stage1_full``, ``upright``,
-``first_mover``, ``margin4_sign``, ``stage1_reversal``, ``overspeed_onset``, ``peak_speed``) and the
-summary. No physics: the moment stage 1 moves against the command is the detector's.
+Reads the events the simulation records (``command``, ``stage<k>_full``, ``upright``,
+``first_mover``, ``margin4_sign``, ``stage_reversal``, ``overspeed_onset``, ``peak_speed``) and the
+summary (:class:`dathc.simulation.summary.RunSummary`'s keys; a summary of an older dathc, with
+``max_angle_deg`` and a ``stage1_reversal`` event, reads too). No physics: the moment stage k moves
+against the command is the detector's.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from dathc.model.constraint import meets_constraint
+from dathc.simulation.summary import upgrade
 from dathc.simulation.verdict import headline
 
 if TYPE_CHECKING:
@@ -33,6 +37,10 @@ def _peak_item(summary: Mapping[str, Any], events: Sequence[Mapping[str, Any]]) 
     return float(t), f"peak retraction speed {summary.get('peak_retraction_speed', 0.0) * 1e3:.0f} mm/s"
 
 
+_OLD_EVENTS = {"stage1_reversal": "stage_reversal"}
+"""Event kinds of an older dathc's ``summary.json``: old kind -> kind."""
+
+
 def explain_summary(summary: Mapping[str, Any]) -> str:
     """Tell a run's sequence of events in words, with times.
 
@@ -47,7 +55,10 @@ def explain_summary(summary: Mapping[str, Any]) -> str:
         Numbered sentences, then the verdict, then one ``Warning: ...`` line for each of the
         summary's plausibility ``warnings`` (:func:`dathc.simulation.plausibility.check`).
     """
-    events: list[Mapping[str, Any]] = list(summary.get("events", []))
+    summary = upgrade(summary)
+    events: list[Mapping[str, Any]] = [
+        {**e, "kind": _OLD_EVENTS.get(e["kind"], e["kind"])} for e in summary.get("events", [])
+    ]
     lines: list[str] = []
     who = ""
     if summary.get("case") is not None:
@@ -84,10 +95,10 @@ def explain_summary(summary: Mapping[str, Any]) -> str:
         items.append(
             (
                 summary.get("retract_start") or 0.0,
-                f"the beam was NOT erected (max {summary.get('max_angle_deg', float('nan')):.1f} deg)",
+                f"the beam was NOT erected (max {math.degrees(summary.get('max_angle', math.nan)):.1f} deg)",
             )
         )
-    for kind in ("first_mover", "margin4_sign", "stage1_reversal", "overspeed_onset"):
+    for kind in ("first_mover", "margin4_sign", "stage_reversal", "overspeed_onset"):
         found = _first(events, kind)
         if found:
             items.append((found["t"], found["text"]))
@@ -100,7 +111,7 @@ def explain_summary(summary: Mapping[str, Any]) -> str:
         kinds = [
             k
             for k, flag in (
-                (f"stage-{summary.get('reversal_stage') or 1} reversal", "stage1_reversal"),
+                (f"stage-{summary.get('reversal_stage') or 1} reversal", "stage_reversal"),
                 ("flow excess", "flow_excess"),
             )
             if summary.get(flag)

@@ -21,6 +21,7 @@ from dathc.model.constraint import meets_constraint
 from dathc.report.three_stage import HEAD as THREE_HEAD
 from dathc.report.three_stage import KEYS as THREE_KEYS
 from dathc.report.three_stage import ThreeStageSection
+from dathc.simulation.summary import RunSummary
 from dathc.simulation.verdict import headline
 
 
@@ -108,16 +109,15 @@ def _cells(row: dict[str, Any]) -> tuple[list[str], str, str]:
     base = [str(row["case"]), row["load"], *(f"{v * 1e3:g}" for v in d), f"{lam:.2f}", "meets" if meets else "violates"]
     if "error" in row:
         return [*base, "run failed", "", "", "", "", "", "", "", "", ""], "ok" if meets else "bad", "fail"
-    s = row["summary"]
-    onset = s.get("onset_time")
-    erected = s.get("erected") is not False
-    overspeed = bool(s.get("overspeed_descent")) and erected
+    s = RunSummary.from_dict(row["summary"])
+    onset = s.onset_time
+    erected = s.erected
+    overspeed = s.overspeed_descent and erected
 
-    def speed(key: str) -> str:
-        v = s.get(key)
-        return f"{v * 1e3:.0f}" if isinstance(v, int | float) else ""
+    def speed(v: float) -> str:
+        return f"{v * 1e3:.0f}"
 
-    n_warn = len(_warnings(s))
+    n_warn = len(s.warnings)
     a = row.get("assessment")
     cells = [
         *base,
@@ -125,11 +125,11 @@ def _cells(row: dict[str, Any]) -> tuple[list[str], str, str]:
         "" if a is None else f"{a.envelope.margin / 1e3:+.1f}",
         "" if a is None else a.level,
         "yes" if erected else "NO",
-        speed("peak_retraction_speed") if erected else "",
-        speed("steady_retraction_speed"),
+        speed(s.peak_retraction_speed) if erected else "",
+        speed(s.steady_retraction_speed),
         "" if onset is None or not erected else f"{onset:.2f}",
-        _number(s.get("peak_pressures", {}).get("p1"), 1e-6, "{:.1f}"),
-        _number(s.get("rebound"), 1e3, "{:.0f}") if erected else "",
+        _number(s.peak_pressures.get("p1"), 1e-6, "{:.1f}"),
+        _number(s.rebound, 1e3, "{:.0f}") if erected else "",
         str(n_warn) if n_warn else "",
     ]
     sim = "bad" if overspeed else ("ok" if erected else "fail")

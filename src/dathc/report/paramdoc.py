@@ -1,8 +1,10 @@
 """The parameter table (``docs/parameters.md``), generated from the parameter classes.
 
-Every field's symbol, meaning, unit and source lives in its class's numpydoc ``Attributes``
-section; this module turns those sections and the defaults into one Markdown table, so the
-documentation cannot drift from the code (a test compares the file with this output).
+Every component field's symbol, meaning, unit, range and source lives in its one declaration
+(:func:`dathc.model.components._param.param`); the other classes (the command profile, the
+detector's settings) document theirs in their numpydoc ``Attributes`` section. This module turns
+those and the defaults into one Markdown table, so the documentation cannot drift from the code (a
+test compares the file with this output).
 Run ``python -m dathc.report.paramdoc > docs/parameters.md`` after changing a parameter.
 """
 
@@ -15,6 +17,7 @@ from dataclasses import MISSING, fields
 from typing import Any
 
 from dathc.io.config_keys import DERIVED, J_RULE, SECTIONS, STAGE_LISTS, Spec, class_defaults
+from dathc.model.components._param import declared
 from dathc.model.components.beam import BeamParameters
 from dathc.model.components.counterbalance import CounterbalanceParameters
 from dathc.model.components.cylinder import CylinderParameters
@@ -39,6 +42,12 @@ CLASSES: tuple[tuple[str, type], ...] = (
     ("command", CommandProfile),
     ("detector", DetectorSettings),
 )
+
+
+def field_docs(cls: type) -> dict[str, str]:
+    """Field name -> description: the declarations' docs of a component class, else its docstring's
+    ``Attributes`` section."""
+    return {name: d.doc for name, d in declared(cls).items()} or attribute_docs(cls)
 
 
 def attribute_docs(cls: type) -> dict[str, str]:
@@ -101,7 +110,7 @@ def parameter_table_markdown() -> str:
         "",
     ]
     for section, cls in CLASSES:
-        docs = attribute_docs(cls)
+        docs = field_docs(cls)
         lines += [f"## `{section}` — `{cls.__name__}`", ""]
         keyed = section in SECTIONS
         if keyed:
@@ -216,7 +225,7 @@ def _spec_rows(specs: Mapping[str, Spec], source: str) -> list[str]:
 
 def missing_docs() -> list[str]:
     """Fields without a description (should be empty)."""
-    return [f"{s}.{f.name}" for s, c in CLASSES for f in fields(c) if not attribute_docs(c).get(f.name)]  # type: ignore[arg-type]
+    return [f"{s}.{f.name}" for s, c in CLASSES for f in fields(c) if not field_docs(c).get(f.name)]  # type: ignore[arg-type]
 
 
 if __name__ == "__main__":

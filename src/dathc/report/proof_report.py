@@ -118,7 +118,7 @@ def summary_lines(label: str, frame: Any) -> list[str]:
         cols = [c for c in fs.columns if c.startswith("cylinder.d") and c[10:].isdigit()]
         cols = cols or [c for c in fs.columns if c.startswith("cylinder.diameters[")]
         lines += ["False 'safe' runs of the envelope:", ""]
-        kinds = fs["stage1_reversal"].astype(bool) | fs["reversal_stage"].notna()
+        kinds = fs["stage_reversal"].astype(bool) | fs["reversal_stage"].notna()
         onset = fs["onset_time"] - fs["onset_time"].min()
         lines += [
             f"{int(kinds.sum())} of them are a stage moving against the command, {int((~kinds).sum())} the "

@@ -4,7 +4,6 @@ pair's term, each simulated; what the simulation shows, in a table and one figur
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -14,6 +13,7 @@ from dathc.model.nstage import check_stages
 from dathc.model.tables import THREE_STAGE
 from dathc.paper import three_stage_system
 from dathc.simulation import simulate
+from dathc.simulation.summary import RunSummary
 from dathc.simulation.verdict import headline
 
 
@@ -56,15 +56,16 @@ def _mm(d: tuple[float, ...]) -> str:
 def _row(d: tuple[float, ...], summary: Mapping[str, Any]) -> dict[str, str]:
     cond = check_stages(d)
     failing = [t.label for t in cond.terms if not t.meets]
-    k = summary.get("reversal_stage")
-    dist = max(summary.get("reversal_distances") or [0.0])
+    s = RunSummary.from_dict(summary)
+    k = s.reversal_stage
+    dist = max(s.reversal_distances, default=0.0)
     return {
         "design": _mm(d),
         "breaks": ", ".join(failing) or "none",
         "margin": f"{min(t.margin for t in cond.terms) * 1e4:+.1f}",
-        "verdict": headline(summary),
+        "verdict": headline(s),
         "reversal": f"stage {k}, {dist * 1e3:.0f} mm" if k else f"none ({dist * 1e3:.1f} mm at most)",
-        "peak": f"{summary.get('peak_retraction_speed', math.nan) * 1e3:.0f}",
+        "peak": f"{s.peak_retraction_speed * 1e3:.0f}",
     }
 
 

@@ -1,8 +1,8 @@
 """Overspeed-descent detector: judges a run from its simulated motion alone.
 
 It never looks at lambda. Two signatures of uncommanded motion are checked while the
-PDCV commands retraction (``u < 0``), for a cylinder of N stages (the paper's N = 2 reads
-"stage 1" for "an outer stage" and ``x2, v2`` for the innermost ``xN, vN``):
+PDCV commands retraction (``u < 0``), for a cylinder of N stages k = 1..N (the paper's N = 2:
+stage 1 is the one outer stage, ``x2, v2`` the innermost ``xN, vN``):
 
 1. **Stage reversal** — an outer stage k < N moves outward, against the command, by more than
    ``reversal_distance`` from the lowest position it had reached in the retraction.
@@ -90,16 +90,16 @@ def detect(
     Returns
     -------
     dict
-        ``erected``, ``max_angle_deg``, ``overspeed_descent``, ``onset_time``, ``reversal_stage``
-        (the outer stage whose reversal came first, or None), ``reversal_distances`` [m, one per
-        outer stage], ``stage1_reversal``, ``stage1_reversal_distance`` [m],
-        ``stage1_reversal_start`` [s, when the reversing stage began to move against the command;
-        the names are the paper's two-stage ones and hold for the stage of ``reversal_stage``],
-        ``flow_excess``, ``peak_retraction_speed``, ``steady_retraction_speed`` [m/s, positive],
-        ``peak_retraction_time`` [s, when the peak came; None without a retraction that shortens
-        the cylinder], ``retract_start`` [s], ``intervals``. The peak is the fastest shortening
-        anywhere in the retraction (not only after an onset): the one number the verdict, the
-        events and ``dathc explain`` all quote.
+        Fields of :class:`dathc.simulation.summary.RunSummary`: ``erected``, ``max_angle`` [rad],
+        ``overspeed_descent``, ``onset_time``, ``reversal_stage`` (the outer stage k whose reversal
+        came first, or None), ``reversal_distances`` [m, one per outer stage k = 1..N-1],
+        ``stage_reversal`` (an outer stage reversed), ``reversal_distance`` [m, the travel of stage
+        ``reversal_stage``, of stage 1 when none reversed], ``reversal_start`` [s, when that stage
+        began to move against the command], ``flow_excess``, ``peak_retraction_speed``,
+        ``steady_retraction_speed`` [m/s, positive], ``peak_retraction_time`` [s, when the peak
+        came; None without a retraction that shortens the cylinder], ``retract_start`` [s],
+        ``intervals``. The peak is the fastest shortening anywhere in the retraction (not only
+        after an onset): the one number the verdict, the events and ``dathc explain`` all quote.
     """
     s = settings or DetectorSettings()
     n = len(annuli)
@@ -109,14 +109,14 @@ def detect(
     max_phi = float(np.max(phi[extend_phase])) if extend_phase.any() else float(np.max(phi))
     out: dict[str, Any] = {
         "erected": bool(max_phi >= phi_max - s.upright_tolerance),
-        "max_angle_deg": math.degrees(max_phi),
+        "max_angle": max_phi,
         "overspeed_descent": False,
         "onset_time": None,
         "reversal_stage": None,
         "reversal_distances": [0.0] * (n - 1),
-        "stage1_reversal": False,
-        "stage1_reversal_distance": 0.0,
-        "stage1_reversal_start": None,
+        "stage_reversal": False,
+        "reversal_distance": 0.0,
+        "reversal_start": None,
         "flow_excess": False,
         "peak_retraction_speed": 0.0,
         "steady_retraction_speed": 0.0,
@@ -138,16 +138,16 @@ def detect(
         if iv and (first is None or iv[0][0] < first[0]):
             first = (iv[0][0], k, iv, rise)
     rev_iv: list[tuple[float, float]] = []
-    out["stage1_reversal_distance"] = out["reversal_distances"][0]
+    out["reversal_distance"] = out["reversal_distances"][0]
     if first is not None:
         _, k, rev_iv, rise = first
         out["reversal_stage"] = k
-        out["stage1_reversal"] = True
-        out["stage1_reversal_distance"] = out["reversal_distances"][k - 1]
+        out["stage_reversal"] = True
+        out["reversal_distance"] = out["reversal_distances"][k - 1]
         # when the stage left its lowest position, for the first reversal that counts
         i = int(np.searchsorted(tr, rev_iv[0][0]))
         j = i - int(np.argmax((rise[: i + 1] == 0.0)[::-1]))
-        out["stage1_reversal_start"] = float(tr[j])
+        out["reversal_start"] = float(tr[j])
     bound = np.maximum(q2[idx], 0.0) / min(annuli)
     exc_iv = _intervals((-vr > s.excess_ratio * bound) & (-vr > s.min_speed), tr, s.min_duration)
     out["flow_excess"] = bool(exc_iv)

@@ -295,7 +295,7 @@ def _stroke_warnings(
     stages = []
     for k in range(1, n + 1):
         xk = np.asarray(data[f"x{k}"], dtype=float)
-        sym = ("x1max", "x12max")[k - 1] if n == 2 else f"strokes[{k - 1}]"
+        sym = ("x1max", "x12max")[k - 1] if n == 2 else f"strokes[{k - 1}]"  # the key the user's file has
         stages.append((f"stage {k}", xk - outer, lim.strokes[k - 1], sym))
         outer = xk
     for label, x, xmax, sym in stages:

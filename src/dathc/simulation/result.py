@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -11,7 +13,7 @@ from numpy.typing import NDArray
 from dathc.model.layout import layout
 
 if TYPE_CHECKING:
-    from collections.abc import Mapping, Sequence
+    from collections.abc import Sequence
     from pathlib import Path
 
     import pandas as pd
@@ -32,7 +34,7 @@ def columns(n_stages: int = 2) -> tuple[Column, ...]:
     stages = [var[f"x{k}"] for k in range(1, n_stages + 1)] + [var[f"v{k}"] for k in range(1, n_stages + 1)]
     rest = [var[n] for n in ("phi", "F", "p_pump", "p_supply", "p_A", "p_B", "p1", "p2", "q_pump", "u")]
     out: list[Column] = [("t", "s", "time"), *((v.name, v.unit, v.doc) for v in stages + rest)]
-    if n_stages == 2:
+    if n_stages == 2:  # inequality (4) is the paper's, written for two stages only
         out.append(("margin4", "N", "margin of inequality (4), = F12 (S1 + S3)/S1 when stage 1 is off its stops"))
     return tuple(out)
 
@@ -85,8 +87,9 @@ class SimulationResult:
     ----------
     data : dict of str to ndarray
         Time series, SI, keyed by the names in :data:`COLUMNS` and :data:`EXTRA_COLUMNS`.
-    summary : dict
-        Verdicts and key numbers (see :func:`dathc.simulation.detect.detect`).
+    summary : RunSummary
+        Verdicts and key numbers, SI (:class:`dathc.simulation.summary.RunSummary`; a read-only
+        mapping over its ``summary.json`` form, so ``summary["erected"]`` reads too).
     events : list of Event
         Named moments, in time order.
     meta : dict
@@ -94,7 +97,7 @@ class SimulationResult:
     """
 
     data: dict[str, NDArray[np.float64]]
-    summary: dict[str, Any] = field(default_factory=dict)
+    summary: Mapping[str, Any] = field(default_factory=dict)
     events: list[Event] = field(default_factory=list)
     meta: dict[str, Any] = field(default_factory=dict)
 
@@ -152,8 +155,8 @@ class SimulationResult:
             rows.append(("lambda (Eq. 9)", num("lambda", 1.0, ".2f")))
         if erected is not None:
             rows.append(("erected", "yes" if erected else "no"))
-        if "max_angle_deg" in s:
-            rows.append(("max beam angle [deg]", num("max_angle_deg", 1.0, ".1f")))
+        if "max_angle" in s:
+            rows.append(("max beam angle [deg]", num("max_angle", 180.0 / math.pi, ".1f")))
         if "peak_retraction_speed" in s:  # a run never erected never lowers from the top: no peak speed
             peak = "" if erected is False else num("peak_retraction_speed", 1e3, ".0f")
             rows.append(("peak retraction speed [mm/s]", peak))

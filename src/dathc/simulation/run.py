@@ -7,12 +7,12 @@ from typing import Any
 
 import numpy as np
 
-from dathc.model.constraint import structural_parameter
 from dathc.model.nstage import check_stages
 from dathc.model.system import SystemParameters
 from dathc.simulation import plausibility
 from dathc.simulation.detect import DetectorSettings, detect
 from dathc.simulation.result import Event, SimulationResult
+from dathc.simulation.summary import RunSummary
 from dathc.solvers.driver import DEFAULT_DT_OUT, DEFAULT_RTOL, ProgressCallback, integrate
 
 
@@ -52,8 +52,9 @@ def simulate(
     Returns
     -------
     SimulationResult
-        Time series (``.to_frame()``), summary, events. Besides the detector's verdict
-        (:func:`dathc.simulation.detect.detect`) the summary holds ``lambda`` (Eq. 9), ``not_erected_reason``
+        Time series (``.to_frame()``), summary (a :class:`dathc.simulation.summary.RunSummary`),
+        events. Besides the detector's verdict (:func:`dathc.simulation.detect.detect`) the summary
+        holds ``case`` and ``load`` (from ``meta``, when there), ``lambda`` (Eq. 9), ``not_erected_reason``
         (only when the beam was not erected: what limited the run), ``relief_pressure`` [Pa] (the
         run's ``supply.p_k3``), ``peak_pressures`` (``{"p1", "p2", "p_supply", "p_A", "p_B"}`` maxima
         [Pa]), ``rebound`` [m] (:func:`dathc.simulation.plausibility.rebound`),
@@ -72,15 +73,15 @@ def simulate(
     data = _series(t, Y, D, sp)
     cy = sp.cylinder
     sin_psi = np.ascontiguousarray(D[:, sp.layout.output("sin_psi")])
-    if cy.n_stages == 2:
+    if cy.n_stages == 2:  # inequality (4), with friction, gravity and inertia, is the paper's: two stages only
         data["margin4"] = _margin4(data, sp, sin_psi)
     del Y, D
     summary = detect(data, cy.stage_areas.annulus, sp.beam.phi_max, detector)
-    if cy.n_stages == 2:
-        summary = {"lambda": structural_parameter(*cy.diameters), **summary}
-    else:
-        cond = check_stages(cy.diameters)
-        summary = {"meets_condition": cond.meets_constraint, "pair_terms": [p.to_dict() for p in cond.terms], **summary}
+    cond = check_stages(cy.diameters)  # the constraint's terms, for every N
+    terms = {"meets_condition": cond.meets_constraint, "pair_terms": [p.to_dict() for p in cond.terms]}
+    if cy.n_stages == 2:  # the paper's lambda (Eq. 9) exists only for two stages: the view of term 1-2
+        terms = {"lambda": cond.paper.lam, **terms}
+    summary = {**terms, **summary}
     if not summary["erected"]:
         summary["not_erected_reason"] = _stall_reason(data, sp)
     summary["relief_pressure"] = sp.supply.p_k3
@@ -89,7 +90,9 @@ def simulate(
     found = plausibility.check(data, plausibility.limits(sp))
     summary["warnings"] = found
     summary["plausible"] = not found
-    events = _events(data, summary, sp)
+    given = {k: (meta or {})[k] for k in ("case", "load") if (meta or {}).get(k) is not None}
+    result = RunSummary.from_dict({**given, **summary}, strict=True)
+    events = _events(data, result, sp)
     info = {
         "rtol": DEFAULT_RTOL if rtol is None else rtol,
         "dt_out": dt_out,
@@ -100,7 +103,7 @@ def simulate(
         "load_holding": sp.holding,
     }
     info.update(meta or {})
-    return SimulationResult(data=data, summary=summary, events=events, meta=info)
+    return SimulationResult(data=data, summary=result, events=events, meta=info)
 
 
 def _series(t: np.ndarray, Y: np.ndarray, D: np.ndarray, sp: SystemParameters) -> dict[str, np.ndarray]:
@@ -124,21 +127,22 @@ def _series(t: np.ndarray, Y: np.ndarray, D: np.ndarray, sp: SystemParameters) -
 def _margin4(data: dict[str, np.ndarray], sp: SystemParameters, sin_psi: np.ndarray) -> np.ndarray:
     """Inequality (4) along the run with the simulated F, p2, friction, gravity and inertia."""
     from dathc.model.components.beam import STANDARD_GRAVITY
-    from dathc.model.constraint import margin_inequality4
+    from dathc.model.constraint import margin_inequality4, paper_areas
 
     cy = sp.cylinder
     g = STANDARD_GRAVITY
+    m1, m2 = cy.masses  # two stages
     return np.asarray(
         margin_inequality4(
-            cy.areas,
+            paper_areas(cy.stage_areas),  # S1-S4: the paper's view of the stage areas
             data["F"],
             data["p2"],
             f01=data["f01"],
             f12=data["f12"],
-            Fg1=cy.m1 * g * sin_psi,
-            Fg2=cy.m2 * g * sin_psi,
-            Fa1=-cy.m1 * data["a1"],
-            Fa2=-cy.m2 * data["a2"],
+            Fg1=m1 * g * sin_psi,
+            Fg2=m2 * g * sin_psi,
+            Fa1=-m1 * data["a1"],
+            Fa2=-m2 * data["a2"],
         )
     )
 
@@ -225,7 +229,7 @@ def _stall_reason(data: dict[str, np.ndarray], sp: SystemParameters) -> str:
     return seen
 
 
-def _events(data: dict[str, np.ndarray], summary: dict[str, Any], sp: SystemParameters) -> list[Event]:
+def _events(data: dict[str, np.ndarray], summary: RunSummary, sp: SystemParameters) -> list[Event]:
     t = data["t"]
     ev: list[Event] = []
     u = data["u"]
@@ -249,7 +253,7 @@ def _events(data: dict[str, np.ndarray], summary: dict[str, Any], sp: SystemPara
     up = np.where(data["phi"] >= sp.beam.phi_max - 1e-3)[0]
     if up.size:
         ev.append(Event(float(t[up[0]]), "upright", "beam reached the upright stop"))
-    rs = summary.get("retract_start")
+    rs = summary.retract_start
     if rs is not None:
         r = t >= rs
         first = []
@@ -273,21 +277,21 @@ def _events(data: dict[str, np.ndarray], summary: dict[str, Any], sp: SystemPara
             ev.append(
                 Event(float(t[k]), "margin4_sign", f"margin of inequality (4) changed sign to {m[k] / 1e3:+.1f} kN")
             )
-    stage_no = summary.get("reversal_stage") or 1
-    if summary.get("stage1_reversal_start") is not None:
+    stage_no = summary.reversal_stage or 1
+    if summary.reversal_start is not None:
         ev.append(
             Event(
-                summary["stage1_reversal_start"],
-                "stage1_reversal",
+                summary.reversal_start,
+                "stage_reversal",
                 f"stage {stage_no} began to move outward, against the retract command "
-                f"({summary['stage1_reversal_distance'] * 1e3:.0f} mm in all)",
+                f"({summary.reversal_distance * 1e3:.0f} mm in all)",
             )
         )
-    if summary.get("onset_time") is not None:
-        kind = f"stage-{stage_no} reversal" if summary.get("stage1_reversal") else "flow excess"
-        ev.append(Event(summary["onset_time"], "overspeed_onset", f"overspeed descent begins ({kind})"))
-        if summary.get("peak_retraction_time") is not None:  # the detector's peak: the verdict's number
-            text = f"peak retraction speed {summary['peak_retraction_speed'] * 1e3:.0f} mm/s"
-            ev.append(Event(summary["peak_retraction_time"], "peak_speed", text))
+    if summary.onset_time is not None:
+        kind = f"stage-{stage_no} reversal" if summary.stage_reversal else "flow excess"
+        ev.append(Event(summary.onset_time, "overspeed_onset", f"overspeed descent begins ({kind})"))
+        if summary.peak_retraction_time is not None:  # the detector's peak: the verdict's number
+            text = f"peak retraction speed {summary.peak_retraction_speed * 1e3:.0f} mm/s"
+            ev.append(Event(summary.peak_retraction_time, "peak_speed", text))
     ev.sort(key=lambda e: e.t)
     return ev

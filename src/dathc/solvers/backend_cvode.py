@@ -19,8 +19,8 @@ _STATS = {
 
 
 class CvodeBackend:
-    """CVODE, variable-order BDF with a dense Newton solver; compiled ``cfunc`` callbacks, so the
-    integrator never calls back into Python."""
+    """CVODE, variable-order BDF with a dense Newton solver; the model's compiled C callbacks
+    (:attr:`dathc.solvers.base.Problem.c_rhs`, ``c_jac``), so the integrator never calls back into Python."""
 
     name = "cvode"
     description = "CVODE (SUNDIALS, C interface), compiled RHS and Jacobian"
@@ -38,24 +38,25 @@ class CvodeBackend:
             raise ValueError("method: the oil-volume audit runs with lsoda (or radau), not cvode")
         if problem.own_jacobian:
             raise ValueError("method cvode: always uses the compiled Jacobian")
-        Y, flag, t_fail, message = cvode.integrate_cvode(
-            problem.p,
-            problem.tc,
-            problem.uc,
+        if problem.c_data is None:
+            raise ValueError("method cvode: the model brings no C callbacks (c_rhs, c_jac, c_data)")
+        Y, flag, t_fail, message, counters = cvode.integrate_cvode(
+            problem.c_rhs,
+            problem.c_jac,
+            problem.c_data,
             problem.y0,
             problem.t_all,
             problem.cuts,
             problem.ends,
             problem.rtol,
             problem.atol,
-            problem.scale,
             problem.max_step,
             monitor=problem.monitor,
         )
         Y = np.concatenate([problem.y0[None, :], Y])
         if flag != 0 or not np.all(np.isfinite(Y)):
             raise IntegrationFailure(t_fail, Y[-1], message)
-        stats = {ours: cvode.LAST_STATS[theirs] for theirs, ours in _STATS.items() if theirs in cvode.LAST_STATS}
+        stats = {ours: counters[theirs] for theirs, ours in _STATS.items() if theirs in counters}
         stats["segments"] = int(problem.cuts.size)
         return problem.t_all[: Y.shape[0]], Y, stats
 

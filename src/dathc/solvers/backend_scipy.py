@@ -1,5 +1,6 @@
 """Backends ``lsoda`` and ``radau``: ``scipy.integrate.solve_ivp`` with the compiled right-hand side
-and Jacobian of :mod:`dathc.model.system`, called from Python at every evaluation.
+and Jacobian the problem brings (:attr:`dathc.solvers.base.Problem.rhs`, ``jacobian``), called from
+Python at every evaluation.
 
 ``lsoda`` (ODEPACK) is the fallback where CVODE does not load and the integrator of the oil-volume
 audit; ``radau`` (implicit Runge-Kutta, order 5) is a second opinion, and with ``NUMBA_DISABLE_JIT=1``
@@ -14,8 +15,6 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from dathc.model.audit import AUDIT_SCALES, N_AUDIT, rhs_audit
-from dathc.model.system import jacobian, rhs
 from dathc.solvers.base import IntegrationFailure, Problem, Stats
 
 
@@ -38,15 +37,19 @@ class ScipyBackend:
 
         rtol, atol, scale, audit, monitor = problem.rtol, problem.atol, problem.scale, problem.audit, problem.monitor
         ns = problem.y0.size
-        fun: Callable[..., Any] = rhs
+        fun: Callable[..., Any] = problem.rhs
+        jacobian = problem.jacobian
+        n_audit = len(problem.audit_scales)
         if audit:
-            fun = rhs_audit
-            atol = np.concatenate([atol, rtol * np.asarray(AUDIT_SCALES)])
+            if problem.audit_rhs is None or not n_audit:
+                raise ValueError(f"method {self.name}: the audit needs the model's audit_rhs and audit_scales")
+            fun = problem.audit_rhs
+            atol = np.concatenate([atol, rtol * np.asarray(problem.audit_scales)])
             base_jac = jacobian
 
             def jacobian_audit(t, yy, p, tc, uc, scale):  # type: ignore[no-untyped-def]
                 # the audit states do not feed back; their Jacobian rows are left to the error control
-                j = np.zeros((ns + N_AUDIT, ns + N_AUDIT))
+                j = np.zeros((ns + n_audit, ns + n_audit))
                 j[:ns, :ns] = base_jac(t, yy[:ns], p, tc, uc, scale)
                 return j
 
@@ -66,7 +69,7 @@ class ScipyBackend:
         t_all = problem.t_all
         y = problem.y0
         if audit:
-            y = np.concatenate([y, np.zeros(N_AUDIT)])
+            y = np.concatenate([y, np.zeros(n_audit)])
         Ys = [y[None, :]]
         stats = {"rhs_evals": 0, "jac_evals": 0, "lu_decompositions": 0, "segments": 0}
         i0, t0 = 1, float(t_all[0])

@@ -1,10 +1,13 @@
-"""SUNDIALS CVODE called through its C interface, with the compiled right-hand side.
+"""SUNDIALS CVODE called through its C interface, with the model's compiled right-hand side.
 
 CVODE (variable-order BDF, Newton iteration, dense direct linear solver; Hindmarsh et al.,
 "SUNDIALS: Suite of nonlinear and differential/algebraic equation solvers", ACM TOMS 31, 2005)
-comes as shared libraries inside the ``scikit-sundae`` wheel. The right-hand side and the
-Jacobian are numba ``cfunc`` callbacks, so CVODE never calls back into Python: the only Python
-work is one ``CVode`` call per output sample.
+comes as shared libraries inside the ``scikit-sundae`` wheel. The model brings its right-hand side
+and Jacobian as C functions (:attr:`dathc.solvers.base.Model.c_rhs`, ``c_jac``: numba ``cfunc``
+callbacks of :mod:`dathc.model.compiled`, with a plain C signature); this module's own two ``cfunc``
+adapters, the callbacks CVODE calls, take the data out of SUNDIALS' vectors and call them through
+their addresses. So CVODE never calls back into Python (the only Python work is one ``CVode`` call per
+output sample), nothing here knows the model, and everything stays cached on disk.
 
 :func:`available` says whether the libraries could be loaded and :func:`unavailable_reason` why
 not; :mod:`dathc.solvers.driver` falls back to LSODA (scipy) otherwise, with one ``RuntimeWarning`` per process.
@@ -21,13 +24,13 @@ from functools import lru_cache
 from typing import Any
 
 import numpy as np
+from llvmlite import ir
 from numba import carray, cfunc, njit, types
 from numba.core import cgutils
 from numba.extending import intrinsic
 from numpy.typing import NDArray
 
 from dathc.errors import SimulationError
-from dathc.model.system import evaluate, jacobian, packed_sizes
 
 CV_BDF = 2
 CV_NORMAL = 1
@@ -223,65 +226,51 @@ def _data(obj):  # type: ignore[no-untyped-def]
 _DPTR = types.CPointer(types.double)
 
 
-USER_HEADER = ("m", "n_states", "n_params", "n_outputs")
-"""The user data CVODE hands the callbacks: this header, then the packed parameters (``n_params``),
-the command profile's times and values (``m`` each), the state scales (``n_states``) and a scratch
-row for the derivatives and outputs (``n_states + n_outputs``), all doubles."""
-_H = len(USER_HEADER)
+CV_USER = ("rhs", "jacobian", "data")
+"""The user data CVODE hands the adapters: the addresses of the model's C right-hand side and
+Jacobian (:attr:`dathc.solvers.base.Model.c_rhs`, ``c_jac``) and of their data block, one ``intp`` each."""
+U_RHS, U_JAC, U_DATA = (CV_USER.index(name) for name in ("rhs", "jacobian", "data"))
 
 
-@njit(cache=True, error_model="numpy")
-def _user_parts(user):  # type: ignore[no-untyped-def]
-    """``(p, tc, uc, scale, scratch)`` views of the user data (see :data:`USER_HEADER`)."""
-    m, ns, npar, no = int(user[0]), int(user[1]), int(user[2]), int(user[3])
-    data = carray(user, (_H + npar + 2 * m + ns + ns + no,))
-    a = _H + npar
-    return (
-        data[_H:a],
-        data[a : a + m],
-        data[a + m : a + 2 * m],
-        data[a + 2 * m : a + 2 * m + ns],
-        data[a + 2 * m + ns :],
-    )
+@intrinsic
+def _call_c(typingctx, fn, t, a, b, data):  # type: ignore[no-untyped-def]
+    """Call the C function at address ``fn``: ``int f(double t, double *a, double *b, double *data)``."""
+    sig = types.intc(types.intp, types.float64, _DPTR, _DPTR, _DPTR)
+
+    def codegen(context, builder, signature, args):  # type: ignore[no-untyped-def]
+        dptr = context.get_value_type(_DPTR)
+        fnty = ir.FunctionType(context.get_value_type(types.intc), [ir.DoubleType(), dptr, dptr, dptr])
+        f = builder.inttoptr(args[0], fnty.as_pointer())
+        return builder.call(f, args[1:])
+
+    return sig, codegen
 
 
-@cfunc(types.intc(types.double, types.voidptr, types.voidptr, _DPTR), cache=True, error_model="numpy")
+@cfunc(types.intc(types.double, types.voidptr, types.voidptr, types.voidptr), cache=True, error_model="numpy")
 def _rhs_c(t, y_nv, ydot_nv, user):  # type: ignore[no-untyped-def]
-    """CVRhsFn: ``ydot = f(t, y)``; user data laid out as :data:`USER_HEADER` says."""
-    n = int(user[1])
-    y = carray(_data(y_nv), (n,))
-    ydot = carray(_data(ydot_nv), (n,))
-    p, tc, uc, _, out = _user_parts(user)
-    evaluate(t, y, p, tc, uc, out)
-    bad = 0
-    for i in range(n):
-        ydot[i] = out[i]
-        if not np.isfinite(out[i]):
-            bad = 1  # recoverable: CVODE retries with a smaller step
-    return bad
+    """CVRhsFn: the model's C right-hand side on the vectors' data (user data: :data:`CV_USER`)."""
+    words = _intp_ptr(user)  # type: ignore[call-arg,var-annotated]
+    return _call_c(words[U_RHS], t, _data(y_nv), _data(ydot_nv), _double_ptr(words[U_DATA]))  # type: ignore[call-arg]
 
 
 @cfunc(
     types.intc(
-        types.double, types.voidptr, types.voidptr, types.voidptr, _DPTR, types.voidptr, types.voidptr, types.voidptr
+        types.double,
+        types.voidptr,
+        types.voidptr,
+        types.voidptr,
+        types.voidptr,
+        types.voidptr,
+        types.voidptr,
+        types.voidptr,
     ),
     cache=True,
     error_model="numpy",
 )
 def _jac_c(t, y_nv, fy_nv, J_mat, user, t1, t2, t3):  # type: ignore[no-untyped-def]
-    """CVLsJacFn: the compiled forward-difference Jacobian, written column-major."""
-    n = int(user[1])
-    y = carray(_data(y_nv), (n,))
-    J = carray(_data(J_mat), (n * n,))
-    p, tc, uc, scale, _ = _user_parts(user)
-    jac = jacobian(t, y.copy(), p, tc, uc, scale)
-    bad = 0
-    for j in range(n):
-        for i in range(n):
-            J[j * n + i] = jac[i, j]
-            if not np.isfinite(jac[i, j]):
-                bad = 1  # recoverable: CVODE retries with a smaller step
-    return bad
+    """CVLsJacFn: the model's C Jacobian into the dense matrix's data (column-major)."""
+    words = _intp_ptr(user)  # type: ignore[call-arg,var-annotated]
+    return _call_c(words[U_JAC], t, _data(y_nv), _data(J_mat), _double_ptr(words[U_DATA]))  # type: ignore[call-arg]
 
 
 @njit(cache=True, error_model="numpy")
@@ -307,17 +296,13 @@ def _cvode_fn() -> Any:
     return proto(int(ctypes.cast(api["CVode"], ctypes.c_void_p).value or 0))
 
 
-LAST_STATS: dict[str, int] = {}
-"""Counters of the last :func:`integrate_cvode` call (steps, right-hand side and Jacobian evaluations),
-summed over its segments (``CVodeReInit`` resets CVODE's own counters at every restart)."""
-
-_STAT_KEYS = ("Steps", "RhsEvals", "JacEvals", "LinSolvSetups", "ErrTestFails", "NonlinSolvConvFails")
+STAT_KEYS = ("Steps", "RhsEvals", "JacEvals", "LinSolvSetups", "ErrTestFails", "NonlinSolvConvFails")
 
 
 def _read_stats(api: dict[str, Any], mem: Any) -> dict[str, int]:
     """CVODE's counters since the last (re)initialisation."""
     out = {}
-    for key in _STAT_KEYS:
+    for key in STAT_KEYS:
         value = ctypes.c_long(0)
         api[f"CVodeGetNum{key}"](mem, ctypes.byref(value))
         out[key] = value.value
@@ -373,21 +358,23 @@ class _Watched:
 
 
 def integrate_cvode(
-    p: NDArray[np.float64],
-    tc: NDArray[np.float64],
-    uc: NDArray[np.float64],
+    c_rhs: int,
+    c_jac: int,
+    c_data: NDArray[np.float64],
     y0: NDArray[np.float64],
     t_all: NDArray[np.float64],
     cuts: NDArray[np.float64],
     ends: NDArray[np.intp],
     rtol: float,
     atol: NDArray[np.float64],
-    scale: NDArray[np.float64],
     max_step: float,
     max_steps: int = 200_000,
     monitor: Callable[[float], None] | None = None,
-) -> tuple[NDArray[np.float64], int, float, str]:
+) -> tuple[NDArray[np.float64], int, float, str, dict[str, int]]:
     """Integrate with CVODE from ``t_all[0]``, restarting at each cut.
+
+    The right-hand side and the Jacobian are the C functions at ``c_rhs`` and ``c_jac``
+    (:attr:`dathc.solvers.base.Model.c_rhs`), called with a copy of ``c_data``.
 
     Segment ``k`` runs from ``cuts[k - 1]`` (``t_all[0]`` for the first) to ``cuts[k]``; the
     integrator restarts at its start, integrates to ``cuts[k]`` and the solution is recorded at the
@@ -410,16 +397,19 @@ def integrate_cvode(
         Time reached when it failed.
     message : str
         Empty on success.
+    stats : dict
+        CVODE's counters (:data:`STAT_KEYS`) summed over the segments, also after a failure.
     """
+    if not (c_rhs and c_jac):
+        raise ValueError("cvode: the model brings no C right-hand side and Jacobian (c_rhs, c_jac)")
     api = _api()
-    rhs_c, jac_c = _rhs_c, _jac_c
     n = y0.size
-    n_out = packed_sizes(p)[1] - n  # the outputs of the layout of p's N stages
-    header = [float(tc.size), float(n), float(p.size), float(n_out)]
-    user = np.concatenate([header, p, tc, uc, scale, np.zeros(n + n_out)]).astype(np.float64)
+    data = np.array(c_data, dtype=np.float64)  # the callbacks' own copy: they write its scratch part
+    user = np.zeros(len(CV_USER), dtype=np.intp)
+    user[[U_RHS, U_JAC, U_DATA]] = c_rhs, c_jac, data.ctypes.data
     ctx = ctypes.c_void_p()
     if api["SUNContext_Create"](0, ctypes.byref(ctx)) != 0:
-        return np.empty((0, n)), -100, 0.0, "SUNContext_Create failed"
+        return np.empty((0, n)), -100, 0.0, "SUNContext_Create failed", dict.fromkeys(STAT_KEYS, 0)
     api["SUNContext_ClearErrHandlers"](ctx)  # failures are reported as SimulationError, not printed
     y = api["N_VNew_Serial"](n, ctx)
     av = api["N_VNew_Serial"](n, ctx)
@@ -436,13 +426,13 @@ def integrate_cvode(
     addr = ctypes.addressof(tret)
     one = np.empty((1, n))
     chunk = 1
-    totals = dict.fromkeys(_STAT_KEYS, 0)
+    stats = dict.fromkeys(STAT_KEYS, 0)
     try:
-        _check(api["CVodeInit"](mem, ctypes.c_void_p(rhs_c.address), float(times[0]), y), "CVodeInit")
+        _check(api["CVodeInit"](mem, ctypes.c_void_p(_rhs_c.address), float(times[0]), y), "CVodeInit")
         _check(api["CVodeSVtolerances"](mem, rtol, av), "CVodeSVtolerances")
         _check(api["CVodeSetUserData"](mem, user.ctypes.data), "CVodeSetUserData")
         _check(api["CVodeSetLinearSolver"](mem, LS, A), "CVodeSetLinearSolver")
-        _check(api["CVodeSetJacFn"](mem, ctypes.c_void_p(jac_c.address)), "CVodeSetJacFn")
+        _check(api["CVodeSetJacFn"](mem, ctypes.c_void_p(_jac_c.address)), "CVodeSetJacFn")
         _check(api["CVodeSetMaxStep"](mem, max_step), "CVodeSetMaxStep")
         watched = _Watched(api, mem, monitor, max_steps)
         cvode = _cvode_fn()
@@ -452,7 +442,7 @@ def integrate_cvode(
             t_stop, i1 = float(cuts[k]), int(ends[k])
             if k > 0:
                 for key, value in _read_stats(api, mem).items():
-                    totals[key] += value
+                    stats[key] += value
                 _check(api["CVodeReInit"](mem, t_start, y), "CVodeReInit")
             _check(api["CVodeSetStopTime"](mem, t_stop), "CVodeSetStopTime")
             i = i0
@@ -461,7 +451,7 @@ def integrate_cvode(
                 w0 = time.perf_counter()
                 done, ret = watched.drive(cvode, y, addr, times[i:j], out[i - 1 : j - 1], tret)
                 if ret < 0:
-                    return out[: i - 1 + done], ret, tret.value, _FLAGS.get(ret, f"CVODE flag {ret}")
+                    return out[: i - 1 + done], ret, tret.value, _FLAGS.get(ret, f"CVODE flag {ret}"), stats
                 i = j
                 if monitor is not None:
                     w = time.perf_counter() - w0
@@ -473,13 +463,13 @@ def integrate_cvode(
             if i1 == i0 or times[i1 - 1] < t_stop:  # reach the breakpoint itself
                 _, ret = watched.drive(cvode, y, addr, np.array([t_stop]), one, tret)
                 if ret < 0:
-                    return out[: i1 - 1], ret, tret.value, _FLAGS.get(ret, f"CVODE flag {ret}")
+                    return out[: i1 - 1], ret, tret.value, _FLAGS.get(ret, f"CVODE flag {ret}"), stats
                 if monitor is not None:
                     monitor(t_stop)
             i0, t_start = i1, t_stop
     finally:
-        for key, value in _read_stats(api, mem).items():
-            LAST_STATS[key] = totals[key] + value
+        for key, value in _read_stats(api, mem).items():  # the returned dict is this one
+            stats[key] += value
         pmem = ctypes.c_void_p(mem)
         api["CVodeFree"](ctypes.byref(pmem))
         api["SUNLinSolFree"](LS)
@@ -487,7 +477,7 @@ def integrate_cvode(
         api["N_VDestroy"](y)
         api["N_VDestroy"](av)
         api["SUNContext_Free"](ctypes.byref(ctx))
-    return out[: int(ends[-1]) - 1] if ends.size else out[:0], 0, 0.0, ""
+    return out[: int(ends[-1]) - 1] if ends.size else out[:0], 0, 0.0, "", stats
 
 
 _FLAGS = {

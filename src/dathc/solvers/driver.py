@@ -4,9 +4,10 @@ Long runs are bounded and observable: at most :data:`MAX_SAMPLES` output samples
 ``progress(t, t_end)`` callback and an optional wall-time budget (``max_wall_time``).
 
 Default method: SUNDIALS CVODE (variable-order BDF, dense Newton) called through its C interface
-(:mod:`dathc.solvers.cvode`) with the compiled right-hand side and Jacobian of :mod:`dathc.model.system`, so the
-integrator never calls back into Python. Fallback, and the method of the oil-volume audit:
-LSODA (ODEPACK, through ``scipy.integrate.solve_ivp``) with the same compiled functions.
+(:mod:`dathc.solvers.cvode`) with the compiled right-hand side and Jacobian the system brings
+(:meth:`System.compiled <dathc.solvers.base.System.compiled>`: :mod:`dathc.model.compiled`), so the
+integrator never calls back into Python; the solvers import no model module. Fallback, and the
+method of the oil-volume audit: LSODA (ODEPACK, through ``scipy.integrate.solve_ivp``) with the same compiled functions.
 See ``docs/solver.md`` for the measurements behind the choice.
 
 The integrators are backends (:class:`dathc.solvers.base.SolverBackend`), registered by name in
@@ -18,6 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import sys
 import time
 import warnings
 from collections.abc import Callable
@@ -28,11 +30,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dathc.errors import SimulationError
-from dathc.model.system import SystemParameters, initial_state, outputs, pack
 from dathc.solvers import cvode
 from dathc.solvers.backend_cvode import CVODE
 from dathc.solvers.backend_scipy import LSODA, RADAU
-from dathc.solvers.base import IntegrationFailure, Problem, SolverBackend
+from dathc.solvers.base import IntegrationFailure, Model, Problem, SolverBackend, System
 from dathc.solvers.tolerances import (  # declared where system files and help need no numba
     BYTES_PER_SAMPLE,
     DEFAULT_DT_OUT,
@@ -85,37 +86,27 @@ def _warn_fallback() -> None:
     )
 
 
-# Parameters whose value, far from the paper's rig, makes the system stiff: (component, field,
-# +1 when a larger value is stiffer, -1 when a smaller one is, SI unit).
-_STIFF: tuple[tuple[str, str, int, str], ...] = (
-    ("cylinder", "stop_stiffness", 1, "N/m"),
-    ("cylinder", "stop_damping", 1, "N s/m"),
-    ("cylinder", "delta_c", -1, "m"),
-    ("cylinder", "v_s", -1, "m/s"),
-    ("cylinder", "viscous_friction", 1, "N s/m"),
-    ("cylinder", "masses", -1, "kg"),
-    ("cylinder", "V_dead1", -1, "m^3"),
-    ("cylinder", "V_dead2", -1, "m^3"),
-    ("beam", "K_stop", 1, "N m/rad"),
-    ("beam", "c_stop", 1, "N m s/rad"),
-    ("beam", "delta_c", -1, "rad"),
-    ("fluid", "beta", 1, "Pa"),
-    ("fluid", "eps", -1, ""),
-    ("fluid", "dp_low", -1, "Pa"),
-    ("pump", "V_p", -1, "m^3"),
-    ("supply", "V_r", -1, "m^3"),
-    ("supply", "k_r3", 1, "m^3/(s Pa)"),
-    ("supply", "k_c4", 1, "m^3/(s Pa)"),
-    ("pdcv", "p_tr", -1, "Pa"),
-    ("pdcv", "tau", -1, "s"),
-    ("counterbalance", "p_tr", -1, "Pa"),
-    ("counterbalance", "tau_m", -1, "s"),
-    ("counterbalance", "V_line", -1, "m^3"),
-    ("counterbalance", "k_c", 1, "m^3/(s Pa)"),
-)
+def _stiff_hints(sp: System) -> list[tuple[str, str, int, str]]:
+    """``(component, field, sense, SI unit)`` of every parameter whose value, far from the paper's rig,
+    makes the system stiff: the fields declared ``stiff`` (+1 when a larger value is stiffer, -1 when a
+    smaller one is; :func:`dathc.model.components._param.param`) of every component in use (of the
+    load-holding kinds, the chosen one only). Read through the objects' field metadata, as the solvers
+    import no model module."""
+    kinds = getattr(sys.modules[type(sp).__module__], "KINDS", {})
+    chosen = getattr(sp, "holding", None)
+    hints = []
+    for comp in dataclasses.fields(sp):  # type: ignore[arg-type]
+        obj = getattr(sp, comp.name)
+        if not dataclasses.is_dataclass(obj) or (comp.name in kinds and comp.name != chosen):
+            continue
+        for f in dataclasses.fields(obj):
+            d = f.metadata.get("dathc")
+            if d is not None and d.stiff:
+                hints.append((comp.name, f.name, d.stiff, d.unit))
+    return hints
 
 
-def stiffness_suspects(sp: SystemParameters, factor: float = 10.0, most: int = 3) -> list[str]:
+def stiffness_suspects(sp: System, factor: float = 10.0, most: int = 3) -> list[str]:
     """The parameters that make this system much stiffer than the paper's rig, worst first.
 
     A parameter is named when it is at least ``factor`` times stiffer than the paper's default
@@ -124,7 +115,7 @@ def stiffness_suspects(sp: SystemParameters, factor: float = 10.0, most: int = 3
     ``"cylinder.K01 = 1e+15 N/m (paper's rig: 1e+09 N/m)"``.
     """
     found: list[tuple[float, str]] = []
-    for comp, name, sense, unit in _STIFF:
+    for comp, name, sense, unit in _stiff_hints(sp):
         obj = getattr(sp, comp)
         for key, value, default in _values_and_defaults(obj, name):
             if not (isinstance(default, float | int) and default > 0 and value > 0):
@@ -139,31 +130,34 @@ def stiffness_suspects(sp: SystemParameters, factor: float = 10.0, most: int = 3
 def _values_and_defaults(obj: object, name: str) -> list[tuple[str, float, float]]:
     """``(key, value, paper's value)`` of a field; a cylinder's stage tuple gives one entry per stage,
     named by the paper's two-stage key (``K01``) for two stages, ``stop_stiffness[2]`` otherwise."""
-    from dathc.model.components import cylinder as cyl
-
     value = getattr(obj, name)
     if not isinstance(value, tuple):
         default = next(f.default for f in dataclasses.fields(obj) if f.name == name)  # type: ignore[arg-type]
         return [(name, value, default)]  # type: ignore[list-item]
-    pair, paper = next((p, d) for n, p, d in cyl.TWO_STAGE_KEYS if n == name)
+    # the component's module declares the two-stage keys; reached through the object, as the solvers
+    # import no model module
+    two_stage_keys = sys.modules[type(obj).__module__].TWO_STAGE_KEYS
+    pair, paper = next((p, d) for n, p, d in two_stage_keys if n == name)
     n = len(value)
+    # n == 2: a two-stage file names these values by their paper keys (K01, K12), any other N by list index
     keys = list(pair) if n == 2 else [f"{name}[{k}]" for k in range(n)]
     defaults = list(paper) if n == 2 else [min(paper)] * n
     return list(zip(keys, value, defaults, strict=True))
 
 
-def _stiff_advice(sp: SystemParameters) -> str:
+def _stiff_advice(sp: System) -> str:
     suspects = stiffness_suspects(sp)
     if suspects:
         return "the system is very stiff: check " + ", ".join(suspects)
+    valve = getattr(sp, "holding", "counterbalance")
     return (
         "if the system is stiff, check the contact stiffnesses (cylinder.K01, cylinder.K12, beam.K_stop), "
-        "the orifice transition pressures (pdcv.p_tr, counterbalance.p_tr) and the small volumes "
-        "(pump.V_p, supply.V_r, counterbalance.V_line)"
+        f"the orifice transition pressures (pdcv.p_tr, {valve}.p_tr) and the small volumes "
+        f"(pump.V_p, supply.V_r, {valve}.V_line)"
     )
 
 
-def _failure_advice(sp: SystemParameters, rtol: float) -> str:
+def _failure_advice(sp: System, rtol: float) -> str:
     tighter = f"; or try a tighter rtol (down to {RTOL_MIN:g})" if rtol > RTOL_MIN * (1 + 1e-12) else ""
     return _stiff_advice(sp) + tighter
 
@@ -198,7 +192,7 @@ class _Monitor:
 
 
 def integrate(
-    sp: SystemParameters,
+    sp: System,
     *,
     rtol: float | None = None,
     dt_out: float = DEFAULT_DT_OUT,
@@ -214,8 +208,9 @@ def integrate(
 
     Parameters
     ----------
-    sp : SystemParameters
-        The system, SI.
+    sp : System
+        The system, SI (:class:`dathc.model.system.SystemParameters`): its :meth:`~dathc.solvers.base.System.compiled`
+        model is integrated.
     rtol : float, optional
         Relative tolerance in [:data:`RTOL_MIN`, :data:`RTOL_MAX`] (default :data:`DEFAULT_RTOL`).
     dt_out : float
@@ -267,7 +262,8 @@ def integrate(
         raise ValueError(f"dt_out = {dt_out:g} s must be positive and at most 0.01 s")
     if max_wall_time is not None and not (math.isfinite(max_wall_time) and max_wall_time > 0):
         raise ValueError(f"max_wall_time = {max_wall_time:g} s must be positive (or None for no limit)")
-    t_stop = sp.command.t_end if t_end is None else float(t_end)
+    model = sp.compiled()
+    t_stop = model.t_end if t_end is None else float(t_end)
     if not (math.isfinite(t_stop) and t_stop > 0):
         raise ValueError(f"t_end = {t_stop:g} s must be positive")
     n_samples = int(round(t_stop / dt_out)) + 1
@@ -288,7 +284,7 @@ def integrate(
         raise ValueError(f"method: the oil-volume audit runs with {' or '.join(audit_names)}, not {method}")
     if not chosen.available():
         raise SimulationError(f"method {method}: {chosen.unavailable_reason()}")
-    problem = make_problem(sp, rtol=rtol, t_stop=t_stop, n_samples=n_samples, max_step=max_step, audit=audit)
+    problem = model_problem(model, rtol=rtol, t_stop=t_stop, n_samples=n_samples, max_step=max_step, audit=audit)
     if progress is not None or max_wall_time is not None:  # the budget's clock starts with the integration
         problem = dataclasses.replace(problem, monitor=_Monitor(t_stop, progress, max_wall_time))
     try:
@@ -300,15 +296,14 @@ def integrate(
             + ("" if stiffness_suspects(sp) else "; or give it more time")
         ) from None
     except IntegrationFailure as exc:
-        lay = sp.layout
-        state = ", ".join(f"{n}={v:.4g}" for n, v in zip(lay.state_names, exc.y[: lay.n_states], strict=True))
+        names = model.state_names
+        state = ", ".join(f"{n}={v:.4g}" for n, v in zip(names, exc.y[: len(names)], strict=True))
         raise SimulationError(
             f"integrator failed at t = {exc.t:.4f} s ({exc.message}); state: {state}; {_failure_advice(sp, rtol)}"
         ) from None
-    p, tc, uc = problem.p, problem.tc, problem.uc
-    lay = sp.layout
-    D = outputs(t, np.ascontiguousarray(Y[:, : lay.n_states]), p, tc, uc)
-    assert D.shape[1] == lay.n_states + lay.n_outputs
+    ns = len(model.state_names)
+    D = model.outputs(t, np.ascontiguousarray(Y[:, :ns]), model.p, model.tc, model.uc)
+    assert D.shape[1] == ns + model.n_outputs
     if progress is not None:
         progress(t_stop, t_stop)
     if run_info is not None:
@@ -318,7 +313,7 @@ def integrate(
 
 
 def make_problem(
-    sp: SystemParameters,
+    sp: System,
     *,
     rtol: float,
     t_stop: float,
@@ -333,16 +328,38 @@ def make_problem(
     absolute tolerances ``rtol`` x the layout's scales (:mod:`dathc.model.layout`). Checks nothing
     (:func:`integrate` does):
     for running a backend directly, e.g. the benchmark's baseline at tolerances outside the converged range."""
-    p = pack(sp)
-    tc, uc = sp.command.arrays()
-    scale = np.asarray(sp.layout.scales)
+    return model_problem(
+        sp.compiled(),
+        rtol=rtol,
+        t_stop=t_stop,
+        n_samples=n_samples,
+        max_step=max_step,
+        audit=audit,
+        monitor=monitor,
+        own_jacobian=own_jacobian,
+    )
+
+
+def model_problem(
+    model: Model,
+    *,
+    rtol: float,
+    t_stop: float,
+    n_samples: int,
+    max_step: float = 0.5,
+    audit: bool = False,
+    monitor: Callable[[float], None] | None = None,
+    own_jacobian: bool = False,
+) -> Problem:
+    """:func:`make_problem` of a system already compiled: the problem carries the model's functions."""
+    scale = np.asarray(model.scale)
     t_all = np.linspace(0.0, t_stop, n_samples)
-    cuts, ends = _segments(t_all, sp.command.breakpoints(), t_stop)
+    cuts, ends = _segments(t_all, list(model.breakpoints), t_stop)
     return Problem(
-        p=p,
-        tc=tc,
-        uc=uc,
-        y0=initial_state(sp),
+        p=model.p,
+        tc=model.tc,
+        uc=model.uc,
+        y0=model.y0,
         t_all=t_all,
         cuts=cuts,
         ends=ends,
@@ -350,6 +367,13 @@ def make_problem(
         atol=rtol * scale,
         scale=scale,
         max_step=max_step,
+        rhs=model.rhs,
+        jacobian=model.jacobian,
+        c_rhs=model.c_rhs,
+        c_jac=model.c_jac,
+        c_data=model.c_data,
+        audit_rhs=model.audit_rhs,
+        audit_scales=tuple(model.audit_scales),
         audit=audit,
         monitor=monitor,
         own_jacobian=own_jacobian,

@@ -21,16 +21,16 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, NoReturn
 
-from dathc.children import kill_workers, pool_args, signals_held, worker_init
+from dathc.batch import executor as batch
+from dathc.batch.executor import WORKERS_PER_CORE as WORKERS_PER_CORE  # the worker limits, re-exported
+from dathc.batch.executor import check_workers
+from dathc.batch.executor import max_workers as max_workers
 from dathc.sweep.worker import BatchJob, run_batch
 
 ALLOWED_FAILURES = 3
 """Workers a Dask batch may lose (killed while running it) before it is given up (Dask's default)."""
 CONNECT_TIMEOUT = 20.0
 """Seconds to wait for a Dask scheduler to answer [s]."""
-WORKERS_PER_CORE = 4
-"""Local workers (``--jobs``, ``local:N``) allowed per core of this machine: at most
-``WORKERS_PER_CORE * os.cpu_count()`` (more only queue behind each other, each with its memory)."""
 _LOCAL = re.compile(r"^local:(\d+)$")
 
 OnRows = Callable[[list[dict[str, Any]]], None]
@@ -56,27 +56,6 @@ class Outcome:
         self.lost += [r.sample for r in job.runs]
         if why not in self.problems:
             self.problems.append(why)
-
-
-def max_workers() -> int:
-    """The most local workers this machine takes: :data:`WORKERS_PER_CORE` per core."""
-    return WORKERS_PER_CORE * max(1, os.cpu_count() or 1)
-
-
-def check_workers(n: int, option: str) -> int:
-    """A local worker count, checked: 1 to :func:`max_workers`.
-
-    Raises
-    ------
-    ValueError
-        One line naming ``option``, the range and the cores.
-    """
-    most, cores = max_workers(), max(1, os.cpu_count() or 1)
-    if not 1 <= n <= most:
-        raise ValueError(
-            f"{option}: {n} workers; give 1 to {most} ({WORKERS_PER_CORE} per core, this machine has {cores})"
-        )
-    return n
 
 
 def check_scheduler(text: str | None) -> str | None:
@@ -118,40 +97,21 @@ def workers_of(scheduler: str | None, jobs: int | None) -> int:
 
 
 def run_local(jobs: Sequence[BatchJob], workers: int, on_rows: OnRows, parent_fds: tuple[int, ...] = ()) -> Outcome:
-    """Run the batches over ``workers`` local processes (in this process for one worker); the workers
-    close their copies of ``parent_fds`` (:func:`worker_init`)."""
-    outcome = Outcome()
-    if workers <= 1:
-        for job in jobs:
-            on_rows(run_batch(job))
-        return outcome
-    import multiprocessing
-    from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+    """Run the batches over ``workers`` local processes (in this process for one worker) through the one
+    executor (:func:`dathc.batch.run_pool`); the workers close their copies of ``parent_fds``."""
     from concurrent.futures.process import BrokenProcessPool
 
-    # only a forked worker holds copies of the parent's descriptors under the same numbers
-    fds = parent_fds if multiprocessing.get_start_method() == "fork" else ()
-    ex = ProcessPoolExecutor(max_workers=workers, initializer=worker_init, initargs=pool_args(fds))
-    pending: dict[Future[list[dict[str, Any]]], BatchJob] = {}
-    try:
-        with signals_held():  # the workers are forked here; a Ctrl-C meanwhile is raised after
-            pending = {ex.submit(run_batch, job): job for job in jobs}
-        while pending:
-            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in finished:
-                job = pending.pop(fut)
-                try:
-                    rows = fut.result()
-                except BrokenProcessPool:
-                    outcome.give_up(job, "a worker process died (killed, or out of memory?)")
-                    continue
-                on_rows(rows)
-    except BaseException:  # Ctrl-C, SIGTERM, or on_rows failed: the workers stop now
-        kill_workers(ex)
-        raise
-    finally:
-        with signals_held():  # a second Ctrl-C must not break the shutdown into a traceback
-            ex.shutdown(wait=True, cancel_futures=True)
+    outcome = Outcome()
+
+    def done(i: int, get: batch.Getter) -> None:
+        try:
+            rows = get()
+        except BrokenProcessPool:
+            outcome.give_up(jobs[i], "a worker process died (killed, or out of memory?)")
+            return
+        on_rows(rows)
+
+    batch.run_pool(run_batch, [(job,) for job in jobs], workers, done, parent_fds=parent_fds)
     return outcome
 
 

@@ -6,9 +6,11 @@ A factor is named by a key of the system file, ``"beam.G"`` or ``"counterbalance
 every stage takes the value) or one element (``"cylinder.diameters[1]"``). For a two-stage base the
 paper's keys and the list elements are the same values (``cylinder.d2`` is ``cylinder.diameters[1]``).
 
-Values are put into the base system file's dictionary as text in the key's display unit that reads
-back to the identical SI number (:func:`dathc.units.format_value`), so every run is read by the one
-input rule and checked as a system file is (range, nesting, walls).
+A run's values [SI] are set on the base's values read once (:func:`apply_values`, no text in
+between) and the run is built by the system file's own rules (:func:`dathc.io.config.build_system`):
+each value's range, the diameters' nesting, the derived defaults, every component's
+``__post_init__`` and the walls, so it is checked as a system file is. :func:`apply` gives the
+same run as system-file text (a run as its file would say it; the tests check both routes agree).
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from dathc.errors import ConfigError
-from dathc.io.config import LoadedSystem
+from dathc.io.config import LoadedSystem, SystemValues
 from dathc.io.config_keys import SECTIONS, STAGE_LISTS
 from dathc.units import Spec, format_value, show
 
@@ -114,13 +116,23 @@ class Base:
     Attributes
     ----------
     raw : dict
-        The system file as parsed (TOML), the scenario's command included; every run starts from a copy.
+        The system file as parsed (TOML), the scenario's command included.
     loaded : LoadedSystem
         The base as read (SI), for the number of stages and the default list values.
+    values : SystemValues, optional
+        The base's values in SI (:func:`dathc.io.config.read_values`); every run starts from them
+        (:func:`apply_values`). Read from ``raw`` when not given.
     """
 
     raw: dict[str, Any]
     loaded: LoadedSystem
+    values: SystemValues | None = None
+
+    def system_values(self) -> SystemValues:
+        """The base's values in SI (:attr:`values`, or read from :attr:`raw`)."""
+        from dathc.io.config import read_values
+
+        return self.values if self.values is not None else read_values(self.raw)
 
     @property
     def n_stages(self) -> int:
@@ -225,10 +237,47 @@ def _put(data: dict[str, Any], base: Base, slot: tuple[str, int | str], text: st
         return
     name, i = first, second
     cyl = data.setdefault("cylinder", {})
-    if name not in cyl and base.n_stages == 2:
+    if name not in cyl and base.n_stages == 2:  # a two-stage file may spell the list by its paper keys
         cyl[STAGE_LISTS[name].two_stage[i]] = text
         return
     if name not in cyl:
         cyl[name] = _list_values(base, name)
     cyl[name] = list(cyl[name])
     cyl[name][i] = text
+
+
+def apply_values(base: Base, values: dict[Target, float]) -> SystemValues:
+    """The values of one run [SI]: the base's values with each factor's value set where :func:`apply`
+    would write it, its range checked by the key it lands on, as a system file's value is.
+
+    Raises
+    ------
+    ConfigError
+        A value outside its key's range (``beam.G: 1000 kN must lie in ...``).
+    """
+    from dataclasses import replace
+
+    from dathc.units import check_range
+
+    sv = base.system_values()
+    given = dict(sv.given)
+    lists = {k: list(v) for k, v in sv.lists.items()}
+    for target, value in values.items():
+        v = float(value)
+        for first, second in slots(target, base):
+            if isinstance(second, str):  # a scalar key
+                if first == "cylinder" and second in _MEMBER and _MEMBER[second][0] in lists:
+                    name, i = _MEMBER[second]
+                    lists[name][i] = check_range(v, STAGE_LISTS[name].spec, f"cylinder.{name}[{i}]")
+                else:
+                    given[f"{first}.{second}"] = check_range(v, SECTIONS[first][second], f"{first}.{second}")
+                continue
+            name, i = first, second
+            if name not in lists and base.n_stages == 2:  # the list spelt by its paper keys (two stages only)
+                key = STAGE_LISTS[name].two_stage[i]
+                given[f"cylinder.{key}"] = check_range(v, SECTIONS["cylinder"][key], f"cylinder.{key}")
+                continue
+            if name not in lists:
+                lists[name] = [float(x) for x in getattr(base.loaded.system.cylinder, name)]
+            lists[name][i] = check_range(v, STAGE_LISTS[name].spec, f"cylinder.{name}[{i}]")
+    return replace(sv, given=given, lists={k: tuple(v) for k, v in lists.items()})

@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from dathc.errors import ConfigError
-from dathc.io.config import system_file_from_dict
+from dathc.io.config import build_system, read_values
 from dathc.io.config_keys import SOLVER
 from dathc.io.tomlfile import quote_key, read_toml
 from dathc.sweep.factors import MAX_LEVELS, Factor, read_factor
@@ -194,10 +194,11 @@ def _base_of(raw: dict[str, Any], data: dict[str, Any], where: str) -> Base:
     """The base from a parsed system file with the sweep's scenario put in, checked once."""
     raw = _scenario(data.get("scenario"), raw)
     try:
-        loaded = system_file_from_dict(raw)
+        values = read_values(raw)
+        loaded = build_system(values)
     except ConfigError as exc:
         raise ConfigError(f"{where}: {exc}") from None
-    return Base(raw, loaded)
+    return Base(raw, loaded, values)
 
 
 def _scenario(table: Any, raw: dict[str, Any]) -> dict[str, Any]:

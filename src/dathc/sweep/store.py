@@ -45,6 +45,13 @@ _TEMP = re.compile(r"^\..+\.tmp-[0-9a-f]{8}$")
 _DEFAULTS = {"keep": "none"}
 """Settings a resolved sweep leaves out at their default (a store written before they existed)."""
 _SERIES = re.compile(r"^\d{1,12}\.parquet$")
+STORE_FORMAT = 2
+"""The layout of a store's rows, in its marker as ``format``: 2, the run summary's stage-k columns
+(:data:`dathc.sweep.worker.SUMMARY_COLUMNS`); 1 (a marker without ``format``), before them. Every
+reader reads both (:data:`OLD_COLUMNS`), part by part, so a store of format 1 resumed by this
+dathc (its new parts of format 2) reads as one table."""
+OLD_COLUMNS = {"stage1_reversal": "stage_reversal"}
+"""Columns of a format-1 part under their current names: old name -> name."""
 
 
 def _own(name: str) -> bool:
@@ -281,7 +288,13 @@ def open_store(
             target.mkdir()
             created.append(target)
         if not resumed:
-            body = {"kind": KIND, "version": __version__, "id": secrets.token_hex(8), "settings": settings}
+            body = {
+                "kind": KIND,
+                "version": __version__,
+                "format": STORE_FORMAT,
+                "id": secrets.token_hex(8),
+                "settings": settings,
+            }
             try:
                 write_new(target / MARKER, json.dumps(body, indent=2) + "\n")
             except FileExistsError:
@@ -335,6 +348,29 @@ def _read_columns(part: Path, columns: list[str] | None) -> Any:
     except (OSError, ValueError, KeyError) as exc:
         first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise OutputError(f"{part}: an unreadable part of the store ({first}); move it away and run again") from None
+
+
+def current_columns(table: Any) -> Any:
+    """A part's table with the current column names and order (a part of format 1 or 2).
+
+    The old names of :data:`OLD_COLUMNS` are renamed, the summary columns
+    (:data:`dathc.sweep.worker.SUMMARY_COLUMNS`) put in their current order after the others, and
+    one a part lacks is added as nulls of its type.
+    """
+    import pyarrow as pa
+
+    from dathc.sweep.worker import SUMMARY_COLUMNS, arrow_type
+
+    names = [OLD_COLUMNS.get(n, n) for n in table.column_names]
+    if names != table.column_names:
+        table = table.rename_columns(names)
+    summary = [c for c, _, _ in SUMMARY_COLUMNS]
+    if names[-len(summary) :] == summary:
+        return table
+    for c, t, _ in SUMMARY_COLUMNS:
+        if c not in names:
+            table = table.append_column(pa.field(c, arrow_type(t)), pa.nulls(table.num_rows, arrow_type(t)))
+    return table.select([n for n in names if n not in summary] + summary)
 
 
 def index_parts(
@@ -465,7 +501,7 @@ def read_results(
         notes += found
     tables: list[Any] = []
     for part in part_files(path / RESULTS):
-        table = _read_columns(part, None)
+        table = current_columns(_read_columns(part, None))
         if part in repeated:
             drop = pa.array(sorted(repeated[part]), type=table.schema.field("sample").type)
             table = table.filter(pc.invert(pc.is_in(table.column("sample"), value_set=drop)))

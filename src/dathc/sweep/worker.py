@@ -1,38 +1,26 @@
-"""One batch of runs on a worker (a local process or a Dask worker): read, simulate, summarise.
+"""One batch of runs on a worker (a local process or a Dask worker): build, simulate, summarise.
 
-Each run's system file is the base with the run's values put in, read by the system file's own
-rules: a design the rules refuse (nesting, a wall, a range) is a ``rejected`` row with the reason,
-a run the solver cannot finish is ``failed``; nothing is dropped. A row holds only SI numbers,
-booleans and text (:data:`SUMMARY_COLUMNS`), so it is cheap to send back.
+Each run's system is the base with the run's values [SI] set on it (no text in between), built by
+the system file's own rules (:func:`dathc.sweep.keys.apply_values`): a design the rules refuse
+(nesting, a wall, a range) is a ``rejected`` row with the reason, a run the solver cannot finish is
+``failed``; nothing is dropped. A row holds only SI numbers, booleans and text
+(:data:`SUMMARY_COLUMNS`), so it is cheap to send back.
 """
 
 from __future__ import annotations
 
 import math
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from dathc.sweep.keys import Base, Target, apply
+from dathc.simulation.summary import STORE_COLUMNS, RunSummary
+from dathc.sweep.keys import Base, Target, apply_values
 from dathc.sweep.plan import Run
 
 SUMMARY_COLUMNS: tuple[tuple[str, str, str], ...] = (
-    ("erected", "bool", "the beam reached the upright stop"),
-    ("overspeed_descent", "bool", "the detector's verdict (stage reversal or flow excess)"),
-    ("reversal_stage", "int64", "the stage that moved against the retract command (1..N), null if none"),
-    ("stage1_reversal", "bool", "stage 1 moved outward during the retraction"),
-    ("flow_excess", "bool", "the retraction ran faster than the metered flow allows"),
-    ("peak_retraction_speed", "float64", "peak retraction speed [m/s]"),
-    ("steady_retraction_speed", "float64", "steady retraction speed [m/s]"),
-    ("onset_time", "float64", "onset of the overspeed descent [s], null if none"),
-    ("reversal_distance", "float64", "largest distance a stage moved against the command [m]"),
-    ("max_angle", "float64", "largest beam angle [rad]"),
-    ("peak_p1", "float64", "peak cap-side pressure p1 [Pa]"),
-    ("peak_p2", "float64", "peak rod-side pressure p2 [Pa]"),
-    ("peak_p_supply", "float64", "peak supply pressure [Pa]"),
-    ("lambda", "float64", "structural parameter of Eq. 9 (two stages), null otherwise"),
-    ("meets_condition", "bool", "meets lambda < -1 (two stages) or the generalised condition (N stages)"),
-    ("plausible", "bool", "the run's self-check found nothing implausible"),
+    *STORE_COLUMNS,
     (
         "envelope_margin",
         "float64",
@@ -40,7 +28,9 @@ SUMMARY_COLUMNS: tuple[tuple[str, str, str], ...] = (
     ),
     ("wall_time", "float64", "wall time of the run on its worker [s]"),
 )
-"""The summary columns of a store row: name, Arrow type, meaning (units SI)."""
+"""The summary columns of a store row: name, Arrow type, meaning (units SI). Generated: the run
+summary's (:data:`dathc.simulation.summary.STORE_COLUMNS`, from the fields of
+:class:`~dathc.simulation.summary.RunSummary`), then the two the worker adds."""
 
 
 @dataclass(frozen=True)
@@ -106,14 +96,14 @@ def _first_line(exc: BaseException) -> str:
 
 def _one(job: BatchJob, run: Run) -> dict[str, Any]:
     from dathc.errors import ConfigError
-    from dathc.io.config import system_file_from_dict
+    from dathc.io.config import build_system
     from dathc.simulation.run import simulate
 
     values = dict(zip(job.targets, run.values, strict=True))
     if any(not math.isfinite(v) for v in run.values):
         return _row(run, job, "rejected", "a factor's value is not finite")
     try:
-        loaded = system_file_from_dict(apply(job.base, values))
+        loaded = build_system(apply_values(job.base, values))
     except (ConfigError, ValueError) as exc:
         return _row(run, job, "rejected", _first_line(exc))
     margin = _envelope_margin(loaded.system)
@@ -145,37 +135,12 @@ def _envelope_margin(system: Any) -> float | None:
     return None if math.isnan(m) else m
 
 
-def summary_fields(summary: dict[str, Any]) -> dict[str, Any]:
-    """The store's summary columns from a run's summary (:func:`dathc.simulation.run.simulate`)."""
-    from dathc.model.constraint import meets_constraint
-
-    peaks = summary.get("peak_pressures") or {}
-    lam = summary.get("lambda")
-    meets = meets_constraint(lam) if lam is not None else summary.get("meets_condition")
-    distances = summary.get("reversal_distances") or [summary.get("stage1_reversal_distance") or 0.0]
-    stage = summary.get("reversal_stage")
-    return {
-        "erected": bool(summary.get("erected")),
-        "overspeed_descent": bool(summary.get("overspeed_descent")),
-        "reversal_stage": None if stage is None else int(stage),
-        "stage1_reversal": bool(summary.get("stage1_reversal")),
-        "flow_excess": bool(summary.get("flow_excess")),
-        "peak_retraction_speed": _num(summary.get("peak_retraction_speed")),
-        "steady_retraction_speed": _num(summary.get("steady_retraction_speed")),
-        "onset_time": _num(summary.get("onset_time")),
-        "reversal_distance": max(float(d) for d in distances),
-        "max_angle": math.radians(float(summary["max_angle_deg"])) if "max_angle_deg" in summary else None,
-        "peak_p1": _num(peaks.get("p1")),
-        "peak_p2": _num(peaks.get("p2")),
-        "peak_p_supply": _num(peaks.get("p_supply")),
-        "lambda": _num(lam),
-        "meets_condition": None if meets is None else bool(meets),
-        "plausible": bool(summary.get("plausible", True)),
-    }
-
-
-def _num(v: Any) -> float | None:
-    return None if v is None else float(v)
+def summary_fields(summary: Mapping[str, Any]) -> dict[str, Any]:
+    """The store's summary columns from a run's summary (:meth:`dathc.simulation.summary.RunSummary.store_row`;
+    a summary's JSON form is read as one)."""
+    if not isinstance(summary, RunSummary):
+        summary = RunSummary.from_dict(summary)
+    return summary.store_row()
 
 
 def results_schema(keys: tuple[str, ...]) -> Any:
@@ -183,9 +148,15 @@ def results_schema(keys: tuple[str, ...]) -> Any:
     ``reason`` and :data:`SUMMARY_COLUMNS` (the same for every part, so the dataset reads as one table)."""
     import pyarrow as pa
 
-    types = {"bool": pa.bool_(), "int64": pa.int64(), "float64": pa.float64()}
     fields = [pa.field("sample", pa.int64(), nullable=False), pa.field("run_id", pa.string(), nullable=False)]
     fields += [pa.field(k, pa.float64()) for k in keys]
     fields += [pa.field("status", pa.string(), nullable=False), pa.field("reason", pa.string())]
-    fields += [pa.field(name, types[t]) for name, t, _ in SUMMARY_COLUMNS]
+    fields += [pa.field(name, arrow_type(t)) for name, t, _ in SUMMARY_COLUMNS]
     return pa.schema(fields)
+
+
+def arrow_type(name: str) -> Any:
+    """The Arrow type of a column's type name in :data:`SUMMARY_COLUMNS` (``bool``, ``int64``, ...)."""
+    import pyarrow as pa
+
+    return {"bool": pa.bool_(), "int64": pa.int64(), "float64": pa.float64(), "string": pa.string()}[name]

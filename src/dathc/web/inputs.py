@@ -170,9 +170,7 @@ def paper_rig(diameters: tuple[float, ...], load: str) -> Rig:
         A load not in Table 4 (field ``load``), a three-stage rig under another load than F1, a
         cylinder of four or more stages (no rig of the paper has one: give a system file).
     """
-    from dathc.model.components.beam import BeamParameters
-    from dathc.model.components.cylinder import CylinderParameters
-    from dathc.model.tables import load_geometry
+    from dathc.model import rigs
 
     try:
         name = canonical_load(load)
@@ -180,10 +178,8 @@ def paper_rig(diameters: tuple[float, ...], load: str) -> Rig:
         raise InputError("load", str(exc)) from None
     n = len(diameters) // 2
     try:
-        if n == 2:
-            sp = SystemParameters(
-                cylinder=CylinderParameters.two_stage(*diameters), beam=BeamParameters(**load_geometry(name))
-            )
+        if n == 2:  # the paper's rig (Tables 1-4) exists for two stages; other N take the three-stage rig's
+            sp = rigs.paper_rig((diameters[0], diameters[1], diameters[2], diameters[3]), name)
             case = _case_of(diameters)
             origin: dict[str, Any] = {"case": case, "load": name} if case else {"load": name}
             what = f"Table 3 case {case}" if case else "this cylinder"
@@ -195,9 +191,7 @@ def paper_rig(diameters: tuple[float, ...], load: str) -> Rig:
                     f"load: the three-stage rig carries load {THREE_STAGE.load} only (its barrel hinge is moved "
                     f"for that beam); choose {THREE_STAGE.load}, or give a system file for another beam",
                 )
-            from dathc.paper import three_stage_system
-
-            sp = three_stage_system(diameters)
+            sp = rigs.three_stage_rig(diameters)
             return Rig(sp, SolverSettings(), {"load": name}, "the three-stage rig, load F1")
     except DesignError as exc:
         raise InputError("diameters", str(exc)) from None

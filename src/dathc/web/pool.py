@@ -17,6 +17,11 @@ results kept (an estimate for the jobs not finished yet) stays within
 :data:`~dathc.web.limits.RESULTS_BYTES`: when no kept job may go yet, new work gets 503.
 
 Progress comes back from the workers through a multiprocessing queue, read by one thread.
+
+This is the one pool of dathc apart from the batch engine (:mod:`dathc.batch`): a batch runs a
+known list of tasks to its end, whereas this pool lives as long as the server, serves requests one
+at a time as they come, supervises each worker (a hung or dead one is replaced, its task alone
+fails) and bounds its queue.
 """
 
 from __future__ import annotations

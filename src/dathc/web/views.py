@@ -1,8 +1,9 @@
 """What the API answers, as JSON-ready dictionaries (SI units; the page converts to mm, cm^2, kN, deg).
 
-No physics: the check is :func:`dathc.model.constraint.check` (two stages: lambda, S1-S4, the
-reason ``dathc check`` prints) and :func:`dathc.model.nstage.check_stages` (the terms of every
-neighbouring pair, for any N); the load is :func:`dathc.model.components.beam.load_force`.
+No physics: the check is :func:`dathc.model.nstage.check_stages` (the terms of every neighbouring
+pair, for any N), with its paper's view for two stages (:attr:`~dathc.model.nstage.NStageResult.paper`:
+lambda, S1-S4 and the reason ``dathc check`` prints); the load is
+:func:`dathc.model.components.beam.load_force`.
 """
 
 from __future__ import annotations
@@ -13,7 +14,6 @@ from typing import Any
 import numpy as np
 
 from dathc.model.components.beam import BeamParameters, load_force
-from dathc.model.constraint import check
 from dathc.model.nstage import check_stages, diameter_names
 from dathc.model.system import SystemParameters
 from dathc.model.tables import cases
@@ -24,7 +24,7 @@ def verdict_text(stages: int, meets: bool) -> str:
     """The verdict line of ``dathc check``: ``MEETS the constraint lambda < -1 (Eq. 8)``, or the
     N-stage form ``VIOLATES the 3-stage constraint C1 < C2 < C3 (...)``."""
     word = "MEETS" if meets else "VIOLATES"
-    if stages == 2:
+    if stages == 2:  # the paper's words for its two stages, as `dathc check` prints them
         return f"{word} the constraint lambda < -1 (Eq. 8)"
     chain = " < ".join(f"C{k}" for k in range(1, stages + 1))
     return f"{word} the {stages}-stage constraint {chain} (lambda_k,k+1 < -1 for every term; docs/constraint.md)"
@@ -56,18 +56,15 @@ def check_payload(diameters: Sequence[float]) -> dict[str, Any]:
         "terms": [{"label": t.label, **t.to_dict()} for t in nres.terms],
         "units": {"diameters": "m", "bores, annuli, areas, margins": "m^2", "lambda": "1"},
     }
-    if n == 2:
-        r = check(*nres.diameters)
+    if n == 2:  # the paper's lambda (Eq. 9) and S1-S4 exist only for two stages: its view of the same result
+        r = nres.paper
         a = r.areas
         out.update(
             {
                 "lambda": r.lam,
                 "areas": {"S1": a.S1, "S2": a.S2, "S3": a.S3, "S4": a.S4},
                 "annulus_margin": r.annulus_margin,
-                "meets_constraint": r.meets_constraint,
-                "verdict": verdict_text(2, r.meets_constraint),
                 "reason": r.reason,
-                "warnings": list(r.warnings),
             }
         )
     return out
@@ -77,7 +74,7 @@ def cases_payload() -> list[dict[str, Any]]:
     """Table 3's twelve designs: ``case``, ``diameters`` [m], ``lambda``, ``lambda_printed``, ``meets_constraint``."""
     out = []
     for n, c in cases().items():
-        r = check(c.d1, c.d2, c.d3, c.d4)
+        r = check_stages((c.d1, c.d2, c.d3, c.d4)).paper
         out.append(
             {
                 "case": n,

@@ -145,8 +145,6 @@ def run_simulation(
         progress=progress,
         max_wall_time=max_wall_time,
     )
-    if origin:
-        res.summary = {**origin, **res.summary}
     answer = _answer(res, system, points)
     stored = {
         "data": {c["name"]: np.asarray(res.data[c["name"]], dtype=float) for c in answer["columns"]},

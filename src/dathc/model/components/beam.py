@@ -21,53 +21,82 @@ from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from dathc.errors import DesignError
+from dathc.model.components._param import documented, param
+from dathc.model.components._ranges import COORD
 
 STANDARD_GRAVITY = 9.80665
 """g [m/s^2] (CGPM 1901), used to turn the weight G into a mass."""
 
 
+@documented
 @dataclass(frozen=True)
 class BeamParameters:
-    """Erecting beam and load.
+    """Erecting beam and load; every field declared once (:func:`param`)."""
 
-    Attributes
-    ----------
-    x_o1, y_o1 : float
-        Barrel-end hinge o1 [m]. Table 2 / Table 4.
-    x_o2, y_o2 : float
-        Rod-end hinge o2 with the beam horizontal [m]. Table 2 / Table 4.
-    x_g, y_g : float
-        Centre of gravity og of beam plus load, beam horizontal [m]. Table 2 / Table 4.
-    G : float
-        Weight of beam plus load [N]. Table 2 / Table 4.
-    J : float or None
-        Moment of inertia about o [kg m^2]. Assumed (None): beam plus load taken as a
-        uniform slender beam hinged at o with its centre of gravity at mid-length,
-        ``J = (4/3) (G/g) l_g^2`` (see :func:`moment_of_inertia`).
-    phi_max : float
-        Upright stop [rad]. Assumed: pi/2, the erecting beam is stopped vertical.
-    K_stop : float
-        Stiffness of the support at 0 and the upright stop [N m/rad]. Assumed: 1e9, a steel
-        stop that deflects ~0.1 mrad under the beam's moment.
-    c_stop : float
-        Damping of the stops [N m s/rad]. Assumed: 2e7, near-critical for J ~ 1e5 kg m^2.
-    delta_c : float
-        Penetration over which the stop damping builds up [rad]. Assumed: 1e-4, so the stop
-        moment is continuous (as the cylinder's end stops).
-    """
-
-    x_o1: float
-    y_o1: float
-    x_o2: float
-    y_o2: float
-    x_g: float
-    y_g: float
-    G: float
-    J: float | None = None
-    phi_max: float = math.pi / 2
-    K_stop: float = 1e9
-    c_stop: float = 2e7
-    delta_c: float = 1e-4
+    x_o1: float = param(
+        unit="m", display="mm", low=COORD[0], high=COORD[1],
+        meaning="barrel-end hinge o1, x", source="Table 2 / Table 4",
+        doc="Barrel-end hinge o1, x [m]. Table 2 / Table 4.",
+    )  # fmt: skip
+    y_o1: float = param(
+        unit="m", display="mm", low=COORD[0], high=COORD[1], packed=True,
+        meaning="barrel-end hinge o1, y", source="Table 2 / Table 4",
+        doc="Barrel-end hinge o1, y [m]. Table 2 / Table 4.",
+    )  # fmt: skip
+    x_o2: float = param(
+        unit="m", display="mm", low=COORD[0], high=COORD[1],
+        meaning="rod-end hinge o2 with the beam horizontal, x", source="Table 2 / Table 4",
+        doc="Rod-end hinge o2 with the beam horizontal, x [m]. Table 2 / Table 4.",
+    )  # fmt: skip
+    y_o2: float = param(
+        unit="m", display="mm", low=COORD[0], high=COORD[1],
+        meaning="rod-end hinge o2 with the beam horizontal, y", source="Table 2 / Table 4",
+        doc="Rod-end hinge o2 with the beam horizontal, y [m]. Table 2 / Table 4.",
+    )  # fmt: skip
+    x_g: float = param(
+        unit="m", display="mm", low=COORD[0], high=COORD[1],
+        meaning="centre of gravity of beam plus load, x", source="Table 2 / Table 4",
+        doc="Centre of gravity og of beam plus load, beam horizontal, x [m]. Table 2 / Table 4.",
+    )  # fmt: skip
+    y_g: float = param(
+        unit="m", display="mm", low=COORD[0], high=COORD[1],
+        meaning="centre of gravity of beam plus load, y", source="Table 2 / Table 4",
+        doc="Centre of gravity og of beam plus load, beam horizontal, y [m]. Table 2 / Table 4.",
+    )  # fmt: skip
+    G: float = param(
+        unit="N", display="kN", low=0.0, high=1e9, bounds="(]", packed=True,
+        meaning="weight of beam plus load", source="Table 2 / Table 4",
+        doc="Weight of beam plus load [N]. Table 2 / Table 4.",
+    )  # fmt: skip
+    J: float | None = param(
+        None, unit="kg*m^2", display="kg*m^2", low=0.0, high=1e11, bounds="(]",
+        meaning="moment of inertia about o", source="leave out for the assumed slender beam (4/3) (G/g) l_g^2",
+        doc="Moment of inertia about o [kg m^2]. Assumed (None): beam plus load taken as a uniform slender beam "
+        "hinged at o with its centre of gravity at mid-length, ``J = (4/3) (G/g) l_g^2`` (see "
+        ":func:`moment_of_inertia`).",
+    )  # fmt: skip
+    phi_max: float = param(
+        math.pi / 2, unit="rad", display="deg", low=0.0, high=math.pi, bounds="()", packed=True,
+        meaning="upright stop", source="assumed: vertical",
+        doc="Upright stop [rad]. Assumed: pi/2, the erecting beam is stopped vertical.",
+    )  # fmt: skip
+    K_stop: float = param(
+        1e9, unit="N*m/rad", display="N*m/rad", low=0.0, high=1e14, bounds="(]", packed=True, stiff=1,
+        meaning="stop stiffness", source="assumed",
+        doc="Stiffness of the support at 0 and the upright stop [N m/rad]. Assumed: 1e9, a steel stop that "
+        "deflects ~0.1 mrad under the beam's moment.",
+    )  # fmt: skip
+    c_stop: float = param(
+        2e7, unit="N*m*s/rad", display="N*m*s/rad", low=0.0, high=1e12, bounds="(]", packed=True, stiff=1,
+        meaning="stop damping", source="assumed",
+        doc="Damping of the stops [N m s/rad]. Assumed: 2e7, near-critical for J ~ 1e5 kg m^2.",
+    )  # fmt: skip
+    delta_c: float = param(
+        1e-4, unit="rad", display="rad", low=0.0, high=0.1, bounds="(]", packed=True, stiff=-1,
+        meaning="penetration over which the stop damping builds up", source="assumed",
+        doc="Penetration over which the stop damping builds up [rad]. Assumed: 1e-4, so the stop moment is "
+        "continuous (as the cylinder's end stops).",
+    )  # fmt: skip
 
     def __post_init__(self) -> None:
         for name in ("x_o1", "y_o1", "x_o2", "y_o2", "x_g", "y_g", "G", "phi_max", "K_stop", "c_stop", "delta_c"):

@@ -20,61 +20,81 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
+from dathc.model.components._param import documented, param
+from dathc.model.components._ranges import GRADIENT, RATED_FLOW, RATING_DP, SETTING, TRANSITION, VOLUME, MPa
 from dathc.model.components._validate import require_positive
+from dathc.model.components._valve_block import slots
 from dathc.model.components.orifice import coefficient_from_rating, flow
 
 _LPM = 1e-3 / 60.0
 
 
+@documented
 @dataclass(frozen=True)
 class CounterbalanceParameters:
-    """One counterbalance valve (both valves of the rig are alike).
+    """One counterbalance valve (both valves of the rig are alike); every field declared once (:func:`param`)."""
 
-    Attributes
-    ----------
-    p_mk : float
-        Main-stage setting p_mk [Pa]. Table 1: 21 MPa.
-    dp_open : float
-        ``p_mmax - p_mk`` of Eq. 18 [Pa]. From Table 1: the pilot pressure must rise 0.7 MPa above
-        cracking for maximum opening; it enters Eq. 18 multiplied by the pilot ratio, so
-        ``p_mmax - p_mk = kappa * 0.7 MPa = 2.1 MPa``; in a system file this default follows
-        ``kappa`` unless given.
-    kappa : float
-        Pilot ratio [-]. Table 1: 3.
-    q_main : float
-        Main-stage flow at maximum opening [m^3/s]. Table 1: 60 L/min.
-    dp_main : float
-        Pressure drop at which ``q_main`` holds [Pa]. Assumed: 1 MPa; the paper gives no rating.
-    p_ck : float
-        Check-stage cracking pressure [Pa]. Table 1: 0.17 MPa.
-    k_c : float
-        Check-stage flow-pressure gradient [m^3/(s Pa)]. Table 1: 450 L/(min MPa).
-    tau_m : float
-        Time constant of the main-stage opening [s]. Assumed: 1.0, a damped pilot (damping orifice
-        in the pilot line) as fitted to counterbalance valves for heavy inertial loads. With 0.1 s
-        the paper's rig (case 8, load F1) extended with its speed oscillating +-18 mm/s about
-        29 mm/s; with 0.5 s a 3.8 Hz oscillation still grew near the end of stage 1's stroke; 1.0 s
-        is the smallest value tried that keeps the rig steady and the solution converged. One value
-        for every case.
-    V_line : float
-        Volume between PDCV port and valve, V_cv (Eq. 20) [m^3]. Assumed: 1.0e-3 (a few metres
-        of 20 mm hose).
-    p_tr : float
-        Transition pressure of the regularised main-stage orifice [Pa]. Assumed: 0.05e6.
-    """
-
-    p_mk: float = 21e6
-    dp_open: float = 3.0 * 0.7e6
-    kappa: float = 3.0
-    q_main: float = 60.0 * _LPM
-    dp_main: float = 1.0e6
-    p_ck: float = 0.17e6
-    k_c: float = 450.0 * _LPM / 1e6
-    tau_m: float = 1.0
-    V_line: float = 1.0e-3
-    p_tr: float = 0.05e6
+    p_mk: float = param(
+        21e6, unit="Pa", display="MPa", low=SETTING[0], high=SETTING[1], packed=True,
+        meaning="main-stage setting p_mk", source="Table 1",
+        doc="Main-stage setting p_mk [Pa]. Table 1: 21 MPa.",
+    )  # fmt: skip
+    dp_open: float = param(
+        3.0 * 0.7e6, unit="Pa", display="MPa", low=0.0, high=100 * MPa, bounds="(]", packed=True,
+        meaning="p_mmax - p_mk of Eq. 18: kappa x 0.7 MPa", source="Table 1",
+        doc="``p_mmax - p_mk`` of Eq. 18 [Pa]. From Table 1: the pilot pressure must rise 0.7 MPa above cracking "
+        "for maximum opening; it enters Eq. 18 multiplied by the pilot ratio, so ``p_mmax - p_mk = kappa * 0.7 MPa "
+        "= 2.1 MPa``; in a system file this default follows ``kappa`` unless given.",
+    )  # fmt: skip
+    kappa: float = param(
+        3.0, unit="", display="", low=0.0, high=100.0, bounds="(]", packed=True,
+        meaning="pilot ratio [-]", source="Table 1",
+        doc="Pilot ratio [-]. Table 1: 3.",
+    )  # fmt: skip
+    q_main: float = param(
+        60.0 * _LPM, unit="m^3/s", display="L/min", low=RATED_FLOW[0], high=RATED_FLOW[1],
+        meaning="main-stage flow at maximum opening", source="Table 1",
+        doc="Main-stage flow at maximum opening [m^3/s]. Table 1: 60 L/min.",
+    )  # fmt: skip
+    dp_main: float = param(
+        1.0e6, unit="Pa", display="MPa", low=RATING_DP[0], high=RATING_DP[1],
+        meaning="pressure drop at which q_main holds", source="assumed",
+        doc="Pressure drop at which ``q_main`` holds [Pa]. Assumed: 1 MPa; the paper gives no rating.",
+    )  # fmt: skip
+    p_ck: float = param(
+        0.17e6, unit="Pa", display="MPa", low=0.0, high=10 * MPa, bounds="(]", packed=True,
+        meaning="check-stage cracking pressure", source="Table 1",
+        doc="Check-stage cracking pressure [Pa]. Table 1: 0.17 MPa.",
+    )  # fmt: skip
+    k_c: float = param(
+        450.0 * _LPM / 1e6, unit="m^3/s/Pa", display="L/min/MPa", low=GRADIENT[0], high=GRADIENT[1], bounds="(]",
+        packed=True, stiff=1,
+        meaning="check-stage flow-pressure gradient", source="Table 1",
+        doc="Check-stage flow-pressure gradient [m^3/(s Pa)]. Table 1: 450 L/(min MPa).",
+    )  # fmt: skip
+    tau_m: float = param(
+        1.0, unit="s", display="s", low=1e-4, high=100.0, packed=True, stiff=-1,
+        meaning="time constant of the main-stage opening", source="assumed",
+        doc="Time constant of the main-stage opening [s]. Assumed: 1.0, a damped pilot (damping orifice in the "
+        "pilot line) as fitted to counterbalance valves for heavy inertial loads. With 0.1 s the paper's rig "
+        "(case 8, load F1) extended with its speed oscillating +-18 mm/s about 29 mm/s; with 0.5 s a 3.8 Hz "
+        "oscillation still grew near the end of stage 1's stroke; 1.0 s is the smallest value tried that keeps "
+        "the rig steady and the solution converged. One value for every case.",
+    )  # fmt: skip
+    V_line: float = param(
+        1.0e-3, unit="m^3", display="L", low=VOLUME[0], high=VOLUME[1], packed=True, stiff=-1,
+        meaning="volume between PDCV port and valve V_cv", source="assumed",
+        doc="Volume between PDCV port and valve, V_cv (Eq. 20) [m^3]. Assumed: 1.0e-3 (a few metres of 20 mm hose).",
+    )  # fmt: skip
+    p_tr: float = param(
+        0.05e6, unit="Pa", display="MPa", low=TRANSITION[0], high=TRANSITION[1], bounds="(]", packed=True, stiff=-1,
+        meaning="transition pressure of the regularised orifice", source="assumed",
+        doc="Transition pressure of the regularised main-stage orifice [Pa]. Assumed: 0.05e6.",
+    )  # fmt: skip
 
     def __post_init__(self) -> None:
         require_positive(self, "counterbalance")
@@ -112,3 +132,21 @@ def valve_flow(chi: float, p_v: float, p_c: float, K_m: float, p_tr: float, p_ck
     dp = p_v - p_c - p_ck
     q_c = k_c * dp if dp > 0.0 else 0.0
     return q_m + q_c
+
+
+# This kind's slots in its load-holding block (dathc.model.components._valve_block), by name.
+_SLOT = slots(CounterbalanceParameters)
+B_PMK, B_DPOPEN, B_KAPPA, B_TAUM = (_SLOT[n] for n in ("p_mk", "dp_open", "kappa", "tau_m"))
+
+
+@njit(cache=True, error_model="numpy")
+def block_static_opening(p_c: float, p_v: float, p_pilot: float, blk: NDArray[np.float64]) -> float:
+    """:func:`static_opening` of a valve packed into its block ``blk`` (``p_v`` unused: the load-holding
+    interface's arguments)."""
+    return static_opening(p_c, p_pilot, blk[B_PMK], blk[B_DPOPEN], blk[B_KAPPA])
+
+
+@njit(cache=True, error_model="numpy")
+def block_opening_rate(chi: float, p_c: float, p_v: float, p_pilot: float, blk: NDArray[np.float64]) -> float:
+    """:func:`opening_rate` of a valve packed into its block ``blk`` [1/s]."""
+    return opening_rate(chi, p_c, p_pilot, blk[B_PMK], blk[B_DPOPEN], blk[B_KAPPA], blk[B_TAUM])

@@ -26,9 +26,11 @@ from numba import njit
 from numpy.typing import NDArray
 
 from dathc.errors import DesignError
+from dathc.model.components._param import declared, documented, param
+from dathc.model.components._ranges import STROKE, VOLUME
 from dathc.model.components._validate import require_positive
-from dathc.model.constraint import Areas, areas, validate_diameters
-from dathc.model.nstage import StageAreas, stage_areas
+from dathc.model.constraint import DIAMETER_MAX, DIAMETER_MIN, Areas, areas, validate_diameters
+from dathc.model.nstage import STAGES_MAX, STAGES_MIN, StageAreas, stage_areas
 
 PAPER_STROKES = (0.911, 0.848)
 """Strokes of the paper's two stages [m]. Table 1: x1max = 911 mm, x12max = 848 mm."""
@@ -43,56 +45,91 @@ VISCOUS, STOP_STIFFNESS, STOP_DAMPING = 1e4, 1e9, 2e6
 _PER_STAGE = ("strokes", "masses", "coulomb_friction", "viscous_friction", "stop_stiffness", "stop_damping")
 
 
+@documented
 @dataclass(frozen=True)
 class CylinderParameters:
-    """Telescopic cylinder of N = 2..6 stages, stage tuples outer to inner.
+    """Telescopic cylinder of N = 2..6 stages, stage tuples outer to inner; every field declared once
+    (:func:`param`; a stage tuple's range is that of each element)."""
 
-    Attributes
-    ----------
-    diameters : tuple of float
-        2N diameters, outer to inner [m]: barrel bore, stage-1 outer diameter, stage-1 bore, ...,
-        stage-N rod. For N = 2 the paper's d1-d4 (Table 3).
-    strokes : tuple of float
-        Stroke of each stage relative to the one outside it [m]. For N = 2 default Table 1's
-        911 and 848 mm; required for other N.
-    masses : tuple of float
-        Stage masses [kg]. For N = 2 default 120 and 60 (assumed: steel tube and rod of the Table 3
-        sizes about 1 m long; much less than the beam, as the paper's assumption (a) says);
-        required for other N.
-    coulomb_friction : tuple of float
-        Coulomb friction of each stage's seals against the part outside it [N] (Eqs. 27-28).
-        Assumed: 2000 for stage 1, 1500 for every inner stage, about 0.3 % of the 21 MPa force of a
-        220 mm bore (Tran et al. 2012 measured comparable seal friction on smaller cylinders).
-    viscous_friction : tuple of float
-        Viscous friction coefficients k_f [N s/m] (Eqs. 27-28). Assumed: 1e4 each.
-    stop_stiffness : tuple of float
-        End-stop contact stiffness of each stage on the part outside it [N/m] (Eqs. 29-30).
-        Assumed: 1e9 each, a steel stop ring.
-    stop_damping : tuple of float
-        End-stop damping [N s/m] (Eqs. 29-30). Assumed: 2e6 each.
-    v_s : float
-        Velocity scale of the smoothed Coulomb sign, ``tanh(v/v_s)`` [m/s]. Assumed: 1e-3; stiction
-        equal to Coulomb friction and no Stribeck effect, as the paper assumes.
-    delta_c : float
-        Penetration over which the stop damping builds up [m]. Assumed: 1e-4, a tenth of a
-        millimetre, so the contact force is continuous (see :func:`stop_force`).
-    V_dead1, V_dead2 : float
-        Dead volume plus hose between load-holding valve and cylinder, cap and rod side [m^3]
-        (V10, and V20 less the stroke volumes, Eqs. 22, 24). Assumed: 0.5e-3, valves mounted on the
-        cylinder.
-    """
-
-    diameters: tuple[float, ...]
-    strokes: tuple[float, ...] = ()
-    masses: tuple[float, ...] = ()
-    coulomb_friction: tuple[float, ...] = ()
-    viscous_friction: tuple[float, ...] = ()
-    stop_stiffness: tuple[float, ...] = ()
-    stop_damping: tuple[float, ...] = ()
-    v_s: float = 1e-3
-    delta_c: float = 1e-4
-    V_dead1: float = 0.5e-3
-    V_dead2: float = 0.5e-3
+    diameters: tuple[float, ...] = param(
+        unit="m", display="mm", low=DIAMETER_MIN, high=DIAMETER_MAX,
+        meaning="2N diameters, outer to inner: barrel bore, stage-1 outer diameter, stage-1 bore, ..., stage-N rod, "
+        f"for N = {STAGES_MIN} to {STAGES_MAX} stages",
+        source="for two stages d1-d4 (Table 3)",
+        keys=(("d1", "barrel bore; Table 3"), ("d2", "rod-1 (tube) outer diameter; Table 3"),
+              ("d3", "tube bore (piston 2); Table 3"), ("d4", "rod-2 diameter; Table 3")),
+        doc="2N diameters, outer to inner [m]: barrel bore, stage-1 outer diameter, stage-1 bore, ..., stage-N "
+        "rod. For N = 2 the paper's d1-d4 (Table 3).",
+    )  # fmt: skip
+    strokes: tuple[float, ...] = param(
+        (), unit="m", display="mm", low=STROKE[0], high=STROKE[1], bounds="(]",
+        meaning="stroke of each stage relative to the one outside it", source="for two stages x1max, x12max (Table 1)",
+        keys=(("x1max", "stroke of stage 1; Table 1"), ("x12max", "stroke of stage 2 relative to stage 1; Table 1")),
+        doc="Stroke of each stage relative to the one outside it [m]. For N = 2 default Table 1's 911 and 848 mm; "
+        "required for other N.",
+    )  # fmt: skip
+    masses: tuple[float, ...] = param(
+        (), unit="kg", display="kg", low=0.0, high=1e5, bounds="(]", stiff=-1,
+        meaning="mass of each stage", source="assumed",
+        keys=(("m1", "stage-1 mass; assumed"), ("m2", "stage-2 mass; assumed")),
+        doc="Stage masses [kg]. For N = 2 default 120 and 60 (assumed: steel tube and rod of the Table 3 sizes "
+        "about 1 m long; much less than the beam, as the paper's assumption (a) says); required for other N.",
+    )  # fmt: skip
+    coulomb_friction: tuple[float, ...] = param(
+        (), unit="N", display="N", low=0.0, high=1e7, bounds="(]",
+        meaning="Coulomb friction of each stage's seals on the part outside it (Eqs. 27-28)", source="assumed",
+        keys=(("F_coul1", "Coulomb friction, barrel-stage 1 (Eq. 27); assumed"),
+              ("F_coul2", "Coulomb friction, stage 1-stage 2 (Eq. 28); assumed")),
+        doc="Coulomb friction of each stage's seals against the part outside it [N] (Eqs. 27-28). Assumed: 2000 "
+        "for stage 1, 1500 for every inner stage, about 0.3 % of the 21 MPa force of a 220 mm bore (Tran et al. "
+        "2012 measured comparable seal friction on smaller cylinders).",
+    )  # fmt: skip
+    viscous_friction: tuple[float, ...] = param(
+        (), unit="N*s/m", display="N*s/m", low=0.0, high=1e9, bounds="(]", stiff=1,
+        meaning="viscous friction coefficient of each stage (Eqs. 27-28)", source="assumed",
+        keys=(("k_f1", "viscous friction coefficient, stage 1; assumed"),
+              ("k_f2", "viscous friction coefficient, stage 2; assumed")),
+        doc="Viscous friction coefficients k_f [N s/m] (Eqs. 27-28). Assumed: 1e4 each.",
+    )  # fmt: skip
+    v_s: float = param(
+        1e-3, unit="m/s", display="mm/s", low=0.0, high=1.0, bounds="(]", packed=True, stiff=-1,
+        meaning="velocity scale of the smoothed Coulomb sign", source="assumed",
+        doc="Velocity scale of the smoothed Coulomb sign, ``tanh(v/v_s)`` [m/s]. Assumed: 1e-3; stiction equal "
+        "to Coulomb friction and no Stribeck effect, as the paper assumes.",
+    )  # fmt: skip
+    stop_stiffness: tuple[float, ...] = param(
+        (), unit="N/m", display="N/m", low=0.0, high=1e13, bounds="(]", stiff=1,
+        meaning="end-stop stiffness of each stage on the part outside it (Eqs. 29-30)", source="assumed",
+        keys=(("K01", "end-stop stiffness, barrel-stage 1 (Eq. 29); assumed"),
+              ("K12", "end-stop stiffness, stage 1-stage 2 (Eq. 30); assumed")),
+        doc="End-stop contact stiffness of each stage on the part outside it [N/m] (Eqs. 29-30). Assumed: 1e9 "
+        "each, a steel stop ring.",
+    )  # fmt: skip
+    stop_damping: tuple[float, ...] = param(
+        (), unit="N*s/m", display="N*s/m", low=0.0, high=1e10, bounds="(]", stiff=1,
+        meaning="end-stop damping of each stage on the part outside it (Eqs. 29-30)", source="assumed",
+        keys=(("c01", "end-stop damping, barrel-stage 1; assumed"),
+              ("c12", "end-stop damping, stage 1-stage 2; assumed")),
+        doc="End-stop damping [N s/m] (Eqs. 29-30). Assumed: 2e6 each.",
+    )  # fmt: skip
+    delta_c: float = param(
+        1e-4, unit="m", display="mm", low=0.0, high=0.01, bounds="(]", packed=True, stiff=-1,
+        meaning="penetration over which the end-stop damping builds up", source="assumed",
+        doc="Penetration over which the stop damping builds up [m]. Assumed: 1e-4, a tenth of a millimetre, so "
+        "the contact force is continuous (see :func:`stop_force`).",
+    )  # fmt: skip
+    V_dead1: float = param(
+        0.5e-3, unit="m^3", display="L", low=VOLUME[0], high=VOLUME[1], stiff=-1,
+        meaning="cap-side dead volume V10", source="assumed",
+        doc="Dead volume plus hose between load-holding valve and cylinder, cap side [m^3] (V10, Eq. 22). "
+        "Assumed: 0.5e-3, valves mounted on the cylinder.",
+    )  # fmt: skip
+    V_dead2: float = param(
+        0.5e-3, unit="m^3", display="L", low=VOLUME[0], high=VOLUME[1], stiff=-1,
+        meaning="rod-side dead volume (V20 less the stroke volumes)", source="assumed",
+        doc="Dead volume plus hose between load-holding valve and cylinder, rod side [m^3] (V20 less the stroke "
+        "volumes, Eq. 24). Assumed: 0.5e-3, valves mounted on the cylinder.",
+    )  # fmt: skip
 
     def __post_init__(self) -> None:
         d = tuple(float(x) for x in self.diameters)
@@ -102,6 +139,7 @@ class CylinderParameters:
         object.__setattr__(self, "diameters", d)
         n = len(d) // 2
         defaults = {
+            # n == 2: Table 1 gives strokes and masses for the paper's two stages only; other N must give them
             "strokes": PAPER_STROKES if n == 2 else None,
             "masses": PAPER_MASSES if n == 2 else None,
             "coulomb_friction": (COULOMB_OUTER,) + (COULOMB_INNER,) * (n - 1),
@@ -228,13 +266,17 @@ class CylinderParameters:
         }
 
 
-TWO_STAGE_KEYS: tuple[tuple[str, tuple[str, str], tuple[float, float]], ...] = (
-    ("strokes", ("x1max", "x12max"), PAPER_STROKES),
-    ("masses", ("m1", "m2"), PAPER_MASSES),
-    ("coulomb_friction", ("F_coul1", "F_coul2"), (COULOMB_OUTER, COULOMB_INNER)),
-    ("viscous_friction", ("k_f1", "k_f2"), (VISCOUS, VISCOUS)),
-    ("stop_stiffness", ("K01", "K12"), (STOP_STIFFNESS, STOP_STIFFNESS)),
-    ("stop_damping", ("c01", "c12"), (STOP_DAMPING, STOP_DAMPING)),
+_PAPER_DEFAULTS: dict[str, tuple[float, float]] = {
+    "strokes": PAPER_STROKES,
+    "masses": PAPER_MASSES,
+    "coulomb_friction": (COULOMB_OUTER, COULOMB_INNER),
+    "viscous_friction": (VISCOUS, VISCOUS),
+    "stop_stiffness": (STOP_STIFFNESS, STOP_STIFFNESS),
+    "stop_damping": (STOP_DAMPING, STOP_DAMPING),
+}
+TWO_STAGE_KEYS: tuple[tuple[str, tuple[str, str], tuple[float, float]], ...] = tuple(
+    (name, tuple(k for k, _ in declared(CylinderParameters)[name].keys), values)  # type: ignore[misc]
+    for name, values in _PAPER_DEFAULTS.items()
 )
 """The paper's two-stage keys: the stage tuple each pair fills, and its defaults."""
 

@@ -12,33 +12,40 @@ from dataclasses import dataclass
 
 from numba import njit
 
+from dathc.model.components._param import documented, param
+from dathc.model.components._ranges import RATED_FLOW, RATING_DP, TRANSITION
 from dathc.model.components.orifice import coefficient_from_rating, flow
 
 _LPM = 1e-3 / 60.0
 
 
+@documented
 @dataclass(frozen=True)
 class DirectionalValveParameters:
-    """PDCV.
+    """PDCV; every field declared once (:func:`param`)."""
 
-    Attributes
-    ----------
-    q_rated : float
-        Flow at full opening [m^3/s]. Table 1: 100 L/min.
-    dp_rated : float
-        Pressure drop per metering edge at which ``q_rated`` holds [Pa]. Assumed: 1 MPa; the paper
-        gives no rating (catalogue ratings of proportional valves are 0.5 or 1 MPa per edge).
-    tau : float
-        Spool time constant [s]. Assumed: 0.05, a direct-operated proportional valve's
-        90 % step response of ~0.1 s.
-    p_tr : float
-        Transition pressure of the regularised orifice [Pa]. Assumed: 0.05e6.
-    """
-
-    q_rated: float = 100.0 * _LPM
-    dp_rated: float = 1.0e6
-    tau: float = 0.05
-    p_tr: float = 0.05e6
+    q_rated: float = param(
+        100.0 * _LPM, unit="m^3/s", display="L/min", low=RATED_FLOW[0], high=RATED_FLOW[1],
+        meaning="flow at full opening", source="Table 1",
+        doc="Flow at full opening [m^3/s]. Table 1: 100 L/min.",
+    )  # fmt: skip
+    dp_rated: float = param(
+        1.0e6, unit="Pa", display="MPa", low=RATING_DP[0], high=RATING_DP[1],
+        meaning="pressure drop per metering edge at q_rated", source="assumed",
+        doc="Pressure drop per metering edge at which ``q_rated`` holds [Pa]. Assumed: 1 MPa; the paper gives no "
+        "rating (catalogue ratings of proportional valves are 0.5 or 1 MPa per edge).",
+    )  # fmt: skip
+    tau: float = param(
+        0.05, unit="s", display="s", low=1e-4, high=10.0, packed=True, stiff=-1,
+        meaning="spool time constant", source="assumed",
+        doc="Spool time constant [s]. Assumed: 0.05, a direct-operated proportional valve's 90 % step response "
+        "of ~0.1 s.",
+    )  # fmt: skip
+    p_tr: float = param(
+        0.05e6, unit="Pa", display="MPa", low=TRANSITION[0], high=TRANSITION[1], bounds="(]", packed=True, stiff=-1,
+        meaning="transition pressure of the regularised orifice", source="assumed",
+        doc="Transition pressure of the regularised orifice [Pa]. Assumed: 0.05e6.",
+    )  # fmt: skip
 
     def __post_init__(self) -> None:
         from dathc.model.components._validate import require_positive

@@ -20,37 +20,48 @@ from dataclasses import dataclass
 from numba import njit
 
 from dathc.errors import DesignError
+from dathc.model.components._param import documented, param
+from dathc.model.components._ranges import MPa
 from dathc.model.components._validate import require_finite, require_positive
 
 ATMOSPHERE = 101325.0
 """Standard atmospheric pressure [Pa]: absolute vacuum is -ATMOSPHERE gauge."""
 
 
+@documented
 @dataclass(frozen=True)
 class FluidParameters:
-    """Hydraulic oil.
+    """Hydraulic oil; every field declared once (:func:`param`)."""
 
-    Attributes
-    ----------
-    beta : float
-        Effective bulk modulus beta [Pa]. Assumed: 1.2e9, mineral oil (~1.5e9) with a little
-        entrained air; hose compliance ignored as the paper's assumption (b) states.
-    p_tank : float
-        Tank pressure p_o [Pa]. Assumed: 0 (gauge).
-    p_low : float
-        Gauge pressure where the fluid is fully cavitated [Pa]. Assumed: -0.09e6 (near vacuum).
-    dp_low : float
-        Width of the low-pressure range where beta_eff rises to beta [Pa]. Assumed: 1e6, the
-        range over which entrained air is compressed back into solution.
-    eps : float
-        beta_eff / beta in the cavitated state [-]. Assumed: 1e-3.
-    """
-
-    beta: float = 1.2e9
-    p_tank: float = 0.0
-    p_low: float = -0.09e6
-    dp_low: float = 1.0e6
-    eps: float = 1e-3
+    beta: float = param(
+        1.2e9, unit="Pa", display="GPa", low=10 * MPa, high=10e9, stiff=1,
+        meaning="effective bulk modulus beta", source="assumed: mineral oil with a little air",
+        doc="Effective bulk modulus beta [Pa]. Assumed: 1.2e9, mineral oil (~1.5e9) with a little entrained air; "
+        "hose compliance ignored as the paper's assumption (b) states.",
+        packed=True,
+    )  # fmt: skip
+    p_tank: float = param(
+        0.0, unit="Pa", display="MPa", low=-0.1 * MPa, high=1 * MPa, note="(gauge)", packed=True,
+        meaning="tank pressure p_o (gauge)", source="assumed",
+        doc="Tank pressure p_o [Pa]. Assumed: 0 (gauge).",
+    )  # fmt: skip
+    p_low: float = param(
+        -0.09e6, unit="Pa", display="MPa", low=-0.101325 * MPa, high=0.0, bounds="()", packed=True,
+        note="(gauge: below atmospheric, above absolute vacuum)",
+        meaning="gauge pressure where the oil is fully cavitated", source="assumed",
+        doc="Gauge pressure where the fluid is fully cavitated [Pa]. Assumed: -0.09e6 (near vacuum).",
+    )  # fmt: skip
+    dp_low: float = param(
+        1.0e6, unit="Pa", display="MPa", low=0.0, high=10 * MPa, bounds="(]", packed=True, stiff=-1,
+        meaning="range over which beta_eff rises back to beta", source="assumed",
+        doc="Width of the low-pressure range where beta_eff rises to beta [Pa]. Assumed: 1e6, the range over "
+        "which entrained air is compressed back into solution.",
+    )  # fmt: skip
+    eps: float = param(
+        1e-3, unit="", display="", low=0.0, high=1.0, bounds="(]", packed=True, stiff=-1,
+        meaning="beta_eff / beta when cavitated [-]", source="assumed",
+        doc="beta_eff / beta in the cavitated state [-]. Assumed: 1e-3.",
+    )  # fmt: skip
 
     def __post_init__(self) -> None:
         require_finite(self, "fluid")

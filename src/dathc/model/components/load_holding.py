@@ -7,9 +7,11 @@ and cylinder port 1, piloted by ``p_B``; the rod-side valve mirrored. Same state
 ``chi`` per valve. Same flow law: :func:`valve_flow`. What differs is the opening law, selected in
 the compiled model by the kind's number.
 
-A valve is packed into :data:`BLOCK` numbers: four of its opening law, then the flow law's
-``K_m, p_tr, p_ck, k_c``. Adding a kind is one module plus an entry in :data:`KINDS` and a branch
-in :func:`opening_rate`.
+A valve is packed into a named block (:mod:`~dathc.model.components._valve_block`): the flow law's
+numbers and the line volume (``K_m, p_tr, p_ck, k_c, V_line``, alike for every kind), then the
+kind's opening-law fields, all generated from the kind's declarations; no slot is numbered by hand.
+Adding a kind is one module (its parameter class and ``block_opening_rate``/``block_static_opening``)
+plus its entry in :data:`KINDS` and its branch in :func:`opening_rate` and :func:`static_opening`.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from dathc.model.components import _valve_block
 from dathc.model.components import counterbalance as cbv
 from dathc.model.components import pilot_check as poc
 from dathc.model.components.counterbalance import CounterbalanceParameters
@@ -28,8 +31,16 @@ LoadHoldingParameters = CounterbalanceParameters | PilotCheckParameters
 KINDS: dict[str, type] = {"counterbalance": CounterbalanceParameters, "pilot_check": PilotCheckParameters}
 """The registered kinds by their system-file name; the number of a kind is its position."""
 
-BLOCK = 8
-"""Packed numbers per valve kind."""
+NUMBER = {name: i for i, name in enumerate(KINDS)}
+"""The number of every kind by name (the compiled model's ``kind``)."""
+COUNTERBALANCE = NUMBER["counterbalance"]
+
+BLOCK = max(len(_valve_block.layout(cls)) for cls in KINDS.values())
+"""Packed numbers per valve: the longest kind's block (a shorter one is padded with zeros)."""
+
+SLOT = {name: i for i, name in enumerate(_valve_block.FLOW)}
+"""Slot in the block of the numbers every kind shares, by name."""
+F_KM, F_PTR, F_PCK, F_KC, F_VLINE = (SLOT[n] for n in ("K_m", "p_tr", "p_ck", "k_c", "V_line"))
 
 
 def kind_of(valve: LoadHoldingParameters) -> str:
@@ -40,34 +51,37 @@ def kind_of(valve: LoadHoldingParameters) -> str:
     raise TypeError(f"not a load-holding valve: {type(valve).__name__}")
 
 
+def names(kind: str) -> tuple[str, ...]:
+    """The name of every slot of a kind's block, padding included (``"-"``)."""
+    own = _valve_block.layout(KINDS[kind])
+    return own + ("-",) * (BLOCK - len(own))
+
+
 def pack(valve: LoadHoldingParameters) -> tuple[int, tuple[float, ...]]:
     """``(kind number, BLOCK numbers)`` for the compiled model."""
-    if isinstance(valve, CounterbalanceParameters):
-        law: tuple[float, ...] = (valve.p_mk, valve.dp_open, valve.kappa, valve.tau_m)
-    else:
-        law = (valve.pilot_ratio, valve.p_spring, valve.dp_open, valve.tau_m)
-    return list(KINDS).index(kind_of(valve)), (*law, valve.K_m, valve.p_tr, valve.p_ck, valve.k_c)
+    own = _valve_block.values(valve)
+    return NUMBER[kind_of(valve)], own + (0.0,) * (BLOCK - len(own))
 
 
 @njit(cache=True, error_model="numpy")
 def opening_rate(kind: int, chi: float, p_c: float, p_v: float, p_pilot: float, blk: NDArray[np.float64]) -> float:
     """``d chi/dt`` [1/s] of a valve of ``kind`` with load pressure ``p_c``, port pressure ``p_v`` and
     pilot ``p_pilot`` [Pa]: Eq. 18 with its lag for the counterbalance valve, the pilot-check law otherwise."""
-    if kind == 0:
-        return cbv.opening_rate(chi, p_c, p_pilot, blk[0], blk[1], blk[2], blk[3])
-    return poc.opening_rate(chi, p_c, p_v, p_pilot, blk[0], blk[1], blk[2], blk[3])
+    if kind == COUNTERBALANCE:
+        return cbv.block_opening_rate(chi, p_c, p_v, p_pilot, blk)
+    return poc.block_opening_rate(chi, p_c, p_v, p_pilot, blk)
 
 
 @njit(cache=True, error_model="numpy")
 def static_opening(kind: int, p_c: float, p_v: float, p_pilot: float, blk: NDArray[np.float64]) -> float:
     """The opening [-] the valve settles to at steady pressures: Eq. 18 for the counterbalance valve,
     the pilot-check law otherwise (arguments as :func:`opening_rate`)."""
-    if kind == 0:
-        return cbv.static_opening(p_c, p_pilot, blk[0], blk[1], blk[2])
-    return poc.static_opening(p_c, p_v, p_pilot, blk[0], blk[1], blk[2])
+    if kind == COUNTERBALANCE:
+        return cbv.block_static_opening(p_c, p_v, p_pilot, blk)
+    return poc.block_static_opening(p_c, p_v, p_pilot, blk)
 
 
 @njit(cache=True, error_model="numpy")
 def valve_flow(chi: float, p_v: float, p_c: float, blk: NDArray[np.float64]) -> float:
     """Eq. 15 from valve port (``p_v``) to cylinder port (``p_c``) [m^3/s], for every kind."""
-    return cbv.valve_flow(chi, p_v, p_c, blk[4], blk[5], blk[6], blk[7])
+    return cbv.valve_flow(chi, p_v, p_c, blk[F_KM], blk[F_PTR], blk[F_PCK], blk[F_KC])

@@ -7,35 +7,44 @@ from dataclasses import dataclass
 from numba import njit
 
 from dathc.errors import DesignError
+from dathc.model.components._param import documented, param
+from dathc.model.components._ranges import SETTING, VOLUME
 from dathc.model.components._validate import require_positive
 
 
+@documented
 @dataclass(frozen=True)
 class PumpParameters:
-    """Pump and its outlet volume.
+    """Pump and its outlet volume; every field declared once (:func:`param`)."""
 
-    Attributes
-    ----------
-    displacement : float
-        Geometric displacement V [m^3/rev]. Table 1: 45 mL/r.
-    speed : float
-        Shaft speed n [rev/s]. Table 1: 1500 r/min.
-    volumetric_efficiency : float
-        eta_v at ``rated_pressure`` [-]. Assumed: 0.95, typical of a gear or axial-piston pump
-        at its rated pressure; it sets the leakage coefficient c_p (Eq. 10).
-    rated_pressure : float
-        Pressure where ``volumetric_efficiency`` holds [Pa]. Assumed: 21e6, the relief setting; in a
-        system file this default follows ``supply.p_k3`` unless given.
-    V_p : float
-        Outlet volume V_p between pump and check valve [m^3]. Assumed: 0.2e-3 (pump outlet
-        port plus a short pipe).
-    """
-
-    displacement: float = 45e-6
-    speed: float = 25.0
-    volumetric_efficiency: float = 0.95
-    rated_pressure: float = 21e6
-    V_p: float = 0.2e-3
+    displacement: float = param(
+        45e-6, unit="m^3/rev", display="mL", low=1e-7, high=1e-2,
+        meaning="geometric displacement V per rev", source="Table 1",
+        doc="Geometric displacement V [m^3/rev]. Table 1: 45 mL/r.",
+    )  # fmt: skip
+    speed: float = param(
+        25.0, unit="rev/s", display="rpm", low=1 / 60, high=20000 / 60,
+        meaning="shaft speed n", source="Table 1",
+        doc="Shaft speed n [rev/s]. Table 1: 1500 r/min.",
+    )  # fmt: skip
+    volumetric_efficiency: float = param(
+        0.95, unit="", display="", low=0.0, high=1.0, bounds="(]", percent=True,
+        meaning="eta_v at rated_pressure [-]", source="assumed",
+        doc="eta_v at ``rated_pressure`` [-]. Assumed: 0.95, typical of a gear or axial-piston pump at its rated "
+        "pressure; it sets the leakage coefficient c_p (Eq. 10).",
+    )  # fmt: skip
+    rated_pressure: float = param(
+        21e6, unit="Pa", display="MPa", low=SETTING[0], high=SETTING[1],
+        meaning="pressure where volumetric_efficiency holds", source="assumed: the relief setting",
+        doc="Pressure where ``volumetric_efficiency`` holds [Pa]. Assumed: 21e6, the relief setting; in a system "
+        "file this default follows ``supply.p_k3`` unless given.",
+    )  # fmt: skip
+    V_p: float = param(
+        0.2e-3, unit="m^3", display="L", low=VOLUME[0], high=VOLUME[1], packed=True, stiff=-1,
+        meaning="outlet volume between pump and check valve", source="assumed",
+        doc="Outlet volume V_p between pump and check valve [m^3]. Assumed: 0.2e-3 (pump outlet port plus a "
+        "short pipe).",
+    )  # fmt: skip
 
     def __post_init__(self) -> None:
         require_positive(self, "pump")

@@ -7,39 +7,50 @@ from dataclasses import dataclass
 from numba import njit
 
 from dathc.errors import DesignError
+from dathc.model.components._param import documented, param
+from dathc.model.components._ranges import GRADIENT, SETTING, VOLUME, MPa
 from dathc.model.components._validate import require_positive
 
 _LPM = 1e-3 / 60.0
 
 
+@documented
 @dataclass(frozen=True)
 class SupplyParameters:
-    """Check valve after the pump, relief valve and supply volume.
+    """Check valve after the pump, relief valve and supply volume; every field declared once (:func:`param`)."""
 
-    Attributes
-    ----------
-    p_k4 : float
-        Check-valve cracking pressure p_k4 [Pa]. Assumed: 0.05e6, a light spring. Must be below
-        ``p_k3``: the check valve cracks before the relief valve opens.
-    k_c4 : float
-        Check-valve flow-pressure gradient k_c4 [m^3/(s Pa)]. Assumed: 67.5 L/min per 0.5 MPa,
-        full pump flow at 0.5 MPa above cracking. In a system file this default follows the pump:
-        ``pump flow / 0.5 MPa`` (displacement x speed), unless given.
-    p_k3 : float
-        Relief cracking pressure p_k3 [Pa]. Table 1: 21 MPa.
-    k_r3 : float
-        Relief flow-pressure gradient k_r3 [m^3/(s Pa)]. Assumed: 67.5 L/min per 1 MPa, an
-        override of 1 MPa at full pump flow (direct-acting relief valve). In a system file this
-        default follows the pump: ``pump flow / 1 MPa``, unless given.
-    V_r : float
-        Supply volume V_r between check valve, relief valve and PDCV [m^3]. Assumed: 0.5e-3.
-    """
-
-    p_k4: float = 0.05e6
-    k_c4: float = 67.5 * _LPM / 0.5e6
-    p_k3: float = 21e6
-    k_r3: float = 67.5 * _LPM / 1.0e6
-    V_r: float = 0.5e-3
+    p_k4: float = param(
+        0.05e6, unit="Pa", display="MPa", low=0.0, high=10 * MPa, bounds="(]", packed=True,
+        meaning="check-valve cracking pressure p_k4, below p_k3", source="assumed",
+        doc="Check-valve cracking pressure p_k4 [Pa]. Assumed: 0.05e6, a light spring. Must be below ``p_k3``: "
+        "the check valve cracks before the relief valve opens.",
+    )  # fmt: skip
+    k_c4: float = param(
+        67.5 * _LPM / 0.5e6, unit="m^3/s/Pa", display="L/min/MPa", low=GRADIENT[0], high=GRADIENT[1], bounds="(]",
+        packed=True, stiff=1,
+        meaning="check-valve flow-pressure gradient k_c4", source="assumed: pump flow per 0.5 MPa",
+        doc="Check-valve flow-pressure gradient k_c4 [m^3/(s Pa)]. Assumed: 67.5 L/min per 0.5 MPa, full pump "
+        "flow at 0.5 MPa above cracking. In a system file this default follows the pump: ``pump flow / 0.5 MPa`` "
+        "(displacement x speed), unless given.",
+    )  # fmt: skip
+    p_k3: float = param(
+        21e6, unit="Pa", display="MPa", low=SETTING[0], high=SETTING[1], packed=True,
+        meaning="relief valve cracking pressure p_k3", source="Table 1",
+        doc="Relief cracking pressure p_k3 [Pa]. Table 1: 21 MPa.",
+    )  # fmt: skip
+    k_r3: float = param(
+        67.5 * _LPM / 1.0e6, unit="m^3/s/Pa", display="L/min/MPa", low=GRADIENT[0], high=GRADIENT[1], bounds="(]",
+        packed=True, stiff=1,
+        meaning="relief flow-pressure gradient k_r3", source="assumed: pump flow per 1 MPa",
+        doc="Relief flow-pressure gradient k_r3 [m^3/(s Pa)]. Assumed: 67.5 L/min per 1 MPa, an override of "
+        "1 MPa at full pump flow (direct-acting relief valve). In a system file this default follows the pump: "
+        "``pump flow / 1 MPa``, unless given.",
+    )  # fmt: skip
+    V_r: float = param(
+        0.5e-3, unit="m^3", display="L", low=VOLUME[0], high=VOLUME[1], packed=True, stiff=-1,
+        meaning="supply volume between check valve, relief valve and PDCV", source="assumed",
+        doc="Supply volume V_r between check valve, relief valve and PDCV [m^3]. Assumed: 0.5e-3.",
+    )  # fmt: skip
 
     def __post_init__(self) -> None:
         require_positive(self, "supply")

@@ -91,7 +91,7 @@
       x: ev.map((e) => e.t), y: ev.map((e) => phiAt(e.t)), yaxis: phiAxis === 0 ? "y" : `y${phiAxis + 1}`,
       mode: "markers+text", name: "events", text: ev.map((_, i) => String(i + 1)), textposition: "top center",
       hovertext: ev.map((e) => `${e.t.toFixed(2)} s: ${e.text}`), hoverinfo: "text",
-      marker: { size: 9, color: ev.map((e) => (e.kind === "overspeed_onset" || e.kind === "stage1_reversal" ? "#c62828" : "#24292f")) },
+      marker: { size: 9, color: ev.map((e) => (e.kind === "overspeed_onset" || e.kind === "stage_reversal" ? "#c62828" : "#24292f")) },
     });
     layout.shapes.push(cursor(0));
     return { traces, layout };
@@ -161,7 +161,7 @@
       ...r.events.map((e) => {
         const li = document.createElement("li");
         li.textContent = `at ${e.t.toFixed(2)} s: ${e.text}`;
-        if (e.kind === "overspeed_onset" || e.kind === "stage1_reversal") li.className = "overspeed";
+        if (e.kind === "overspeed_onset" || e.kind === "stage_reversal") li.className = "overspeed";
         return li;
       }),
     );
