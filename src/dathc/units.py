@@ -179,7 +179,7 @@ _BASE: Mapping[str, tuple[Fraction, dict[str, int]]] = {
 }
 """The common units, each with its exact factor to SI and its dimensionality: read without building
 pint's registry (about a second at start-up). Every entry equals pint's own reading of the same name
-(tests/test_units_fast.py); any other name goes to pint."""
+(tests/unit/foundation/test_units_fast.py); any other name goes to pint."""
 
 _FAST_FACTOR = re.compile(r"([A-Za-z]+)(?:[ \t]*(?:\^|\*\*)[ \t]*([-+]?\d))?")
 _FAST_OP = re.compile(r"[ \t]*([*/])[ \t]*")

@@ -22,7 +22,7 @@ diameters d(2k-1)..d(2k+2) only and is the paper's lambda (Eq. 9) of that window
 
 Functions named ``chamber_areas``, ``stage_forces``, ``pair_coupling``, ``pair_lambda`` and
 ``pair_margin`` use plain arithmetic only, so they also take symbolic values (the sympy proof in
-``tests/test_nstage.py``).
+``tests/unit/model/test_nstage.py``).
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from dathc.report.paramdoc import missing_docs, parameter_table_markdown
 
-DOCS = Path(__file__).resolve().parent.parent / "docs"
+DOCS = Path(__file__).resolve().parents[2] / "docs"
 
 
 def test_every_parameter_is_documented_with_its_source() -> None:
@@ -34,12 +34,12 @@ def test_no_slot_is_numbered_by_hand() -> None:
     """Slots come from the declarations: no module assigns a bare integer to a slot name."""
     import re
 
-    src = Path(__file__).resolve().parent.parent / "src" / "dathc"
+    src = Path(__file__).resolve().parents[2] / "src" / "dathc"
     pattern = re.compile(r"^(X\d|V\d|P_?[A-Z0-9]+|CHI\d|XS|K_[A-Z0-9_]+|N_STATES|N_PARAMS)\s*(,.*)?=\s*\d", re.M)
     bad = [f"{p.name}: {m.group(0)}" for p in src.rglob("*.py") for m in pattern.finditer(p.read_text())]
     assert not bad, bad
     # nor indexes a packed block, the valve block or the CVODE user data by a bare integer, nor picks a
-    # valve kind by its number (tests/test_declared_once.py: the blocks are named)
+    # valve kind by its number (tests/unit/model/test_declared_once.py: the blocks are named)
     indexed = re.compile(r"\b(p\[(K_)?HOLD(ING)?\s*\+\s*\d|blk\[\d|user\[\d|data\[\d|kind\s*==\s*\d)")
     bad = [f"{p.name}: {m.group(0)}" for p in src.rglob("*.py") for m in indexed.finditer(p.read_text())]
     assert not bad, bad

@@ -30,7 +30,7 @@ def _params(sp):  # type: ignore[no-untyped-def]
 
 def test_every_parameter_has_a_key(monkeypatch: pytest.MonkeyPatch) -> None:
     assert all_fields_covered() == []
-    assert "pilot_check" in SECTIONS  # the second kind of load-holding valve (tests/test_system_files_holding.py)
+    assert "pilot_check" in SECTIONS  # the second load-holding valve kind (test_system_files_holding.py)
     # the cylinder's stage tuples are reached by their list keys, each with its two-stage keys
     from dathc.io import config_keys
 

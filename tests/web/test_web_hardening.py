@@ -30,7 +30,7 @@ from dathc.web.app import create_app, host_name, json_problem  # noqa: E402
 from dathc.web.pool import Job, QueueFull, SimulationPool  # noqa: E402
 from webtools import serve, stop, wait_for  # noqa: E402
 
-STATIC = Path(__file__).parents[1] / "src" / "dathc" / "web" / "static"
+STATIC = Path(__file__).resolve().parents[2] / "src" / "dathc" / "web" / "static"
 CASE_1 = [220, 180, 140, 125]
 
 

@@ -161,7 +161,7 @@ def test_proof_checks_its_directory_and_size_before_any_work(
     import dathc.assess.proof as proof
     from dathc.errors import OutputError
     from dathc.report.proof_report import write_proof_report
-    from test_proof import _tiny_frame
+    from prooftools import tiny_proof_frame
 
     def no_work(*args: object, **kwargs: object) -> None:
         raise AssertionError("computed before the output place was checked")
@@ -188,15 +188,15 @@ def test_proof_checks_its_directory_and_size_before_any_work(
     _refused([*big[:3], "--seed", "-1"], capsys, "--seed: -1 must be 0 or more")
     # the report: dathc's own pages are replaced, a page changed since is refused
     rep = tmp_path / "rep"
-    paths = write_proof_report(rep, [("s", _tiny_frame())])
+    paths = write_proof_report(rep, [("s", tiny_proof_frame())])
     assert all(owned(p) for p in paths.values())
     assert proof.check_proof_dir(rep) == rep.resolve()
-    write_proof_report(rep, [("s", _tiny_frame())])
+    write_proof_report(rep, [("s", tiny_proof_frame())])
     paths["md"].write_text(paths["md"].read_text() + "my note\n")
     with pytest.raises(OutputError, match="proof.md"):
         proof.check_proof_dir(rep)
     with pytest.raises(OutputError, match="not written by dathc assess --proof"):
-        write_proof_report(rep, [("s", _tiny_frame())])
+        write_proof_report(rep, [("s", tiny_proof_frame())])
     assert paths["md"].read_text().endswith("my note\n")
 
 

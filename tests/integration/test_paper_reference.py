@@ -17,7 +17,7 @@ import pytest
 
 from dathc import paper
 
-REFERENCE = Path(__file__).parent / "data" / "paper_runs_x.npz"
+REFERENCE = Path(__file__).resolve().parents[1] / "data" / "paper_runs_x.npz"
 TOLERANCE = 1e-5  # [m], the 0.01 mm
 
 

@@ -185,7 +185,7 @@ def test_docs_worked_example_is_real_output() -> None:
     """docs/constraint.md §9 shows `dathc check 250 240 200 185 150 120` with its output: it must not drift."""
     from pathlib import Path
 
-    text = (Path(__file__).parents[1] / "docs" / "constraint.md").read_text(encoding="utf-8")
+    text = (Path(__file__).resolve().parents[2] / "docs" / "constraint.md").read_text(encoding="utf-8")
     head = "```console\n$ dathc check 250 240 200 185 150 120\n"
     assert head in text
     shown = text.split(head, 1)[1].split("```", 1)[0]

@@ -31,7 +31,7 @@ from dathc.units import parse_length  # noqa: E402
 from dathc.web import limits  # noqa: E402
 from dathc.web.app import create_app  # noqa: E402
 
-SRC = Path(__file__).parents[1] / "src" / "dathc" / "web"
+SRC = Path(__file__).resolve().parents[2] / "src" / "dathc" / "web"
 REQ = example_requirements_text()
 """The example requirements file of ``dathc init --design`` (the paper's rig, two stages)."""
 CASE_8 = [220, 200, 140, 80]

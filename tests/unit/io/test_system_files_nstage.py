@@ -386,7 +386,7 @@ def test_three_stage_example_carries_the_rigs_command() -> None:
     assert '\n# t_end = "200 s"                       # stop time; default: the end' in text
     loaded = system_file_from_dict(data)
     assert loaded.system.command == CommandProfile(times=times, values=values) and loaded.settings.t_end is None
-    # the system the three-stage verification simulates (tests/test_three_stage.py); the example's
+    # the system the three-stage verification simulates (tests/unit/model/test_three_stage.py); the example's
     # "450 L/min/MPa" differs from the class default 450 L/min/MPa computed in SI by one ulp
     from dathc.model.system import pack
 
@@ -447,5 +447,5 @@ def test_parameter_page_documents_the_list_keys() -> None:
     assert "| `strokes` | 911 mm, 848 mm for two stages; required for other N | list of N values" in md
     assert "| `coulomb_friction` | 2000 N for stage 1, 1500 N for each inner stage |" in md
     assert "| `d5`" not in md and "| `x12max` | 848 mm | (0, 50000] mm | `strokes[1]`:" in md
-    page = (Path(__file__).resolve().parent.parent / "docs" / "parameters.md").read_text(encoding="utf-8")
+    page = (Path(__file__).resolve().parents[3] / "docs" / "parameters.md").read_text(encoding="utf-8")
     assert "| `diameters` |" in page and "| `d1` |" in page

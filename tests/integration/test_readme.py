@@ -18,7 +18,7 @@ import pytest
 
 from clitools import run_cli
 
-README = Path(__file__).parents[1] / "README.md"
+README = Path(__file__).resolve().parents[2] / "README.md"
 BLOCK = re.compile(r"^```(console|pycon)\n(.*?)^```", re.S | re.M)
 
 

@@ -16,7 +16,7 @@ import pytest
 
 from clitools import run_cli
 
-ROOT = Path(__file__).parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 _run = run_cli  # the one CLI runner (tests/clitools.py)

@@ -70,7 +70,7 @@ def test_every_module_is_in_a_layer() -> None:
         mod = _module(path)
         if mod in ("dathc", "dathc.__main__"):
             continue
-        assert _layer(mod) is not None, f"{mod}: not in a layer of tests/test_layers.py"
+        assert _layer(mod) is not None, f"{mod}: not in a layer of tests/integration/test_layers.py"
 
 
 def test_no_module_imports_a_higher_layer() -> None:

@@ -24,6 +24,7 @@ from dathc.assess.proof import (
     valid_designs,
 )
 from dathc.model.components.cylinder import CylinderParameters
+from prooftools import tiny_proof_frame
 
 
 def test_the_pool_is_valid_and_erectable() -> None:
@@ -107,7 +108,7 @@ def test_a_foreign_report_is_never_overwritten(tmp_path: Path) -> None:
     from dathc.errors import OutputError
     from dathc.report.proof_report import write_proof_report
 
-    frame = _tiny_frame()
+    frame = tiny_proof_frame()
     mine = tmp_path / "proof.md"
     mine.write_text("my notes\n")
     with pytest.raises(OutputError, match="not written by dathc assess --proof"):
@@ -119,22 +120,6 @@ def test_a_foreign_report_is_never_overwritten(tmp_path: Path) -> None:
     with pytest.raises(OutputError, match="safety-map.png: exists and was not written"):
         write_proof_report(tmp_path, [("s", frame)])
     assert picture.read_bytes() == b"my picture" and not mine.exists()
-
-
-def _tiny_frame():  # type: ignore[no-untyped-def]
-    import pandas as pd
-
-    rows = [(-1.5, 2e5, False), (-0.5, 1e4, False), (0.2, -5e4, True), (0.5, 3e3, True)]
-    return pd.DataFrame(
-        {
-            "sample": range(4), "status": "ok", "erected": True, "lambda": [r[0] for r in rows],
-            "envelope_margin": [r[1] for r in rows], "overspeed_descent": [r[2] for r in rows],
-            "meets_condition": [r[0] < -1 for r in rows], "stage_reversal": [r[2] for r in rows],
-            "reversal_stage": [1.0 if r[2] else None for r in rows], "onset_time": [None, None, 101.0, 102.0],
-            "reversal_distance": [0.0, 0.0, 0.02, 0.01], "beam.G": 58e3,
-            **{f"cylinder.d{i}": 0.2 - 0.03 * i for i in range(1, 5)},
-        }
-    )  # fmt: skip
 
 
 def test_report_from_a_frame(tmp_path: Path) -> None:
@@ -149,4 +134,4 @@ def test_report_from_a_frame(tmp_path: Path) -> None:
 def write_proof_report_of(tmp_path: Path):  # type: ignore[no-untyped-def]
     from dathc.report.proof_report import write_proof_report
 
-    return write_proof_report(tmp_path, [("s", _tiny_frame())])
+    return write_proof_report(tmp_path, [("s", tiny_proof_frame())])
