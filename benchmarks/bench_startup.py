@@ -29,7 +29,7 @@ TARGETS: dict[str, float] = {
     "--help": 0.3,
     "check 220 200 160 100": 0.3,
     "simulate rig.toml --out RUN": 1.2,
-    "plot run --out fig.png": 1.5,
+    "plot run --out figRUN.png": 1.5,
     "explain run": 1.5,
     "assess --case 8 --load F1 --samples 0": 2.0,
 }

@@ -7,11 +7,11 @@ from __future__ import annotations
 
 import argparse
 import json
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from dathc.model.constraint import CheckResult, check
-from dathc.model.nstage import STAGES_MAX, STAGES_MIN, NStageResult, check_stages, diameter_names
-from dathc.units import parse_length
+if TYPE_CHECKING:  # the model (numpy) loads when a check runs, not for `dathc --help`
+    from dathc.model.constraint import CheckResult
+    from dathc.model.nstage import NStageResult
 
 EXAMPLE = """examples:
   dathc check 220 180 140 125          millimetres unless a unit is given
@@ -67,6 +67,9 @@ def _format(r: CheckResult) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from dathc.model.nstage import STAGES_MAX, STAGES_MIN, check_stages, diameter_names
+    from dathc.units import parse_length
+
     if args.paper:
         if args.diameters:
             raise ValueError("check: give either --paper or the diameters, not both")
@@ -147,6 +150,8 @@ def _insert_envelope(text: str, env: dict[str, Any], path: str) -> str:
 
 
 def _format_stages(r: NStageResult) -> str:
+    from dathc.model.nstage import diameter_names
+
     n = r.n_stages
     a = r.areas
     names = diameter_names(n)
@@ -182,6 +187,7 @@ def _format_stages(r: NStageResult) -> str:
 
 
 def _paper(as_json: bool) -> int:
+    from dathc.model.constraint import check
     from dathc.model.tables import cases
 
     rows = []
