@@ -2,12 +2,15 @@
 
 The sweep: an LHS of ``--runs`` runs (default 2000) over ``beam.G`` (40-80 kN) and
 ``cylinder.coulomb_friction`` (2-4 kN) of the paper's rig, each into a new store. The reference is
-the single-run time measured in the same process (``--probe`` runs of the same plan in this
-process, after a warm-up): ``cores / single-run time`` is the most a sweep on ``cores`` workers can
-do. Reported: runs per second, the overhead against that ideal (goal: under 15 %), and the
-2-worker / 1-worker ratio of the LocalCluster (goal: at least 1.8).
+the single run itself, as ``dathc simulate`` does it: :func:`dathc.simulation.simulate` of the
+plan's first ``--probe`` systems (built beforehand) in this process, after a warm-up; ``cores /
+single-run time`` is the most a sweep on ``cores`` workers can do. Also shown: the worker's own cost
+per run (:func:`dathc.sweep.worker.run_batch`: build, envelope margin, simulate, row). Reported per
+scheduler: runs per second, the overhead against that ideal (goal: under 10 %), the time 10^4 runs
+take at that rate (goal: under 6 min on 2 cores; measured when ``--runs 10000``, else extrapolated)
+and the 2-worker / 1-worker ratio of the LocalCluster (goal: at least 1.8).
 
-Run: ``.venv/bin/python benchmarks/bench_sweep.py [--runs 2000] [--probe 40]``.
+Run: ``.venv/bin/python benchmarks/bench_sweep.py [--runs 2000] [--probe 40] [--only local]``.
 """
 
 from __future__ import annotations
@@ -28,19 +31,29 @@ seed = 1
 """
 
 
-def single_run_time(sweep_file: Path, probe: int) -> float:
-    """Mean wall time of one run of the plan in this process [s] (after one warm-up run)."""
+def single_run_time(sweep_file: Path, probe: int) -> tuple[float, float]:
+    """Mean wall times [s] of one run of the plan in this process (after one warm-up run): the run
+    itself (``simulate`` of systems built beforehand) and the worker's whole cost per run (``run_batch``)."""
+    from dathc.io.config import build_system
+    from dathc.simulation.run import simulate
+    from dathc.sweep.keys import apply_values
     from dathc.sweep.plan import make_plan
     from dathc.sweep.spec import load_sweep
     from dathc.sweep.worker import BatchJob, run_batch
 
     sweep = load_sweep(sweep_file)
-    plan = make_plan(sweep)
+    plan = make_plan(sweep)[:probe]
     targets = tuple(f.target for f in sweep.factors)
     run_batch(BatchJob(sweep.base, targets, plan[:1]))  # warm-up: imports, compilation cache
+    loaded = [build_system(apply_values(sweep.base, dict(zip(targets, r.values, strict=True)))) for r in plan]
     t0 = time.perf_counter()
-    run_batch(BatchJob(sweep.base, targets, plan[:probe]))
-    return (time.perf_counter() - t0) / probe
+    for one in loaded:
+        s = one.settings
+        simulate(one.system, rtol=s.rtol, dt_out=s.dt_out, t_end=s.t_end)
+    t_run = (time.perf_counter() - t0) / len(plan)
+    t0 = time.perf_counter()
+    run_batch(BatchJob(sweep.base, targets, plan))
+    return t_run, (time.perf_counter() - t0) / len(plan)
 
 
 def timed_sweep(sweep_file: Path, store: Path, scheduler: str | None) -> float:
@@ -58,30 +71,43 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     ap.add_argument("--runs", type=int, default=2000, help="runs per sweep (default 2000)")
     ap.add_argument("--probe", type=int, default=40, help="runs timed in this process for the single-run time")
+    ap.add_argument("--only", choices=("local", "dask"), help="only the local default, or only the LocalClusters")
     args = ap.parse_args()
     cores = os.cpu_count() or 1
     print(
         f"machine: {platform.machine()}, {cores} cores, {platform.processor() or platform.platform()}, "
-        f"Python {platform.python_version()}; {args.runs} runs per sweep"
+        f"Python {platform.python_version()}, load average {os.getloadavg()[0]:.1f}; {args.runs} runs per sweep"
     )
     with tempfile.TemporaryDirectory() as tmp:
         f = Path(tmp) / "sweep.toml"
         f.write_text(SWEEP.format(runs=args.runs))
-        t1 = single_run_time(f, min(args.probe, args.runs))
-        print(f"single run (in this process, mean of {min(args.probe, args.runs)}): {t1 * 1e3:.1f} ms")
-        cases = {"local default": (None, cores), "LocalCluster 1 worker": ("local:1", 1)}
-        cases["LocalCluster 2 workers"] = ("local:2", 2)
+        probe = min(args.probe, args.runs)
+        t1, t_worker = single_run_time(f, probe)
+        print(
+            f"single run (simulate, in this process, mean of {probe}): {t1 * 1e3:.1f} ms; "
+            f"the worker's cost per run (build, envelope, simulate, row): {t_worker * 1e3:.1f} ms "
+            f"(+{100 * (t_worker / t1 - 1):.1f} %)"
+        )
+        cases: dict[str, tuple[str | None, int]] = {}
+        if args.only != "dask":
+            cases["local default"] = (None, cores)
+        if args.only != "local":
+            cases["LocalCluster 1 worker"] = ("local:1", 1)
+            cases["LocalCluster 2 workers"] = ("local:2", 2)
         rates: dict[str, float] = {}
         for i, (label, (scheduler, workers)) in enumerate(cases.items()):
             elapsed = timed_sweep(f, Path(tmp) / f"store{i}", scheduler)
             rates[label] = args.runs / elapsed
             ideal = workers / t1
+            how = "measured" if args.runs == 10_000 else f"extrapolated from {args.runs}"
             print(
                 f"  {label:24s} {elapsed:7.1f} s  {rates[label]:7.1f} runs/s  ideal {ideal:7.1f} runs/s "
-                f"({workers} / single-run time)  overhead {100 * (1 - rates[label] / ideal):5.1f} %"
+                f"({workers} / single-run time)  overhead {100 * (1 - rates[label] / ideal):5.1f} % (goal < 10 %)  "
+                f"10^4 runs: {1e4 / rates[label] / 60:5.1f} min ({how})"
             )
-    ratio = rates["LocalCluster 2 workers"] / rates["LocalCluster 1 worker"]
-    print(f"LocalCluster 2 workers / 1 worker: {ratio:.2f} (goal >= 1.8)")
+    if "LocalCluster 1 worker" in rates:
+        ratio = rates["LocalCluster 2 workers"] / rates["LocalCluster 1 worker"]
+        print(f"LocalCluster 2 workers / 1 worker: {ratio:.2f} (goal >= 1.8)")
     return 0
 
 

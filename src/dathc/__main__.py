@@ -1,5 +1,5 @@
 """``python -m dathc`` runs the command-line interface."""
 
-from dathc.cli.main import main
+from dathc.cli.main import run
 
-raise SystemExit(main())
+run()

@@ -24,6 +24,7 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
+from dathc.children import signals_held
 from dathc.errors import OutputError
 
 REGISTRY = ".dathc-files.json"
@@ -88,12 +89,16 @@ def atomic_write(path: str | os.PathLike[str], write: Callable[[Path], object]) 
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
     tmp = temp_name(p)
-    open(tmp, "xb").close()  # noqa: SIM115 - reserve the name, with the umask's permissions
+    reserved = False
     try:
+        with signals_held():  # a Ctrl-C between reserving the name and knowing it is ours leaves no debris
+            open(tmp, "xb").close()  # noqa: SIM115 - reserve the name, with the umask's permissions
+            reserved = True
         write(tmp)
         os.replace(tmp, p)  # tmp is this process's own file
     except BaseException:
-        tmp.unlink(missing_ok=True)
+        if reserved:
+            tmp.unlink(missing_ok=True)
         raise
 
 

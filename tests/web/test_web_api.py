@@ -25,7 +25,11 @@ from dathc.design import example_requirements_text, requirements_from_dict  # no
 from dathc.errors import ConfigError, DesignError  # noqa: E402
 from dathc.io.config import system_file_from_dict  # noqa: E402
 from dathc.model.constraint import check  # noqa: E402
-from dathc.model.nstage import check_stages, validate_diameters  # noqa: E402
+from dathc.model.nstage import (  # noqa: E402
+    STAGES_MAX,  # noqa: E402
+    check_stages,
+    validate_diameters,
+)
 from dathc.model.tables import cases  # noqa: E402
 from dathc.units import parse_length  # noqa: E402
 from dathc.web import limits  # noqa: E402
@@ -229,7 +233,7 @@ def test_out_of_range(client: TestClient) -> None:
 def test_wrong_count_and_too_many_stages(client: TestClient, count: int) -> None:
     d = [1000 - 10 * i for i in range(count)]
     msg = _refused(client.post("/api/check", json={"diameters": d}), "diameters")
-    assert f"got {count}" in msg and f"{limits.MAX_STAGES} stages" in msg
+    assert f"got {count}" in msg and f"{STAGES_MAX} stages" in msg
 
 
 def test_a_list_longer_than_read(client: TestClient) -> None:

@@ -79,9 +79,14 @@ def _type(page: Page, diameters: list[str]) -> None:
         page.fill(f"#d{i + 1}", value)
 
 
-def _verdict(page: Page, word: str) -> str:
+def _verdict(page: Page, word: str, showing: str = "") -> str:
+    """The verdict box once it starts with ``word`` and shows ``showing`` (the page checks as the user
+    types: an intermediate diameter may already give the same word, on a busy machine long enough to read)."""
     page.wait_for_function(
-        "w => document.getElementById('verdict').textContent.startsWith(w)", arg=word, timeout=TIMEOUT
+        "([w, s]) => document.getElementById('verdict').textContent.startsWith(w)"
+        " && document.getElementById('verdict-box').innerText.includes(s)",
+        arg=[word, showing],
+        timeout=TIMEOUT,
     )
     return page.inner_text("#verdict-box")
 
@@ -89,14 +94,14 @@ def _verdict(page: Page, word: str) -> str:
 def test_a_failing_design_then_the_fix(page: Page, server: str, tmp_path: Path) -> None:
     page.goto(server + "/")
     _type(page, ["220", "180", "140", "125"])
-    box = _verdict(page, "VIOLATES")
     bad = check(0.22, 0.18, 0.14, 0.125)
+    box = _verdict(page, "VIOLATES", f"lambda = {bad.lam:.2f}")
     assert f"lambda = {bad.lam:.2f}" in box and bad.reason in box
     assert "S2 ≥ S4" in page.text_content("#annulus")
     page.screenshot(path=tmp_path / "violates.png", full_page=True)
     _type(page, ["220", "200", "160", "100"])
-    box = _verdict(page, "MEETS")
     good = check(0.22, 0.2, 0.16, 0.1)
+    box = _verdict(page, "MEETS", f"lambda = {good.lam:.2f}")
     assert f"lambda = {good.lam:.2f}" in box and good.reason in box and f"{good.lam:.2f}" == "-1.52"
     assert "S2 < S4" in page.text_content("#annulus")
     page.screenshot(path=tmp_path / "meets.png", full_page=True)

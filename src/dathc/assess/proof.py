@@ -67,7 +67,7 @@ def can_erect(d1: Any, d2: Any, d3: Any, d4: Any) -> NDArray[np.bool_]:
     d1, d3 = np.asarray(d1, dtype=float), np.asarray(d3, dtype=float)
     p = LIFT_SHARE * RANGES["supply.p_k3"][0]
     ok = np.ones(d1.shape, dtype=bool)
-    x1max = CylinderParameters.two_stage(0.22, 0.2, 0.16, 0.1).stage_arrays()["strokes"][0]
+    x1max = CylinderParameters(diameters=(0.22, 0.2, 0.16, 0.1)).strokes[0]
     for name in LOAD_NAMES:
         lc = load_case(BeamParameters(**load_geometry(name)), float(x1max))
         ok &= (lc.push1 <= p * q * d1**2) & (lc.push2 <= p * q * d3**2)
@@ -89,7 +89,7 @@ def valid_designs() -> NDArray[np.float64]:
     rows = []
     for row in np.column_stack([d1, d2, d3, d4])[keep]:
         try:
-            CylinderParameters.two_stage(*(float(v) for v in row))
+            CylinderParameters(diameters=tuple(float(v) for v in row))
         except ValueError:
             continue
         rows.append(row)

@@ -129,7 +129,7 @@ def run(designs: int, seed: int, out: str | os.PathLike[str], *, jobs: int | Non
         More designs than :data:`dathc.assess.proof.MAX_DESIGNS`.
     """
     from dathc.assess.proof import check_designs, finished_or_run, sweep_text, write_sample_files
-    from dathc.io.config_write import example_system_text
+    from dathc.io.config_example import example_system_text
 
     check_designs(designs)
     root = Path(out)

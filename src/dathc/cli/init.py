@@ -79,7 +79,7 @@ def _write(path: Path, text: str, force: bool, option: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from dathc.io.config_write import check_example_stages
+    from dathc.io.config_example import check_example_stages
     from dathc.io.outputs import check_file
 
     if args.uncertainty is not None:

@@ -57,7 +57,17 @@ def _one_line(exc: BaseException) -> str:
     return text.splitlines()[0] if text.strip() else type(exc).__name__
 
 
-def main(argv: Sequence[str] | None = None) -> int:
+def run() -> None:
+    """The ``dathc`` program (and ``python -m dathc``): :func:`main`, then exit with its status.
+
+    Once the command is done, a Ctrl-C or SIGTERM that is still on its way is ignored (the handlers
+    are replaced by SIG_IGN, never by Python's default, which would turn a signal that arrives during
+    the interpreter's exit into a KeyboardInterrupt and a death by SIGINT instead of the status).
+    """
+    raise SystemExit(main(exiting=True))
+
+
+def main(argv: Sequence[str] | None = None, *, exiting: bool = False) -> int:
     """Run the CLI; returns the exit status (0 done, 1 check failed, 2 bad input or failed run)."""
     from dathc.cli.progress import Terminated, install_signal_handlers, restore_signal_handlers
 
@@ -96,4 +106,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("dathc: interrupted", file=sys.stderr)
         return 130
     finally:
-        restore_signal_handlers(previous)
+        if exiting:
+            import signal
+
+            for s in previous:
+                signal.signal(s, signal.SIG_IGN)
+        else:
+            restore_signal_handlers(previous)

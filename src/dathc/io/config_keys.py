@@ -22,7 +22,7 @@ from collections.abc import Callable, Iterator, Mapping, MutableMapping
 from dataclasses import MISSING, dataclass, fields, replace
 from typing import TypeVar
 
-from dathc.model.components._param import declared
+from dathc.model.components._param import Derivation, declared
 from dathc.model.components.beam import BeamParameters, moment_of_inertia
 from dathc.model.components.cylinder import TWO_STAGE_KEYS, CylinderParameters
 from dathc.model.components.load_holding import KINDS
@@ -42,6 +42,7 @@ __all__ = [
     "TOP_KEYS",
     "VALVES",
     "Derivation",
+    "derive",
     "Spec",
     "StageList",
     "nstage_cylinder_keys",
@@ -152,45 +153,32 @@ _SYSTEM_KEYS = {"command": "command.points", "holding": "load_holding.valve"}
 key that reaches each."""
 
 
-@dataclass(frozen=True)
-class Derivation:
-    """A default that follows other keys unless given (documented in the parameter's docstring).
-
-    Attributes
-    ----------
-    sources : tuple of str
-        The keys it follows (``"supply.p_k3"``).
-    text : str
-        The rule, for the resolved file's comment and the docs (``"= supply.p_k3"``).
-    rule : callable
-        ``values -> float`` from the flat ``{"section.key": SI value}`` mapping.
-    """
-
-    sources: tuple[str, ...]
-    text: str
-    rule: Callable[[dict[str, float]], float]
+def _derivations() -> dict[str, Derivation]:
+    """Every declared derivation (:class:`~dathc.model.components._param.Derivation`), by key path, in file order."""
+    return {
+        f"{section}.{name}": d.derived
+        for section, cls in _CLASSES.items()
+        for name, d in declared(cls).items()
+        if d.derived is not None
+    }
 
 
-def _pump_flow(v: dict[str, float]) -> float:
-    return v["pump.displacement"] * v["pump.speed"]
+DERIVED: dict[str, Derivation] = {key: d for key, d in _derivations().items() if d.rule is not None}
+"""Derived defaults of a system file, each declared with the parameter it derives (``param(derived=...)``);
+with the paper's values each rule gives the class default exactly."""
 
 
-DERIVED: dict[str, Derivation] = {
-    "pump.rated_pressure": Derivation(("supply.p_k3",), "= supply.p_k3", lambda v: v["supply.p_k3"]),
-    "supply.k_c4": Derivation(
-        ("pump.displacement", "pump.speed"), "= pump flow / 0.5 MPa", lambda v: _pump_flow(v) / 0.5e6
-    ),
-    "supply.k_r3": Derivation(
-        ("pump.displacement", "pump.speed"), "= pump flow / 1 MPa", lambda v: _pump_flow(v) / 1.0e6
-    ),
-    "counterbalance.dp_open": Derivation(
-        ("counterbalance.kappa",), "= counterbalance.kappa x 0.7 MPa", lambda v: v["counterbalance.kappa"] * 0.7e6
-    ),
-}
-"""Derived defaults of a system file; with the paper's values each rule gives the class default exactly."""
+def derive(key: str, values: Mapping[str, float]) -> float:
+    """The derived default of ``key`` (a key of :data:`DERIVED`) [SI] from the flat ``{"section.key": SI}`` values."""
+    rule = DERIVED[key].rule
+    if rule is None:  # pragma: no cover - DERIVED holds only rules
+        raise KeyError(f"{key}: derived by its class, not by a rule")
+    return rule(values)
 
-J_RULE = "(4/3) (G/g) l_g^2, a slender beam"
-"""The documented derivation of ``beam.J`` (see :func:`dathc.model.components.beam.moment_of_inertia`)."""
+
+J_RULE = _derivations()["beam.J"].text
+"""The documented derivation of ``beam.J``, declared with it (the class derives J itself when it is None:
+:func:`dathc.model.components.beam.moment_of_inertia`)."""
 
 
 def case_defaults(case: int) -> dict[str, float]:

@@ -33,10 +33,11 @@ from numpy.typing import NDArray
 
 from dathc.model.components import beam as bm
 from dathc.model.components import load_holding
-from dathc.model.quasistatic import operating_point, supply_pressure
+from dathc.model.quasistatic import EDGE, POINT, SUPPLY, operating_points, supply_pressure
 from dathc.model.system import STANDARD_GRAVITY, SystemParameters
 
 PHASES = ("extend", "retract")
+_V, _P1, _P2 = (POINT.index(name) for name in ("v", "p1", "p2"))
 N_ANGLES = 61
 """Angles evaluated over each group's range (every 1.5 degrees over a quarter turn)."""
 
@@ -110,18 +111,10 @@ class Envelope:
 
 def circuit_arrays(sp: SystemParameters) -> tuple[NDArray[np.float64], NDArray[np.float64], int, NDArray[np.float64]]:
     """The circuit numbers of :func:`dathc.model.quasistatic.operating_point`: ``sup, edge, kind, blk``."""
-    sup = np.array(
-        [
-            sp.pump.geometric_flow,
-            sp.pump.c_p,
-            sp.fluid.p_tank,
-            sp.supply.p_k4,
-            sp.supply.k_c4,
-            sp.supply.p_k3,
-            sp.supply.k_r3,
-        ]
-    )
-    edge = np.array([sp.pdcv.K_v, sp.pdcv.p_tr])
+    where = {"q_g": sp.pump.geometric_flow, "c_p": sp.pump.c_p, "p_tank": sp.fluid.p_tank}
+    where.update({name: getattr(sp.supply, name) for name in SUPPLY if name not in where})
+    sup = np.array([where[name] for name in SUPPLY], dtype=np.float64)
+    edge = np.array([getattr(sp.pdcv, name) for name in EDGE], dtype=np.float64)
     kind, blk = load_holding.pack(sp.load_holding_valve)
     return sup, edge, kind, np.array(blk)
 
@@ -256,22 +249,21 @@ def _group_margins(
     sup, edge, kind, blk = circuit
     gsin = STANDARD_GRAVITY * _inclination(sp, phi)
     speed = np.zeros(phi.size)
-    ops = np.zeros((phi.size, 6))
+    B, C = float(bore[j]), float(ann[j])
     for _ in range(2):  # the speed enters the load (beam inertia) and the friction (viscous part)
         force = beam_load(sp, phi, speed)
-        for i in range(phi.size):
-            friction = f_c[j] + k_f[j] * speed[i]
-            load = group_load(float(force[i]), float(mass[j:].sum() * gsin[i]), friction, extend)
-            ops[i] = operating_point(load, bore[j], ann[j], u, extend, sup, edge, kind, blk)
-        speed = ops[:, 0].copy()
+        friction = f_c[j] + k_f[j] * speed
+        load = group_load(force, mass[j:].sum() * gsin, friction, extend)  # type: ignore[arg-type]
+        ops = operating_points(np.ascontiguousarray(load, dtype=np.float64), B, C, u, extend, sup, edge, kind, blk)
+        speed = ops[:, _V].copy()
     out = []
     phase = "extend" if extend else "retract"
+    p1, p2 = ops[:, _P1], ops[:, _P2]
     for k in range(j + 1, len(bore)):
-        for i in range(phi.size):
-            p1, p2 = float(ops[i, 4]), float(ops[i, 5])
-            m = sense[k - 1] * contact_margin(float(force[i]), float(mass[k:].sum() * gsin[i]), p1, p2, bore[k], ann[k])
-            seat = "retracted" if sense[k - 1] > 0 else "extended"
-            out.append(Margin(phase, j + 1, k + 1, float(phi[i]), m, float(force[i]), p1, p2, float(speed[i]), seat))
+        m = sense[k - 1] * contact_margin(force, mass[k:].sum() * gsin, p1, p2, bore[k], ann[k])  # type: ignore[arg-type]
+        seat = "retracted" if sense[k - 1] > 0 else "extended"
+        rows = zip(phi.tolist(), m.tolist(), force.tolist(), p1.tolist(), p2.tolist(), speed.tolist(), strict=True)
+        out += [Margin(phase, j + 1, k + 1, a, mk, f, q1, q2, v, seat) for a, mk, f, q1, q2, v in rows]
     return out
 
 

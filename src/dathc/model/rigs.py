@@ -30,7 +30,7 @@ def paper_rig(diameters: tuple[float, float, float, float], load: str) -> System
         Diameters the cylinder refuses (nesting, walls); ValueError for a load not in Table 4.
     """
     return SystemParameters(
-        cylinder=CylinderParameters.two_stage(*diameters),
+        cylinder=CylinderParameters(diameters=diameters),
         beam=BeamParameters(**load_geometry(load)),
     )
 

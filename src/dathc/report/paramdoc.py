@@ -16,8 +16,8 @@ from collections.abc import Mapping
 from dataclasses import MISSING, fields
 from typing import Any
 
-from dathc.io.config_keys import DERIVED, J_RULE, SECTIONS, STAGE_LISTS, Spec, class_defaults
-from dathc.model.components._param import declared
+from dathc.io.config_keys import SECTIONS, STAGE_LISTS, Spec, class_defaults
+from dathc.model.components._param import KEY, declared
 from dathc.model.components.beam import BeamParameters
 from dathc.model.components.counterbalance import CounterbalanceParameters
 from dathc.model.components.cylinder import CylinderParameters
@@ -87,13 +87,14 @@ def _default_display(section: str, f: Any) -> str:
     if section == "cylinder" and f.name in STAGE_LISTS:
         return STAGE_LISTS[f.name].default
     spec = SECTIONS[section][f.name]
-    key = f"{section}.{f.name}"
-    if section == "beam" and f.name == "J":
-        return f"derived: {J_RULE}"
+    declaration = f.metadata.get(KEY)
+    derivation = None if declaration is None else declaration.derived
+    if derivation is not None and derivation.rule is None:  # the class derives it (beam.J)
+        return f"derived: {derivation.text}"
     if f.default is MISSING or f.default is None:
         return "(per case: Tables 2-4)"
     text = format_value(float(f.default), spec, digits=6)
-    return f"{text} (derived: {DERIVED[key].text})" if key in DERIVED else text
+    return f"{text} (derived: {derivation.text})" if derivation is not None else text
 
 
 def parameter_table_markdown() -> str:

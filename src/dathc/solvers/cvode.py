@@ -313,9 +313,11 @@ CHUNK_WALL = (0.01, 0.05)
 """With a ``monitor``, the samples are driven in chunks whose wall time is kept in this range [s]:
 the chunk doubles when it took less than the first value and halves when it took more than the second."""
 
-CHUNK_MAX = 16
-"""Most output samples in one chunk: bounds the wall time between two monitor calls when the
-solution turns stiff suddenly (a stiff contact took up to 0.12 s per 10 ms sample)."""
+CHUNK_MAX = 1024
+"""Most output samples in one chunk. The wall time between two monitor calls is bounded by the slices
+of steps (:data:`SLICE_WALL`) when the solution turns stiff suddenly, so a chunk may be long: with
+16 samples at most, the 600 or so calls into CVODE of a 10,000-sample run cost 10 % of it (a sweep's
+runs always have a budget, so a monitor); with 1024, some 20 calls."""
 
 SLICE_WALL = 0.01
 """With a ``monitor``, CVODE returns after a slice of internal steps (``CVodeSetMaxNumSteps``) sized to take

@@ -6,6 +6,7 @@ method = "lhs"               # grid | random | lhs | sobol
 samples = 200                # random / lhs / sobol
 seed = 7                     # default 0
 keep = "faults"              # time series kept: "none" (default) | "faults" | "all"
+envelope = false             # skip the envelope margin (column envelope_margin empty); default true
 [factors]
 "cylinder.d2" = { values = ["180 mm", "190 mm", "200 mm"] }
 "beam.G" = { low = "40 kN", high = "80 kN" }
@@ -38,7 +39,7 @@ from dathc.sweep.keys import Base, parse_key, slots
 from dathc.sweep.sampling import MAX_RUNS, METHODS, RUN_BUDGET, grid_size
 from dathc.units import format_value, show
 
-TOP_KEYS = ("base", "method", "samples", "seed", "keep", "factors", "scenario")
+TOP_KEYS = ("base", "method", "samples", "seed", "keep", "envelope", "factors", "scenario")
 KEEP = ("none", "faults", "all")
 """Which runs' time series a store keeps: none, the ok runs with an overspeed descent, every ok run."""
 SCENARIO_KEYS = ("t_end", "command")
@@ -70,6 +71,9 @@ class Sweep:
         The ``[scenario]`` table as given (checked).
     keep : str
         Whose time series the store keeps (:data:`KEEP`).
+    envelope : bool
+        Whether each run's row holds the envelope criterion's margin (``envelope_margin``); false
+        leaves the column empty and saves its cost (a few ms a run).
     """
 
     base: Base
@@ -80,6 +84,7 @@ class Sweep:
     factors: tuple[Factor, ...]
     scenario: dict[str, Any]
     keep: str = "none"
+    envelope: bool = True
 
     @property
     def keys(self) -> tuple[str, ...]:
@@ -109,6 +114,8 @@ class Sweep:
         }
         if self.keep != "none":  # a store written before keep existed resolves as it did
             out["keep"] = self.keep
+        if not self.envelope:  # likewise: a store of the default resolves as before
+            out["envelope"] = False
         return out
 
 
@@ -166,7 +173,10 @@ def sweep_from_dict(
     if keep not in KEEP:
         choose = ", ".join(f'"{k}"' for k in KEEP)
         raise ConfigError(f"keep: {show(keep)} is not a choice (choose {choose}){_nearest(keep, KEEP)}")
-    return Sweep(base, base_path, method, samples, seed, factors, dict(scenario), keep)
+    env = data.get("envelope", True)
+    if not isinstance(env, bool):
+        raise ConfigError(f"envelope: expected true or false, got {show(env)}")
+    return Sweep(base, base_path, method, samples, seed, factors, dict(scenario), keep, env)
 
 
 def _nearest(name: Any, choices: tuple[str, ...]) -> str:
@@ -320,6 +330,8 @@ def resolved_text(sweep: Sweep) -> str:
     lines.append(f"seed = {sweep.seed}")
     if sweep.keep != "none":
         lines.append(f"keep = {_toml_inline(sweep.keep)}")
+    if not sweep.envelope:
+        lines.append("envelope = false")
     lines += ["", "[factors]"]
     lines += [f"{json.dumps(k)} = {_toml_inline(v)}" for k, v in r["factors"].items()]
     if sweep.scenario:

@@ -50,6 +50,9 @@ class BatchJob:
     keep : str
         Whose time series come back (``"none"``, ``"faults"``, ``"all"``): as Parquet bytes under
         :data:`TIMESERIES`, which the driver takes out of the row and writes into the store.
+    envelope : bool
+        Whether each row gets the envelope margin (``envelope_margin``; None when not asked): the
+        assess Monte Carlo and the proof need it, a sweep file may say ``envelope = false``.
     """
 
     base: Base
@@ -57,6 +60,7 @@ class BatchJob:
     runs: list[Run]
     max_wall_time: float = 600.0
     keep: str = "none"
+    envelope: bool = True
 
 
 TIMESERIES = "_timeseries"
@@ -106,7 +110,7 @@ def _one(job: BatchJob, run: Run) -> dict[str, Any]:
         loaded = build_system(apply_values(job.base, values))
     except (ConfigError, ValueError) as exc:
         return _row(run, job, "rejected", _first_line(exc))
-    margin = _envelope_margin(loaded.system)
+    margin = _envelope_margin(loaded.system) if job.envelope else None
     start = time.perf_counter()
     try:
         s = loaded.settings

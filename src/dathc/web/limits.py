@@ -7,8 +7,6 @@ or keep a worker busy for long; a request beyond a limit gets 422 (or 413 for a 
 
 from __future__ import annotations
 
-from dathc.model.nstage import STAGES_MAX
-
 MAX_BODY = 256 * 1024
 """Largest request body read [bytes]; a longer body is answered 413 before it is parsed."""
 
@@ -17,9 +15,6 @@ MAX_SYSTEM_TEXT = 64 * 1024
 
 MAX_DIAMETERS = 64
 """Most items read from a ``diameters`` list (the rule itself, 4 to 12, is the library's)."""
-
-MAX_STAGES = STAGES_MAX
-"""Most stages of a cylinder: 6, as everywhere in dathc."""
 
 T_END_MAX = 600.0
 """Longest simulated time of one run [s] (the paper's runs take 100 s, the three-stage rig 200 s)."""

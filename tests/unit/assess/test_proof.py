@@ -34,7 +34,7 @@ def test_the_pool_is_valid_and_erectable() -> None:
     assert lam.min() > LAMBDA_RANGE[0] and lam.max() < LAMBDA_RANGE[1]
     assert np.all(can_erect(*pool.T))
     for d in pool[:: max(1, len(pool) // 40)]:
-        CylinderParameters.two_stage(*(float(x) for x in d))  # the system file's rules accept it
+        CylinderParameters(diameters=tuple(float(x) for x in d))  # the system file's rules accept it
 
 
 def test_the_draw_spreads_lambda_evenly_and_repeats_by_seed() -> None:

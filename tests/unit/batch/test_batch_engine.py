@@ -163,8 +163,8 @@ def test_a_sweep_run_without_text_simulates_as_the_text_route() -> None:
 
 def test_the_paper_rigs_are_built_in_one_place() -> None:
     from dathc import paper
+    from dathc.io.config_example import _example_system
     from dathc.io.config_keys import EXAMPLE_CASE, EXAMPLE_LOAD
-    from dathc.io.config_write import _example_system
     from dathc.model import rigs
     from dathc.model.tables import THREE_STAGE, case
     from dathc.web.inputs import paper_rig

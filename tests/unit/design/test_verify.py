@@ -34,8 +34,8 @@ def test_rig_carries_the_requirements_strokes_pump_relief_and_beam() -> None:
         ('erect_max = "60 s"', 'erect_max = "45 s"'),
     )
     sp = rig(req, *DESIGN)
-    assert (sp.cylinder.d1, sp.cylinder.d2, sp.cylinder.d3, sp.cylinder.d4) == DESIGN
-    assert sp.cylinder.x1max == pytest.approx(0.8) and sp.cylinder.x12max == pytest.approx(0.9)
+    assert sp.cylinder.diameters == DESIGN
+    assert sp.cylinder.strokes == pytest.approx((0.8, 0.9))
     assert sp.pump.displacement == pytest.approx(32e-6) and sp.pump.speed == pytest.approx(30.0)
     assert sp.pump.volumetric_efficiency == 0.9 and sp.pump.rated_pressure == pytest.approx(25e6)
     assert sp.supply.p_k3 == pytest.approx(25e6)
@@ -46,7 +46,7 @@ def test_rig_carries_the_requirements_strokes_pump_relief_and_beam() -> None:
 
     paper = system(8, "F1")
     assert sp.counterbalance == paper.counterbalance and sp.pdcv == paper.pdcv and sp.fluid == paper.fluid
-    assert sp.cylinder.m1 == paper.cylinder.m1 and sp.cylinder.stop_stiffness == paper.cylinder.stop_stiffness
+    assert sp.cylinder.masses == paper.cylinder.masses and sp.cylinder.stop_stiffness == paper.cylinder.stop_stiffness
 
 
 def test_describe_says_what_was_simulated() -> None:

@@ -61,7 +61,7 @@ def test_other_units_still_go_to_pint() -> None:
 def test_reading_the_paper_rig_builds_no_pint_registry() -> None:
     code = (
         "import dathc.units as u, dathc.io.config as c, tempfile, os\n"
-        "from dathc.io.config_write import example_system_text\n"
+        "from dathc.io.config_example import example_system_text\n"
         "d = tempfile.mkdtemp(); p = os.path.join(d, 'rig.toml')\n"
         "open(p, 'w').write(example_system_text())\n"
         "c.load_system(p)\n"

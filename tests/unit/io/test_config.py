@@ -69,7 +69,7 @@ def test_units_are_converted_to_si() -> None:
             "solver": {"t_end": "1 min", "dt_out": "5 ms"},
         }
     )
-    assert sp.cylinder.d1 == pytest.approx(0.25) and sp.cylinder.d2 == pytest.approx(0.2)
+    assert sp.cylinder.diameters[:2] == pytest.approx((0.25, 0.2))
     assert sp.supply.p_k3 == pytest.approx(21e6)
     assert sp.pump.speed == pytest.approx(25.0) and sp.pump.displacement == pytest.approx(45e-6)
     assert sp.pdcv.q_rated == pytest.approx(2e-3)

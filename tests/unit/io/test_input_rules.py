@@ -462,7 +462,7 @@ def test_origin_is_written_and_read_back(tmp_path: Path) -> None:
     # a hand-written file naming a case takes that case's diameters by default
     d = system_from_dict({"dathc": {"case": 3}})[0].cylinder
     ref = paper_system(3, "F1").cylinder
-    assert (d.d1, d.d2, d.d3, d.d4) == (ref.d1, ref.d2, ref.d3, ref.d4)
+    assert d.diameters == ref.diameters
 
 
 # 13. solver tolerance -------------------------------------------------------------------------

@@ -41,7 +41,13 @@ def no_simulation(monkeypatch: pytest.MonkeyPatch) -> list[int]:
         calls.append(1)
         raise AssertionError("simulated although the output was refused")
 
-    monkeypatch.setattr(dathc.simulation, "simulate", forbidden)
+    import dathc.design.verify
+    import dathc.report.three_stage
+
+    # every module that holds its own reference to simulate, imported first so that none keeps the
+    # stand-in after the test (the order of tests must not matter)
+    for module in (dathc.simulation, dathc.report.three_stage, dathc.design.verify):
+        monkeypatch.setattr(module, "simulate", forbidden)
     monkeypatch.setattr(dathc.paper, "run", forbidden)
     return calls
 
@@ -278,9 +284,11 @@ def test_concurrent_writers_never_fail_obscurely_nor_leave_debris(tmp_path: Path
     codes = sorted(p.returncode for p in procs)
     assert codes in ([0, 0], [0, 2]) if force else codes == [0, 2], outs
     for p, (_, err) in zip(procs, outs, strict=True):
-        if p.returncode:
-            assert err.startswith("dathc: error: --out run: ") and err.count("\n") == 1, err
-            assert "changed while this command ran" in err or "previous dathc run" in err
+        if p.returncode:  # on a busy machine the progress bar may come first: the error is the last line
+            last = err.strip().splitlines()[-1]
+            assert last.startswith("dathc: error: --out run: ") and err.count("dathc: error") == 1, err
+            assert "Traceback" not in err
+            assert "changed while this command ran" in last or "previous dathc run" in last
     assert (tmp_path / "run" / "timeseries.csv").is_file()
     _no_debris(tmp_path)
 

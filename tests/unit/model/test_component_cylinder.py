@@ -24,6 +24,7 @@ from dathc.model.components.cylinder import (
     hydraulic_force,
     stop_force,
 )
+from dathc.model.constraint import areas
 
 Q = math.pi / 4
 S1, S2, S3, S4 = Q * 0.0288, Q * 0.0084, Q * 0.0196, Q * 0.0132
@@ -51,11 +52,11 @@ K, C, DC = 1e9, 2e6, 1e-4  # stop stiffness, damping, damping ramp (defaults)
 
 @pytest.fixture(scope="module")
 def case8() -> CylinderParameters:
-    return CylinderParameters.two_stage(0.220, 0.200, 0.140, 0.080)
+    return CylinderParameters(diameters=(0.220, 0.200, 0.140, 0.080))
 
 
 def test_areas_of_case_8(case8: CylinderParameters) -> None:
-    a = case8.areas
+    a = areas(*case8.diameters)
     assert (a.S1, a.S2, a.S3, a.S4) == pytest.approx((S1, S2, S3, S4), rel=1e-12)
     assert (a.S1, a.S2, a.S3, a.S4) == pytest.approx(
         (2.2619467e-2, 6.5973446e-3, 1.5393804e-2, 1.0367256e-2), rel=1e-7, abs=0
@@ -63,7 +64,7 @@ def test_areas_of_case_8(case8: CylinderParameters) -> None:
 
 
 def test_defaults_and_retracted_volumes(case8: CylinderParameters) -> None:
-    assert (case8.x1max, case8.x12max, case8.m1, case8.m2) == (0.911, 0.848, 120.0, 60.0)
+    assert (case8.strokes, case8.masses) == ((0.911, 0.848), (120.0, 60.0))
     assert case8.V10 == V10
     assert case8.V20 == pytest.approx(V20, rel=1e-12)
     assert case8.V20 == pytest.approx(1.5301614e-2, rel=1e-7)
@@ -194,26 +195,26 @@ def test_paper_sign_of_eq_29_past_the_ramp() -> None:
 @pytest.mark.parametrize(
     ("kw", "match"),
     [
-        ({"d4": 0.150}, r"^d4 = 150 mm must be smaller than d3 = 140 mm$"),
-        ({"d3": 0.200}, r"^d3 = 200 mm must be smaller than d2 = 200 mm \(rod 1 is a tube"),
-        ({"d1": math.nan}, r"^d1 = nan must be finite$"),
-        ({"m1": 0.0}, r"^cylinder\.m1 = 0 must be greater than zero$"),
-        ({"x12max": -0.848}, r"^cylinder\.x12max = -0\.848 must be greater than zero$"),
+        ({"diameters": (0.22, 0.2, 0.14, 0.15)}, r"^d4 = 150 mm must be smaller than d3 = 140 mm$"),
+        ({"diameters": (0.22, 0.2, 0.2, 0.08)}, r"^d3 = 200 mm must be smaller than d2 = 200 mm \(rod 1 is a tube"),
+        ({"diameters": (math.nan, 0.2, 0.14, 0.08)}, r"^d1 = nan must be finite$"),
+        ({"masses": (0.0, 60.0)}, r"^cylinder\.masses\[0\] = 0 must be greater than zero$"),
+        ({"strokes": (0.911, -0.848)}, r"^cylinder\.strokes\[1\] = -0\.848 must be greater than zero$"),
         ({"v_s": 0.0}, r"^cylinder\.v_s = 0 must be greater than zero$"),
         ({"delta_c": math.inf}, r"^cylinder\.delta_c = inf must be finite$"),
         ({"V_dead2": 0.0}, r"^cylinder\.V_dead2 = 0 must be greater than zero$"),
     ],
 )
-def test_validation_names_the_field(kw: dict[str, float], match: str) -> None:
-    args = {"d1": 0.220, "d2": 0.200, "d3": 0.140, "d4": 0.080} | kw
+def test_validation_names_the_field(kw: dict[str, object], match: str) -> None:
+    args = {"diameters": (0.220, 0.200, 0.140, 0.080)} | kw
     with pytest.raises(DesignError, match=match) as info:
-        CylinderParameters.two_stage(**args)
+        CylinderParameters(**args)  # type: ignore[arg-type]
     assert "\n" not in str(info.value)
 
 
 def test_frozen(case8: CylinderParameters) -> None:
     with pytest.raises(dataclasses.FrozenInstanceError):
-        case8.m1 = 1.0  # type: ignore[misc]
+        case8.masses = (1.0, 1.0)  # type: ignore[misc]
 
 
 # Three stages: d = 250, 240, 200, 180, 160, 110 mm (the verification rig of dathc.model.tables).
@@ -280,7 +281,9 @@ def test_three_stage_validation_names_the_field(kw: dict[str, object], match: st
         CylinderParameters(**args)  # type: ignore[arg-type]
 
 
-def test_two_stage_names_read_the_stage_tuples(case8: CylinderParameters) -> None:
-    assert (case8.d1, case8.d4, case8.x1max, case8.x12max, case8.m1, case8.m2) == (0.22, 0.08, 0.911, 0.848, 120, 60)
-    with pytest.raises(DesignError, match="two stages; this cylinder has 3"):
-        _ = THREE.x1max
+def test_two_stages_are_n_equals_2(case8: CylinderParameters) -> None:
+    """One dialect: the paper's cylinder is N = 2 of the stage tuples, with no two-stage names of its own
+    (the system file's d1, x1max, m1 ... are keys of those tuples, tests/unit/io)."""
+    assert case8.n_stages == 2 and case8.diameters == (0.22, 0.2, 0.14, 0.08)
+    for name in ("two_stage", "areas", "d1", "d4", "x1max", "x12max", "m1", "m2"):
+        assert not hasattr(CylinderParameters, name), name

@@ -164,3 +164,25 @@ def test_every_system_component_is_registered() -> None:
     parts = {f.name: str(f.type) for f in dataclasses.fields(SystemParameters) if str(f.type).endswith("Parameters")}
     assert set(parts) == set(COMPONENTS)
     assert all(parts[name] == cls.__name__ for name, cls in COMPONENTS.items())
+
+
+def test_a_derived_default_is_declared_with_the_parameter_it_derives() -> None:
+    """``param(derived=...)`` is the one place of a derived default: the system file's ``DERIVED`` and
+    ``J_RULE``, the resolved file's comments and docs/parameters.md read it; with the paper's values
+    each rule gives the class default exactly, and its sources are keys of the system file."""
+    from dathc.io.config_keys import DERIVED, J_RULE, class_defaults
+    from dathc.report.paramdoc import parameter_table_markdown
+
+    declared_rules = {
+        f"{section}.{name}": d.derived
+        for section, cls in ALL
+        for name, d in declared(cls).items()
+        if d.derived is not None
+    }
+    assert set(declared_rules) == {*DERIVED, "beam.J"}
+    assert all(DERIVED[key] is declared_rules[key] for key in DERIVED) and declared_rules["beam.J"].text == J_RULE
+    paper = {f"{s}.{k}": v for s, _ in ALL for k, v in class_defaults(s).items()}
+    for key, d in DERIVED.items():
+        assert d.rule is not None and d.rule(paper) == paper[key], key
+        assert all(s.split(".")[1] in SECTIONS[s.split(".")[0]] for s in d.sources), key
+        assert f"(derived: {d.text})" in parameter_table_markdown(), key

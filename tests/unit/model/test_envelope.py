@@ -107,7 +107,7 @@ def test_lambda_below_minus_one_always_cannot_float() -> None:
     chosen = chosen[rng.choice(len(chosen), size=min(60, len(chosen)), replace=False)]
     for d in chosen:
         for load in ("F1", "F4"):
-            cyl = CylinderParameters.two_stage(*(float(x) for x in d))
+            cyl = CylinderParameters(diameters=tuple(float(x) for x in d))
             rig = SystemParameters(cylinder=cyl, beam=BeamParameters(**load_geometry(load)))
             assert envelope(rig).cannot_float, (d, load)
 
@@ -121,3 +121,54 @@ def test_margin_reports_where_and_the_pressures() -> None:
     assert env.margin == w.margin and not env.cannot_float
     phis, margins = env.curves["retract"]
     assert phis.size == margins.size > 10 and margins.min() == pytest.approx(w.margin)
+
+
+def _reference_rigs() -> dict[str, SystemParameters]:
+    """The rigs of envelope_bisection.json, by its keys."""
+    from dataclasses import replace
+
+    from dathc.model.rigs import paper_system, three_stage_rig
+
+    rigs = {f"{c}/{load}": paper_system(c, load) for c in range(1, 13) for load in ("F1", "F2", "F3", "F4")}
+    rigs["three-stage"] = three_stage_rig()
+    for c in (1, 3, 8, 12):
+        rigs[f"{c}/F1/pilot_check"] = replace(paper_system(c, "F1"), holding="pilot_check")
+    rigs["three-stage/pilot_check"] = replace(three_stage_rig(), holding="pilot_check")
+    return rigs
+
+
+def test_brent_roots_give_the_bisections_margins() -> None:
+    """The roots are found by Brent's method now: every rig's worst margin, its angle, pressures and speed
+    are those the 60-step bisections gave (envelope_bisection.json, recorded before the change) to 1e-9
+    relative, for both valve kinds and three stages."""
+    import json
+    from pathlib import Path
+
+    ref = json.loads((Path(__file__).parent / "envelope_bisection.json").read_text())
+    rigs = _reference_rigs()
+    assert set(rigs) == set(ref) - {"_about"}
+    for name, sp in rigs.items():
+        env = envelope(sp)
+        for phase in ("extend", "retract"):
+            w, want = env.worst[phase], ref[name][phase]
+            if want is None:
+                assert w is None, (name, phase)
+                continue
+            assert w is not None, (name, phase)
+            got = [w.margin, w.phi, w.p1, w.p2, w.speed]
+            assert got == pytest.approx(want, rel=1e-9, abs=1e-9), (name, phase)
+
+
+def test_operating_points_is_operating_point_at_each_load() -> None:
+    from dathc.model.envelope import circuit_arrays
+    from dathc.model.quasistatic import POINT, operating_point, operating_points
+
+    sp = paper.system(8, "F1")
+    sup, edge, kind, blk = circuit_arrays(sp)
+    a = sp.cylinder.stage_areas
+    loads = np.linspace(-2e5, 4e5, 13)
+    for extend, u in ((True, max(sp.command.values)), (False, min(sp.command.values))):
+        rows = operating_points(loads, a.bore[0], a.annulus[0], u, extend, sup, edge, kind, blk)
+        assert rows.shape == (loads.size, len(POINT))
+        for load, row in zip(loads, rows, strict=True):
+            assert np.array_equal(row, operating_point(load, a.bore[0], a.annulus[0], u, extend, sup, edge, kind, blk))

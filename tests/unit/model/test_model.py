@@ -11,6 +11,7 @@ import pytest
 
 from dathc.model.components.beam import STANDARD_GRAVITY
 from dathc.model.components.cylinder import chamber_volumes
+from dathc.model.constraint import areas
 from dathc.model.layout import layout
 from dathc.paper import run, system
 from dathc.simulation.result import COLUMNS, SimulationResult
@@ -74,7 +75,8 @@ def test_quasi_static_hold_satisfies_eqs_1_and_2(case8: SimulationResult) -> Non
     """Holding upright before 50 s, pressures and contact forces balance per Eqs. 1-2."""
     d = case8.data
     sp = system(8, "F1")
-    a, cy = sp.cylinder.areas, sp.cylinder
+    a, cy = areas(*sp.cylinder.diameters), sp.cylinder
+    m1, m2 = cy.masses
     k = (d["t"] > 45.0) & (d["t"] < 49.9)
     assert np.max(np.abs(d["v2"][k])) < 1e-4 and np.max(np.abs(d["v1"][k])) < 1e-4
     assert np.degrees(d["phi"][k]).min() > 89.9
@@ -82,9 +84,9 @@ def test_quasi_static_hold_satisfies_eqs_1_and_2(case8: SimulationResult) -> Non
     F12 = d["F12"][k]  # paper's F12: force of stage 1 on piston 2, outward
     F01 = -d["F01"][k]  # paper's F01: force of the barrel on piston 1, inward
     f12, f01 = d["f12"][k], d["f01"][k]
-    Fg1 = cy.m1 * STANDARD_GRAVITY * _sin_psi(sp, d["phi"][k], d["x2"][k])
-    Fg2 = cy.m2 * STANDARD_GRAVITY * _sin_psi(sp, d["phi"][k], d["x2"][k])
-    Fa1, Fa2 = -cy.m1 * d["a1"][k], -cy.m2 * d["a2"][k]
+    Fg1 = m1 * STANDARD_GRAVITY * _sin_psi(sp, d["phi"][k], d["x2"][k])
+    Fg2 = m2 * STANDARD_GRAVITY * _sin_psi(sp, d["phi"][k], d["x2"][k])
+    Fa1, Fa2 = -m1 * d["a1"][k], -m2 * d["a2"][k]
     eq1 = p1 * a.S3 + f12 + F12 + Fa2 - (p2 * a.S4 + Fg2 + F)
     eq2 = p1 * a.S1 + p2 * a.S4 + Fa1 - (p2 * a.S2 + F12 + f12 + f01 + F01 + Fg1)
     scale = p1 * a.S3

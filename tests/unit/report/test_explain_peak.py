@@ -28,7 +28,7 @@ def _peaks(text: str) -> list[str]:
 def test_explain_and_verdict_quote_one_peak(thin: bool) -> None:
     sp = paper.system(3, "F1")
     if thin:
-        sp = replace(paper.system(8, "F1"), cylinder=CylinderParameters.two_stage(0.220, 0.2199, 0.140, 0.080))
+        sp = replace(paper.system(8, "F1"), cylinder=CylinderParameters(diameters=(0.220, 0.2199, 0.140, 0.080)))
     res = simulate(sp)
     s = res.summary
     assert s["overspeed_descent"]

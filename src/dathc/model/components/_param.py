@@ -10,7 +10,9 @@ stored in the field's metadata) is the one place its knowledge lives. Generated 
   ``docs/parameters.md`` (:mod:`dathc.report.paramdoc`);
 * the packed scalars of the compiled model (``packed=True``, :mod:`dathc.model.packing`) and the
   load-holding valve's named block (:mod:`dathc.model.components.load_holding`);
-* the solver's stiffness hints (``stiff=+1``: a larger value is stiffer, ``-1``: a smaller one is).
+* the solver's stiffness hints (``stiff=+1``: a larger value is stiffer, ``-1``: a smaller one is);
+* a system file's derived default (``derived=``, a :class:`Derivation`: the keys it follows, the rule in
+  words and the function), read by :mod:`dathc.io.config_keys` (``DERIVED``), the example writer and the docs.
 
 Nothing here touches pint or numba: building a :class:`~dathc.units.Spec` is plain Python.
 """
@@ -20,12 +22,24 @@ from __future__ import annotations
 import dataclasses
 import inspect
 import textwrap
+from collections.abc import Callable, Mapping
 from dataclasses import MISSING, dataclass
 from typing import Any, TypeVar
 
 from dathc.units import Spec
 
-__all__ = ["KEY", "QUANTITIES", "Declared", "declared", "default_of", "documented", "param", "specs", "stiff_fields"]
+__all__ = [
+    "KEY",
+    "QUANTITIES",
+    "Declared",
+    "Derivation",
+    "declared",
+    "default_of",
+    "documented",
+    "param",
+    "specs",
+    "stiff_fields",
+]
 
 KEY = "dathc"
 """The key of a field's metadata that holds its :class:`Declared`."""
@@ -55,6 +69,26 @@ QUANTITIES: dict[str, tuple[str, str]] = {
 _SI_OF_SPEC = {"m^3/rev": "m^3"}
 """The SI unit a :class:`~dathc.units.Spec` names where it differs from the declared one (a
 displacement is read as a volume per revolution)."""
+
+
+@dataclass(frozen=True)
+class Derivation:
+    """A system file's default that follows other keys unless given (declared with the parameter it derives).
+
+    Attributes
+    ----------
+    sources : tuple of str
+        The keys it follows (``"supply.p_k3"``).
+    text : str
+        The rule in words, for the resolved file's comment and the docs (``"= supply.p_k3"``).
+    rule : callable or None
+        ``values -> float`` [SI] from the flat ``{"section.key": SI value}`` mapping of a system file;
+        None where the class derives the value itself from a default of None (``beam.J``).
+    """
+
+    sources: tuple[str, ...]
+    text: str
+    rule: Callable[[Mapping[str, float]], float] | None = None
 
 
 @dataclass(frozen=True)
@@ -88,6 +122,8 @@ class Declared:
     keys : tuple of (str, str)
         A stage tuple's two-stage system-file keys, each with its brief (``("d1", "barrel bore; Table 3")``):
         element ``i`` of the tuple for two stages. Empty for a scalar field.
+    derived : Derivation or None
+        The default a system file derives from other keys unless the key is given; None: the plain default.
     """
 
     unit: str
@@ -103,6 +139,7 @@ class Declared:
     stiff: int = 0
     packed: bool = False
     keys: tuple[tuple[str, str], ...] = ()
+    derived: Derivation | None = None
 
     @property
     def kind(self) -> str:
@@ -140,6 +177,7 @@ def param(
     stiff: int = 0,
     packed: bool = False,
     keys: tuple[tuple[str, str], ...] = (),
+    derived: Derivation | None = None,
 ) -> Any:
     """A dataclass field with its one declaration (:class:`Declared`) as metadata.
 
@@ -163,6 +201,7 @@ def param(
         stiff,
         packed,
         keys,
+        derived,
     )
     return dataclasses.field(default=default, metadata={KEY: d})
 

@@ -21,7 +21,7 @@ from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from dathc.errors import DesignError
-from dathc.model.components._param import documented, param
+from dathc.model.components._param import Derivation, documented, param
 from dathc.model.components._ranges import COORD
 
 STANDARD_GRAVITY = 9.80665
@@ -74,6 +74,7 @@ class BeamParameters:
         doc="Moment of inertia about o [kg m^2]. Assumed (None): beam plus load taken as a uniform slender beam "
         "hinged at o with its centre of gravity at mid-length, ``J = (4/3) (G/g) l_g^2`` (see "
         ":func:`moment_of_inertia`).",
+        derived=Derivation(("beam.G", "beam.x_g", "beam.y_g"), "(4/3) (G/g) l_g^2, a slender beam"),
     )  # fmt: skip
     phi_max: float = param(
         math.pi / 2, unit="rad", display="deg", low=0.0, high=math.pi, bounds="()", packed=True,

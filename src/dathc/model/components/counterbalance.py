@@ -18,19 +18,25 @@ of Eq. 17: ``q_c = k_c (p_v - p_c - p_ck)`` when positive (Eq. 19 with a linear 
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from dathc.model.components._param import documented, param
+from dathc.model.components._param import Derivation, documented, param
 from dathc.model.components._ranges import GRADIENT, RATED_FLOW, RATING_DP, SETTING, TRANSITION, VOLUME, MPa
 from dathc.model.components._validate import require_positive
 from dathc.model.components._valve_block import slots
 from dathc.model.components.orifice import coefficient_from_rating, flow
 
 _LPM = 1e-3 / 60.0
+
+
+def opening_range(values: Mapping[str, float]) -> float:
+    """The derived ``counterbalance.dp_open`` [Pa] of a system file: ``kappa x 0.7 MPa`` (Table 1)."""
+    return values["counterbalance.kappa"] * 0.7e6
 
 
 @documented
@@ -49,6 +55,7 @@ class CounterbalanceParameters:
         doc="``p_mmax - p_mk`` of Eq. 18 [Pa]. From Table 1: the pilot pressure must rise 0.7 MPa above cracking "
         "for maximum opening; it enters Eq. 18 multiplied by the pilot ratio, so ``p_mmax - p_mk = kappa * 0.7 MPa "
         "= 2.1 MPa``; in a system file this default follows ``kappa`` unless given.",
+        derived=Derivation(("counterbalance.kappa",), "= counterbalance.kappa x 0.7 MPa", opening_range),
     )  # fmt: skip
     kappa: float = param(
         3.0, unit="", display="", low=0.0, high=100.0, bounds="(]", packed=True,

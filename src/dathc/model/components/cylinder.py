@@ -19,7 +19,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Any
 
 import numpy as np
 from numba import njit
@@ -29,7 +28,7 @@ from dathc.errors import DesignError
 from dathc.model.components._param import declared, documented, param
 from dathc.model.components._ranges import STROKE, VOLUME
 from dathc.model.components._validate import require_positive
-from dathc.model.constraint import DIAMETER_MAX, DIAMETER_MIN, Areas, areas, validate_diameters
+from dathc.model.constraint import DIAMETER_MAX, DIAMETER_MIN, validate_diameters
 from dathc.model.nstage import STAGES_MAX, STAGES_MIN, StageAreas, stage_areas
 
 PAPER_STROKES = (0.911, 0.848)
@@ -163,27 +162,6 @@ class CylinderParameters:
             object.__setattr__(self, name, value)
         require_positive(self, "cylinder")
 
-    @classmethod
-    def two_stage(cls, d1: float, d2: float, d3: float, d4: float, **keys: float) -> CylinderParameters:
-        """The paper's two-stage cylinder from its named keys (``x1max``, ``x12max``, ``m1``, ``m2``,
-        ``F_coul1``, ``F_coul2``, ``k_f1``, ``k_f2``, ``K01``, ``K12``, ``c01``, ``c12``, and the scalar
-        fields), each defaulting as in :class:`CylinderParameters`.
-
-        Raises
-        ------
-        DesignError
-            One line naming the key (``cylinder.m1 = 0 must be greater than zero``).
-        """
-        validate_diameters(d1, d2, d3, d4)
-        stage: dict[str, Any] = {}
-        for field_name, pair, default in TWO_STAGE_KEYS:
-            given = [keys.pop(k, None) for k in pair]
-            for k, v in zip(pair, given, strict=True):
-                if v is not None:
-                    _check_positive(f"cylinder.{k}", v)
-            stage[field_name] = tuple(g if g is not None else dv for g, dv in zip(given, default, strict=True))
-        return cls(diameters=(d1, d2, d3, d4), **stage, **keys)  # type: ignore[arg-type]
-
     @property
     def n_stages(self) -> int:
         """N, the number of stages."""
@@ -193,22 +171,6 @@ class CylinderParameters:
     def stage_areas(self) -> StageAreas:
         """Bores B_k, annuli C_k and piston rings A_k [m^2] (:class:`~dathc.model.nstage.StageAreas`)."""
         return stage_areas(self.diameters)
-
-    @cached_property
-    def areas(self) -> Areas:
-        """S1-S4 of a two-stage cylinder [m^2] (the paper's notation).
-
-        Raises
-        ------
-        DesignError
-            For a cylinder of more than two stages (use :attr:`stage_areas`).
-        """
-        self._require_two("areas")
-        return areas(*self.diameters)
-
-    def _require_two(self, what: str) -> None:
-        if self.n_stages != 2:
-            raise DesignError(f"cylinder.{what} is defined for two stages; this cylinder has {self.n_stages}")
 
     @property
     def V10(self) -> float:
@@ -227,20 +189,6 @@ class CylinderParameters:
     def closed_stroke(self) -> float:
         """Full stroke of the cylinder, the sum of the stage strokes [m]."""
         return float(sum(self.strokes))
-
-    # the paper's two-stage names, read-only
-    d1 = property(lambda self: self._two("diameters", 0), doc="Barrel bore [m] (two stages).")
-    d2 = property(lambda self: self._two("diameters", 1), doc="Rod-1 (tube) outer diameter [m] (two stages).")
-    d3 = property(lambda self: self._two("diameters", 2), doc="Tube bore [m] (two stages).")
-    d4 = property(lambda self: self._two("diameters", 3), doc="Rod-2 diameter [m] (two stages).")
-    x1max = property(lambda self: self._two("strokes", 0), doc="Stage-1 stroke [m] (two stages).")
-    x12max = property(lambda self: self._two("strokes", 1), doc="Stage-2 stroke relative to stage 1 [m].")
-    m1 = property(lambda self: self._two("masses", 0), doc="Stage-1 mass [kg] (two stages).")
-    m2 = property(lambda self: self._two("masses", 1), doc="Stage-2 mass [kg] (two stages).")
-
-    def _two(self, name: str, i: int) -> float:
-        self._require_two(name)
-        return float(getattr(self, name)[i])
 
     def stage_arrays(self) -> dict[str, NDArray[np.float64]]:
         """The per-stage arrays the compiled model takes: ``bore``, ``piston``, ``annulus`` [m^2] and
@@ -279,13 +227,6 @@ TWO_STAGE_KEYS: tuple[tuple[str, tuple[str, str], tuple[float, float]], ...] = t
     for name, values in _PAPER_DEFAULTS.items()
 )
 """The paper's two-stage keys: the stage tuple each pair fills, and its defaults."""
-
-
-def _check_positive(name: str, v: float) -> None:
-    if not math.isfinite(v):
-        raise DesignError(f"{name} = {v} must be finite")
-    if v <= 0:
-        raise DesignError(f"{name} = {v:g} must be greater than zero")
 
 
 def stage_names(n: int, stem: str) -> tuple[str, ...]:

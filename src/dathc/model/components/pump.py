@@ -2,14 +2,20 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 from numba import njit
 
 from dathc.errors import DesignError
-from dathc.model.components._param import documented, param
+from dathc.model.components._param import Derivation, documented, param
 from dathc.model.components._ranges import SETTING, VOLUME
 from dathc.model.components._validate import require_positive
+
+
+def relief_setting(values: Mapping[str, float]) -> float:
+    """The derived ``pump.rated_pressure`` [Pa] of a system file: the relief setting ``supply.p_k3``."""
+    return values["supply.p_k3"]
 
 
 @documented
@@ -38,6 +44,7 @@ class PumpParameters:
         meaning="pressure where volumetric_efficiency holds", source="assumed: the relief setting",
         doc="Pressure where ``volumetric_efficiency`` holds [Pa]. Assumed: 21e6, the relief setting; in a system "
         "file this default follows ``supply.p_k3`` unless given.",
+        derived=Derivation(("supply.p_k3",), "= supply.p_k3", relief_setting),
     )  # fmt: skip
     V_p: float = param(
         0.2e-3, unit="m^3", display="L", low=VOLUME[0], high=VOLUME[1], packed=True, stiff=-1,

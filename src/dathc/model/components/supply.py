@@ -2,16 +2,36 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 from numba import njit
 
 from dathc.errors import DesignError
-from dathc.model.components._param import documented, param
+from dathc.model.components._param import Derivation, documented, param
 from dathc.model.components._ranges import GRADIENT, SETTING, VOLUME, MPa
 from dathc.model.components._validate import require_positive
 
 _LPM = 1e-3 / 60.0
+
+
+def pump_flow(values: Mapping[str, float]) -> float:
+    """The pump's geometric flow ``displacement x speed`` [m^3/s] from a system file's values."""
+    return values["pump.displacement"] * values["pump.speed"]
+
+
+def check_gradient(values: Mapping[str, float]) -> float:
+    """The derived ``supply.k_c4`` [m^3/(s Pa)] of a system file: full pump flow 0.5 MPa above cracking."""
+    return pump_flow(values) / 0.5e6
+
+
+def relief_gradient(values: Mapping[str, float]) -> float:
+    """The derived ``supply.k_r3`` [m^3/(s Pa)] of a system file: full pump flow 1 MPa above cracking."""
+    return pump_flow(values) / 1.0e6
+
+
+_FROM_PUMP = ("pump.displacement", "pump.speed")
+"""The keys the supply's gradients follow."""
 
 
 @documented
@@ -32,6 +52,7 @@ class SupplyParameters:
         doc="Check-valve flow-pressure gradient k_c4 [m^3/(s Pa)]. Assumed: 67.5 L/min per 0.5 MPa, full pump "
         "flow at 0.5 MPa above cracking. In a system file this default follows the pump: ``pump flow / 0.5 MPa`` "
         "(displacement x speed), unless given.",
+        derived=Derivation(_FROM_PUMP, "= pump flow / 0.5 MPa", check_gradient),
     )  # fmt: skip
     p_k3: float = param(
         21e6, unit="Pa", display="MPa", low=SETTING[0], high=SETTING[1], packed=True,
@@ -45,6 +66,7 @@ class SupplyParameters:
         doc="Relief flow-pressure gradient k_r3 [m^3/(s Pa)]. Assumed: 67.5 L/min per 1 MPa, an override of "
         "1 MPa at full pump flow (direct-acting relief valve). In a system file this default follows the pump: "
         "``pump flow / 1 MPa``, unless given.",
+        derived=Derivation(_FROM_PUMP, "= pump flow / 1 MPa", relief_gradient),
     )  # fmt: skip
     V_r: float = param(
         0.5e-3, unit="m^3", display="L", low=VOLUME[0], high=VOLUME[1], packed=True, stiff=-1,
