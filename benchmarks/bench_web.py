@@ -37,11 +37,11 @@ from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tests"))
+sys.path[:0] = [str(ROOT / "tests"), str(ROOT / "tests" / "web")]  # webtools, test_web_load
 
 import httpx2 as httpx  # noqa: E402
-
 from test_web_load import PeakMemory, bodies, one_simulation  # noqa: E402
+
 from webtools import chromium, serve  # noqa: E402
 
 REQUESTS, CLIENTS = 50, 25
