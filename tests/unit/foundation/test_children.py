@@ -17,6 +17,7 @@ import subprocess
 import sys
 import textwrap
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -27,7 +28,7 @@ GRACE = 5.0
 """Seconds the workers have to end after their parent was killed [s]."""
 
 SWEEP = """method = "sobol"
-samples = 64
+samples = {samples}
 seed = 3
 [factors]
 "beam.G" = { low = "45 kN", high = "75 kN" }
@@ -78,15 +79,18 @@ def _running(pid: int, start: str) -> bool:
     return st is not None and st[1] == start and st[0] not in ("Z", "X")
 
 
-def _kill_parent_alone(cmd: list[str], workers: int, cwd: Path, timeout: float = 90.0) -> None:
-    """Start ``cmd``, wait for ``workers`` processes under it, SIGKILL it alone; no worker survives."""
+def _kill_parent_alone(
+    cmd: list[str], workers: int, cwd: Path, timeout: float = 90.0, ready: Callable[[], bool] | None = None
+) -> None:
+    """Start ``cmd``, wait for ``workers`` processes under it (and for ``ready()``, where given: the
+    workers are at work), SIGKILL it alone; no worker survives."""
     log = cwd / "parent.log"
     with open(log, "wb") as fh:
         proc = subprocess.Popen(cmd, cwd=cwd, stdout=fh, stderr=subprocess.STDOUT, start_new_session=True)
     try:
         end = time.monotonic() + timeout
         kids = _descendants(proc.pid)
-        while len(kids) < workers:
+        while len(kids) < workers or (ready is not None and not ready()):
             assert proc.poll() is None, f"the parent ended before its workers started: {log.read_text()[-2000:]}"
             assert time.monotonic() < end, f"no {workers} workers within {timeout:g} s: {log.read_text()[-2000:]}"
             time.sleep(0.02)
@@ -121,7 +125,7 @@ def _driver(tmp_path: Path, code: str) -> list[str]:
 
 
 def test_sweep_workers_die_with_the_sweep(tmp_path: Path) -> None:
-    (tmp_path / "sweep.toml").write_text(SWEEP)
+    (tmp_path / "sweep.toml").write_text(SWEEP.replace("{samples}", "64"))
     _kill_parent_alone(_dathc("sweep", "sweep.toml", "--out", "store", "--jobs", "2", "--quiet"), 2, tmp_path)
 
 
@@ -190,6 +194,14 @@ def test_assess_proof_workers_die_with_assess(tmp_path: Path) -> None:
 @pytest.mark.slow
 def test_dask_local_cluster_workers_die_with_the_sweep(tmp_path: Path) -> None:
     pytest.importorskip("distributed")
-    (tmp_path / "sweep.toml").write_text(SWEEP)
+    # A Dask worker is a spawned interpreter that learns of its parent's death only once it has imported
+    # Dask and read its arguments (distributed's parent-alive pipe): killed while the workers still
+    # import (seconds on a loaded machine), they end only then. The sweep is killed at work: once
+    # its first part is in the store (1024 runs, so that it is still running then).
+    (tmp_path / "sweep.toml").write_text(SWEEP.replace("{samples}", "1024"))
     cmd = _dathc("sweep", "sweep.toml", "--out", "store", "--scheduler", "local:2", "--quiet")
-    _kill_parent_alone(cmd, 2, tmp_path, timeout=120)
+
+    def at_work() -> bool:
+        return any((tmp_path / "store" / "results").glob("part-*.parquet"))
+
+    _kill_parent_alone(cmd, 2, tmp_path, timeout=180, ready=at_work)
