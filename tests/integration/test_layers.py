@@ -27,9 +27,10 @@ LAYERS = {
     "design": 7,
     "sweep": 8,
     "assess": 9,
-    "report": 10,
-    "web": 11,
-    "cli": 12,
+    "fit": 10,
+    "report": 11,
+    "web": 12,
+    "cli": 13,
 }
 """One level per folder, in the real order (the foundation's single modules share level 0): an import
 from a folder to one at its own or a higher level fails."""

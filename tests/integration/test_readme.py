@@ -62,7 +62,9 @@ def test_console_examples_are_real_output(tmp_path: Path, monkeypatch: pytest.Mo
             argv = shlex.split(cmd)
             assert argv[0] == "dathc", cmd
             r = run_cli(*argv[1:], cwd=tmp_path)  # in process: the same main() as the installed command
-            actual = [line.rstrip() for line in (r.stdout + r.stderr).splitlines()]
+            # a progress bar shows where a run takes over a second (a loaded machine): not part of the example
+            err = [line for line in r.stderr.splitlines() if "\u2501" not in line]
+            actual = [line.rstrip() for line in [*r.stdout.splitlines(), *err]]
             wants_error = any(line.startswith("dathc: error:") for line in expected)
             want = status if status is not None else (2 if wants_error else 0)
             assert r.returncode == want, f"{cmd}\n{r.stdout}{r.stderr}"

@@ -431,6 +431,14 @@ def test_a_killed_worker_fails_only_its_job_and_is_replaced(tmp_path: Path) -> N
     assert "Traceback" not in server.log()
 
 
+def _running(p: psutil.Process) -> bool:
+    """Whether a process still runs (a zombie, dead but not yet reaped, does not)."""
+    try:
+        return p.status() != psutil.STATUS_ZOMBIE
+    except psutil.NoSuchProcess:
+        return False
+
+
 def test_kill_9_of_the_server_leaves_no_worker(tmp_path: Path) -> None:
     with serve(tmp_path, "--workers", "2") as server:
         with httpx.Client(base_url=server.url, timeout=30.0) as client:
@@ -440,7 +448,8 @@ def test_kill_9_of_the_server_leaves_no_worker(tmp_path: Path) -> None:
         server.proc.kill()  # the server alone, not its process group
         server.proc.wait(10)
         gone, alive = psutil.wait_procs(children, timeout=5)
+        alive = [p for p in alive if _running(p)]  # a zombie has died: only its parent's reaping is missing
         for p in alive:
             p.kill()
-        assert not alive, [" ".join(p.cmdline()) for p in alive]
+        assert not alive, [p.pid for p in alive]
         assert stop(server) == -signal.SIGKILL

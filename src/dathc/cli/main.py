@@ -25,6 +25,7 @@ EPILOG = """start here:
   dathc simulate rig.toml --out run  simulate it; then `dathc explain run`, `dathc plot run`
   dathc reproduce --out study        the paper's 48 runs with a report
   dathc design req.toml              standard-diameter designs that meet requirements
+  dathc fit rig.toml measured.csv --fit cylinder.coulomb_friction --out fit   calibrate against your rig
   dathc serve                        the web checker: check and simulate in a browser (port 8000)
 Exit status: 0 done, 1 at risk (assess) or no feasible design (design), 2 bad input or a failed run,
 130 interrupted (Ctrl-C), 143 terminated (SIGTERM). `dathc COMMAND --help` shows each command."""
@@ -40,14 +41,14 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from dathc.cli import assess, check, design, explain, init, plot, reproduce, serve, simulate, sweep
+    from dathc.cli import assess, check, design, explain, fit, init, plot, reproduce, serve, simulate, sweep
 
     parser = _Parser(
         prog="dathc", description=DESCRIPTION, epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--version", action="store_true", help="print the version and exit")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser, metavar="COMMAND")
-    for module in (check, assess, simulate, explain, plot, reproduce, sweep, init, design, serve):
+    for module in (check, assess, simulate, explain, plot, reproduce, sweep, design, fit, init, serve):
         module.register(sub)
     return parser
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 from typing import Any
 
 from dathc.io.config_keys import EXAMPLE_CASE, EXAMPLE_LOAD, LOAD_HOLDING_DEFAULT, SECTIONS, SOLVER, STAGE_LISTS, VALVES
-from dathc.io.config_write import _FIRST_VALVE, _derivations, _nstage_cylinder, _shell_name, _toml_value, _value
+from dathc.io.config_write import _FIRST_VALVE, _derivations, _nstage_cylinder, _shell_name, _toml_value, value_of
 from dathc.model.components.beam import BeamParameters
 from dathc.model.components.cylinder import CylinderParameters
 from dathc.model.system import CommandProfile, SystemParameters
@@ -255,7 +255,7 @@ def _example_tables(sp: SystemParameters, notes: dict[str, str]) -> list[str]:
             continue
         unused = section in VALVES and section != sp.holding  # commented out: reads back to the defaults exactly
         for key, spec in specs.items():
-            text = f"{key} = {_toml_value(_value(sp, section, key), spec, digits=6)}"
+            text = f"{key} = {_toml_value(value_of(sp, section, key), spec, digits=6)}"
             rule = derived.get(f"{section}.{key}")
             doc = notes.get(f"{section}.{key}", spec.doc)
             if rule:

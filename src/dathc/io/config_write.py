@@ -57,7 +57,9 @@ _FIRST_VALVE = next(s for s in SECTIONS if s in VALVES)
 _TWO_STAGE_MEMBERS = frozenset(k for stage_list in STAGE_LISTS.values() for k in stage_list.two_stage)
 
 
-def _value(sp: SystemParameters, section: str, key: str) -> float:
+def value_of(sp: SystemParameters, section: str, key: str) -> float:
+    """The value [SI] of the system-file key ``section.key`` in ``sp`` (``beam.J`` is the inertia, ``cylinder.d2`` the
+    second diameter)."""
     obj = getattr(sp, section)
     if section == "beam" and key == "J":
         return float(obj.inertia)
@@ -76,7 +78,7 @@ def _keys(sp: SystemParameters, section: str) -> tuple[str, ...]:
 
 def _derivations(sp: SystemParameters) -> dict[str, str]:
     """``{"pump.rated_pressure": "= supply.p_k3", ...}``: the keys of ``sp`` whose value is derived."""
-    flat = {f"{s}.{k}": _value(sp, s, k) for s in SECTIONS for k in _keys(sp, s)}
+    flat = {f"{s}.{k}": value_of(sp, s, k) for s in SECTIONS for k in _keys(sp, s)}
     out = {key: d.text for key, d in DERIVED.items() if flat[key] == derive(key, flat)}
     if sp.beam.J is None or sp.beam.J == slender_beam_inertia(sp.beam):
         out["beam.J"] = J_RULE
@@ -186,7 +188,7 @@ def _component_lines(sp: SystemParameters) -> list[str]:
             lines += [f"{text}  # derived: {rule}" if rule else text for text, rule, _ in _nstage_cylinder(sp.cylinder)]
             continue
         for key, spec in specs.items():
-            text = f"{key} = {_toml_value(_value(sp, section, key), spec)}"
+            text = f"{key} = {_toml_value(value_of(sp, section, key), spec)}"
             rule = derived.get(f"{section}.{key}")
             lines.append(f"{text}  # derived: {rule}" if rule else text)
     return lines

@@ -16,6 +16,7 @@ inertia ``J`` is reflected onto that stage as the mass ``J / (dL/dphi)^2``).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -411,10 +412,9 @@ def initial_state(sp: SystemParameters) -> NDArray[np.float64]:
     """Beam at rest on its support, cylinder fully retracted, circuit at tank pressure, valves shut.
 
     The stage positions are the static equilibrium on the contacts (support, end stops) under
-    gravity, so the run starts without an artificial settling transient.
+    gravity, so the run starts without an artificial settling transient: every stage's
+    acceleration zero, solved by :func:`_newton` for the penetrations in micrometres.
     """
-    from scipy.optimize import fsolve
-
     lay = sp.layout
     n = lay.n_stages
     c = 2 * n
@@ -430,8 +430,48 @@ def initial_state(sp: SystemParameters) -> NDArray[np.float64]:
         evaluate(0.0, y, p, tc, uc, out)
         return out[1:c:2].copy()
 
-    guess = -np.arange(1.0, n + 1.0)
-    sol, _, ier, _ = fsolve(accelerations, guess, full_output=True, xtol=1e-12)
-    if ier == 1 and np.all(np.abs(sol) < 1e4):  # micrometres: a sane penetration
+    sol = _newton(accelerations, -np.arange(1.0, n + 1.0))
+    if sol is not None and np.all(np.abs(sol) < 1e4):  # micrometres: a sane penetration
         y0[0:c:2] = sol * 1e-6
     return y0
+
+
+def _newton(
+    f: Callable[[NDArray[np.float64]], NDArray[np.float64]], x0: NDArray[np.float64], max_iter: int = 60
+) -> NDArray[np.float64] | None:
+    """A root of ``f`` near ``x0`` by Newton's method with a forward-difference Jacobian and a
+    halving line search; None when it does not converge.
+
+    The unknowns are a few stage penetrations on stiff, piecewise-linear contacts, where Newton
+    converges in a few steps. Written here instead of calling ``scipy.optimize.fsolve`` because
+    importing scipy.optimize costs about 0.3-0.5 s of every ``dathc simulate`` (issue 22); its
+    result equals fsolve's to within 1e-6 um on the paper's rigs (tests/unit/model/test_system_init.py).
+    Converged when the Newton step is below 1e-9 um (1e-15 m) or the residual is exactly zero.
+    """
+    x = np.asarray(x0, dtype=float).copy()
+    fx = f(x)
+    for _ in range(max_iter):
+        norm = float(np.linalg.norm(fx))
+        if norm == 0.0:
+            return x
+        jac = np.empty((x.size, x.size))
+        for j in range(x.size):
+            h = 1e-6 * max(1.0, abs(x[j]))
+            xh = x.copy()
+            xh[j] += h
+            jac[:, j] = (f(xh) - fx) / h
+        try:
+            dx = np.linalg.solve(jac, -fx)
+        except np.linalg.LinAlgError:
+            return None
+        step = 1.0
+        while True:
+            xn = x + step * dx
+            fn = f(xn)
+            if float(np.linalg.norm(fn)) <= (1.0 - 1e-4 * step) * norm or step < 1e-6:
+                break
+            step *= 0.5
+        x, fx = xn, fn
+        if float(np.max(np.abs(step * dx))) < 1e-9:
+            return x if np.all(np.isfinite(x)) else None
+    return None
