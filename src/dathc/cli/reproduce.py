@@ -166,18 +166,13 @@ def run(args: argparse.Namespace) -> int:
 def _tell_broken(broken: dict[str, str], wanted: set[str]) -> None:
     """One line for the finished runs whose files are missing or changed since dathc wrote them: those
     of this command are run again (their files rewritten), the others are named and left."""
-
-    def some(items: list[str], sep: str) -> str:
-        return sep.join(items[:3]) + (f"{sep}and {len(items) - 3} more" if len(items) > 3 else "")
+    from dathc.io.journal import redo_line, some
 
     redo = [why for k, why in sorted(broken.items()) if k in wanted]
     left = sorted(k for k in broken if k not in wanted)
     parts = []
     if redo:
-        parts.append(
-            f"{len(redo)} finished run(s) whose file is missing or changed since dathc wrote it, "
-            f"run again and rewritten: {some(redo, '; ')}"
-        )
+        parts.append(redo_line("run", redo))
     if left:
         parts.append(f"{len(left)} such run(s) outside --cases/--loads, left as they are: {some(left, ', ')}")
     if parts:

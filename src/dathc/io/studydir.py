@@ -1,24 +1,25 @@
-"""Study directories (``dathc reproduce``): one file per run and a journal that makes them resumable.
+"""Study directories (``dathc reproduce``): one file per run and the journal that makes them resumable.
 
 A study directory holds ``<case>-<load>.csv`` (or ``.parquet``) per finished run, ``summary.json``
 (one row per run), the report, and two hidden files: the marker of :mod:`dathc.io.outputs` (with the
-study's settings) and the journal :data:`dathc.io.outputs.JOURNAL`, one JSON line per finished or
-failed run, appended when its time-series file is in place, with the file's size and SHA-256. A run
-counts as finished when its journal line exists and its file is the one recorded there, so a study
-killed at any moment (SIGKILL included) resumes with nothing lost and nothing run twice; a torn last
-line is ignored and that run is run again, and so is a run whose file was changed or removed since.
+study's settings) and the one journal of :mod:`dathc.io.journal` (also a sweep store's), one JSON
+line per finished or failed run, appended when its time-series file is in place, with the file's
+size and SHA-256 and the run's summary. A run counts as finished when its journal line exists and its
+file is the one recorded there, so a study killed at any moment (SIGKILL included) resumes with
+nothing lost and nothing run twice; a torn last line is ignored and that run is run again, and so is
+a run whose file was changed or removed since, or whose file has no line (killed between the two:
+the summary is only in the journal), its file replaced.
 """
 
 from __future__ import annotations
 
-import hashlib
 import json
-import os
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
 from dathc.errors import ConfigError
+from dathc.io import journal
 from dathc.io.outputs import JOURNAL, RUN_KEY, inspect, read_marker
 
 _KEY = RUN_KEY
@@ -47,55 +48,25 @@ def is_study(directory: Path) -> bool:
 
 
 def read_journal(directory: Path) -> dict[str, dict[str, Any]]:
-    """Every run the journal records as finished: ``key -> entry`` (the last entry of a key wins).
+    """Every run the journal records: ``key -> entry``, the last entry of a key winning
+    (:func:`dathc.io.journal.read`).
 
-    An entry is ``{"key", "status": "ok", "file", "summary"}`` or ``{"key", "status": "failed",
-    "error"}``. Lines that do not parse (a line torn by a kill) are skipped.
+    An entry is ``{"key", "status": "ok", "file", "size", "sha256", "summary"}`` or ``{"key",
+    "status": "failed", "error"}``. Lines that do not parse (a line torn by a kill) are skipped.
     """
-    out: dict[str, dict[str, Any]] = {}
-    try:
-        text = (directory / JOURNAL).read_text(encoding="utf-8", errors="replace")
-    except OSError:
-        return out
-    for line in text.splitlines():
-        try:
-            entry = json.loads(line)
-        except ValueError:
-            continue
-        if isinstance(entry, dict) and isinstance(entry.get("key"), str) and _KEY.match(entry["key"]):
-            out[entry["key"]] = entry
-    return out
+    return journal.read(directory, _KEY).entries
 
 
-def file_digest(path: Path) -> dict[str, Any]:
-    """``{"size", "sha256"}`` of a file as written: recorded in its journal entry, checked on resume."""
-    h = hashlib.sha256()
-    size = 0
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            h.update(block)
-            size += len(block)
-    return {"size": size, "sha256": h.hexdigest()}
+def _study_entry(key: str, entry: dict[str, Any]) -> bool:
+    """An ``ok`` record of a study's run: its own file, next to the journal, and a summary."""
+    from dathc.io.summary_schema import is_summary
+
+    name = entry["file"]
+    return name.startswith(key + ".") and "/" not in name and is_summary(entry.get("summary"))
 
 
-def _broken(directory: Path, name: str, entry: dict[str, Any]) -> str | None:
-    """Why the file of a finished run is not the one its journal entry recorded (None when it is).
-
-    An entry with ``size`` and ``sha256`` is checked by them (the size first, so a truncated file
-    costs no hashing); an entry of an older dathc, without them, by reading the file back."""
-    path = directory / name
-    if path.is_symlink() or not path.is_file():
-        return "missing"
-    size, digest = entry.get("size"), entry.get("sha256")
-    if isinstance(size, int) and isinstance(digest, str):
-        try:
-            if path.stat().st_size != size:
-                return f"{path.stat().st_size} bytes where dathc wrote {size}"
-            if file_digest(path)["sha256"] != digest:
-                return "its content differs from what dathc wrote"
-        except OSError as exc:
-            return f"unreadable ({exc.strerror})"
-        return None
+def _read_back(path: Path) -> str | None:
+    """Why the file of a record of an older dathc (without size and hash) does not read (None: it does)."""
     from dathc.io.rundir import read_frame
 
     try:
@@ -109,7 +80,8 @@ def _broken(directory: Path, name: str, entry: dict[str, Any]) -> str | None:
 def check_finished(
     directory: Path, keys: Iterable[str] | None = None
 ) -> tuple[dict[str, dict[str, Any]], dict[str, str]]:
-    """The finished runs of a study, each one's file checked against its journal entry.
+    """The finished runs of a study, each one's file checked against its journal entry by the rules of
+    the one journal (:func:`dathc.io.journal.check`).
 
     Parameters
     ----------
@@ -122,35 +94,16 @@ def check_finished(
     -------
     finished : dict
         key -> summary of each run whose journal entry is ``ok``, whose summary has the shape of one
-        and whose time-series file is the one dathc wrote (:func:`_broken`).
+        and whose time-series file is the one dathc wrote.
     broken : dict
         key -> ``"FILE: why"`` for each run journalled ``ok`` whose file is missing or changed since:
         the run is to be run again.
     """
-    from dathc.io.summary_schema import is_summary
     from dathc.simulation.summary import upgrade
 
-    wanted = None if keys is None else set(keys)
-    out: dict[str, dict[str, Any]] = {}
-    broken: dict[str, str] = {}
-    for key, entry in read_journal(directory).items():
-        name = entry.get("file")
-        if wanted is not None and key not in wanted:
-            continue
-        if not (
-            entry.get("status") == "ok"
-            and isinstance(name, str)
-            and name.startswith(key + ".")
-            and "/" not in name
-            and is_summary(entry.get("summary"))
-        ):
-            continue
-        why = _broken(directory, name, entry)
-        if why is None:
-            out[key] = upgrade(entry["summary"])  # a journal of an older dathc: its keys converted
-        else:
-            broken[key] = f"{name}: {why}"
-    return out, broken
+    found = journal.check(directory, _KEY, keys=keys, accept=_study_entry, legacy=_read_back)
+    # a journal of an older dathc: its summaries' keys converted
+    return {k: upgrade(e["summary"]) for k, e in found.finished.items()}, found.changed
 
 
 def finished(directory: Path) -> dict[str, dict[str, Any]]:
@@ -158,22 +111,6 @@ def finished(directory: Path) -> dict[str, dict[str, Any]]:
     time-series file is the one dathc wrote: key -> summary (:func:`check_finished`). Anything else
     is run again."""
     return check_finished(directory)[0]
-
-
-def append_journal(directory: Path, entries: Iterable[dict[str, Any]]) -> None:
-    """Append entries to the journal, one line each, flushed to disk before returning."""
-    text = "".join(json.dumps(e, separators=(",", ":"), allow_nan=False) + "\n" for e in entries)
-    if not text:
-        return
-    fd = os.open(directory / JOURNAL, os.O_RDWR | os.O_APPEND | os.O_CREAT, 0o666)
-    try:
-        end = os.lseek(fd, 0, os.SEEK_END)
-        if end and os.pread(fd, 1, end - 1) != b"\n":
-            text = "\n" + text  # a line torn by a kill stays apart from the next one
-        os.write(fd, text.encode("utf-8"))
-        os.fsync(fd)
-    finally:
-        os.close(fd)
 
 
 def study_run_files(directory: Path, name: str | None) -> tuple[Path, Path] | None:
@@ -206,10 +143,8 @@ def study_run_summary(source: Path, key: str) -> dict[str, Any]:
     if source.name == JOURNAL:
         done, broken = check_finished(source.parent, [key])
         if key in broken:
-            raise ConfigError(
-                f"{source.parent}: run {key}: {broken[key]} (changed since dathc wrote it); run the same "
-                f"`dathc reproduce --out {source.parent}` again to redo it"
-            )
+            command = f"dathc reproduce --out {source.parent}"
+            raise ConfigError(journal.changed_error(f"{source.parent}: run {key}", broken[key], command))
         if key not in done:
             raise ConfigError(f"{source.parent}: run {key} has not finished (the study's journal has no summary)")
         return done[key]

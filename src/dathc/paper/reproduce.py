@@ -1,9 +1,10 @@
 """The engine of ``dathc reproduce``: the paper's runs into a resumable study directory.
 
 Each run is simulated on the one batch engine (:func:`dathc.batch.run_pool`), its time series
-written into the study as it finishes and journalled (:func:`dathc.io.studydir.append_journal`,
-with the file's size and SHA-256), so a study stopped at any moment resumes with nothing lost and
-nothing run twice (:func:`dathc.io.studydir.check_finished`). The command line (``dathc.cli.reproduce``)
+written into the study as it finishes and recorded in the one journal (:func:`dathc.io.journal.append`,
+with the file's size and SHA-256, the same journal a sweep store keeps), so a study stopped at any
+moment resumes with nothing lost and nothing run twice (:func:`dathc.io.studydir.check_finished`, by
+the journal's rules: :func:`dathc.io.journal.check`). The command line (``dathc.cli.reproduce``)
 only reads the options, shows the progress and writes the summary and the report.
 """
 
@@ -96,7 +97,8 @@ def run_study(
 
     from dathc import paper  # noqa: F401
     from dathc.batch import executor as batch
-    from dathc.io.studydir import append_journal, file_digest, run_key
+    from dathc.io.journal import append, file_digest
+    from dathc.io.studydir import run_key
 
     out = StudyRuns()
     want = frames_for or set()
@@ -115,9 +117,9 @@ def run_study(
             if frame is not None:
                 out.frames[key] = frame
             entry = {"key": key, "status": "ok", "file": f"{key}.{fmt}", **digest, "summary": summary}
-            append_journal(directory, [entry])
+            append(directory, [entry])
         if key in out.failures:
-            append_journal(directory, [{"key": key, "status": "failed", "error": out.failures[key]}])
+            append(directory, [{"key": key, "status": "failed", "error": out.failures[key]}])
         if on_done is not None:
             on_done(out)
 

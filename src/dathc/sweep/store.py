@@ -1,8 +1,13 @@
 """The sweep store: a directory of dathc's holding the resolved sweep and its results.
 
 ``STORE/results/`` is a Parquet dataset (``pandas.read_parquet(STORE / "results")``): one part file
-per finished batch, each written whole through a temporary name and renamed into place, so a store
-killed at any moment (SIGKILL included) holds only whole parts, and every finished run exactly once.
+per finished batch, each written whole through a temporary name and renamed into place, then
+recorded in the store's journal (the one journal of :mod:`dathc.io.journal`, a study's too: the
+part's size, SHA-256 and samples), so a store killed at any moment (SIGKILL included) holds only
+whole parts, and every finished run exactly once. The journal's rules decide a resume: a recorded
+part whose file is missing or changed since dathc wrote it has its runs run again and is replaced
+(every reader refuses it until then); a part no record names (a store of a dathc that kept no
+journal, or a kill between the part and its record) is read as it is, its rows being whole.
 Every reader keys a row by its ``sample`` and checks its ``run_id`` (:func:`index_parts`): a part
 copied under another name is read once, with a warning; parts that disagree on a run are refused;
 a resume and ``dathc sweep summarize`` check the runs against the sweep's plan with one function
@@ -33,7 +38,8 @@ from pathlib import Path
 from typing import Any
 
 from dathc.errors import OutputError
-from dathc.io.outputs import MARKER, atomic_write, read_marker, resolve, try_lock
+from dathc.io import journal
+from dathc.io.outputs import JOURNAL, MARKER, atomic_write, read_marker, resolve, try_lock
 from dathc.safefile import make_parents, remove_empty, write_new
 
 KIND = "sweep"
@@ -41,6 +47,8 @@ RESULTS = "results"
 TIMESERIES = "timeseries"
 SWEEP_FILE = "sweep.toml"
 _PART = re.compile(r"^part-\d{8}-[0-9a-f]{8}\.parquet$")
+_PART_KEY = re.compile(r"^part-\d{8}-[0-9a-f]{8}$")
+"""A part's key in the journal: its file's stem."""
 _TEMP = re.compile(r"^\..+\.tmp-[0-9a-f]{8}$")
 _DEFAULTS = {"keep": "none"}
 """Settings a resolved sweep leaves out at their default (a store written before they existed)."""
@@ -55,7 +63,7 @@ OLD_COLUMNS = {"stage1_reversal": "stage_reversal"}
 
 
 def _own(name: str) -> bool:
-    return name in (MARKER, SWEEP_FILE) or bool(_TEMP.match(name))
+    return name in (MARKER, SWEEP_FILE, JOURNAL) or bool(_TEMP.match(name))
 
 
 def _marker(path: Path) -> dict[str, Any] | None:
@@ -109,6 +117,11 @@ class Store:
     lock_fd: int | None = None
     notes: list[str] = field(default_factory=list)
     """Warnings about what the store holds (a run repeated by a copied part), one line each."""
+    held: set[int] = field(default_factory=set)
+    """The samples the store holds (:meth:`finished`, then each part written)."""
+    replacing: dict[Path, set[int]] = field(default_factory=dict)
+    """Recorded parts whose file changed since dathc wrote it -> their recorded samples: removed once
+    every one of those runs is held again (:meth:`finished`, :meth:`write`)."""
 
     @property
     def results(self) -> Path:
@@ -122,9 +135,26 @@ class Store:
         A run found in two parts (a copied part) is counted once and said in :attr:`notes`; a sample
         held with two run_ids, or a run ``planned`` does not plan, is refused (:func:`index_parts`).
         """
-        held, _, notes = index_parts(self.results, planned, where)
+        held, _, notes = index_parts(self.results, planned, where, redo=True)
         self.notes += [n for n in notes if n not in self.notes]
+        changed = changed_parts(self.path)
+        if changed:
+            line = journal.redo_line("part", [why for why, _ in changed.values()])
+            self.notes += [line] if line not in self.notes else []
+        self.held = set(held)
+        self.replacing = {self.results / name: samples for name, (_, samples) in changed.items()}
+        self._replace()
         return held
+
+    def _replace(self) -> None:
+        """Remove each changed part all of whose recorded runs the store holds again (only then: a run
+        stopped before leaves it, still refused by readers, for the next attempt)."""
+        for part, samples in list(self.replacing.items()):
+            if samples <= self.held:
+                if part.is_file() and not part.is_symlink():
+                    part.unlink()  # first: a kill before the record below leaves it "missing", redone next time
+                journal.append(self.path, [{"key": part.stem, "status": journal.REPLACED}])
+                del self.replacing[part]
 
     def write(self, rows: Sequence[dict[str, Any]], schema: Any) -> Path | None:
         """Write rows as one new part (whole or not at all); returns its path (None for no rows)."""
@@ -136,6 +166,11 @@ class Store:
         table = pa.Table.from_pylist(list(rows), schema=schema)
         part = self.results / f"part-{int(rows[0]['sample']):08d}-{secrets.token_hex(4)}.parquet"
         atomic_write(part, lambda tmp: pq.write_table(table, tmp))
+        samples = [int(r["sample"]) for r in rows]
+        record = {"key": part.stem, "status": "ok", "file": f"{RESULTS}/{part.name}", **journal.file_digest(part)}
+        journal.append(self.path, [{**record, "samples": samples}])
+        self.held.update(samples)
+        self._replace()
         return part
 
     @property
@@ -163,7 +198,7 @@ class Store:
                     p.unlink()
             with contextlib.suppress(OSError):
                 self.timeseries.rmdir()
-        for name in (SWEEP_FILE, MARKER):
+        for name in (JOURNAL, SWEEP_FILE, MARKER):
             p = self.path / name
             if p.is_file() and not p.is_symlink():
                 p.unlink()
@@ -373,8 +408,28 @@ def current_columns(table: Any) -> Any:
     return table.select([n for n in names if n not in summary] + summary)
 
 
+def _part_record(key: str, entry: dict[str, Any]) -> bool:
+    """A part's ``ok`` record: its file under ``results/`` and the samples it holds."""
+    samples = entry.get("samples")
+    return (
+        entry["file"] == f"{RESULTS}/{key}.parquet"
+        and isinstance(samples, list)
+        and all(isinstance(x, int) and not isinstance(x, bool) for x in samples)
+    )
+
+
+def changed_parts(store: Path) -> dict[str, tuple[str, set[int]]]:
+    """The parts the store's journal records whose file is missing or changed since dathc wrote it
+    (:func:`dathc.io.journal.check`): part file name -> (``"results/NAME: why"``, its recorded samples)."""
+    found = journal.check(store, _PART_KEY, accept=_part_record)
+    return {
+        f"{key}.parquet": (why, set(found.records.entries[key]["samples"]))
+        for key, why in sorted(found.changed.items())
+    }
+
+
 def index_parts(
-    results: Path, planned: dict[int, str] | None = None, where: str = ""
+    results: Path, planned: dict[int, str] | None = None, where: str = "", *, redo: bool = False
 ) -> tuple[dict[int, str], dict[Path, set[int]], list[str]]:
     """Which run each part holds, every run keyed once by its ``sample`` and checked by its ``run_id``.
 
@@ -387,6 +442,9 @@ def index_parts(
         (:func:`check_plan`, naming the part), the check of a resume and of ``dathc sweep summarize``.
     where : str
         The option and the store, for the messages.
+    redo : bool
+        A resume: a part the journal records whose file is missing or changed (:func:`changed_parts`)
+        is left out, its runs to be run again; otherwise (a reader) such a part is refused.
 
     Returns
     -------
@@ -401,14 +459,24 @@ def index_parts(
     Raises
     ------
     OutputError
-        A part that does not read, a part holding a run ``planned`` does not plan, or a sample held
-        by two parts with different run_ids (one line naming the part).
+        A part that does not read, a part holding a run ``planned`` does not plan, a sample held
+        by two parts with different run_ids (one line naming the part), or (not ``redo``) a part
+        changed since dathc wrote it (:func:`dathc.io.journal.changed_error`; a recorded part that is
+        missing is not refused: its runs are not held, the store is unfinished).
     """
+    changed = changed_parts(results.parent)
+    present = [name for name in changed if (results / name).is_file()]  # a part moved away: runs not held
+    if present and not redo:
+        shown = where or os.fspath(results.parent)
+        what = changed[present[0]][0]
+        raise OutputError(journal.changed_error(shown, what, f"dathc sweep SWEEP.toml --out {shown}"))
     held: dict[int, str] = {}
     home: dict[int, Path] = {}
     repeated: dict[Path, set[int]] = {}
     notes: list[str] = []
     for part in part_files(results):
+        if part.name in changed:
+            continue
         table = _read_columns(part, ["sample", "run_id"])
         rows = list(zip(table.column("sample").to_pylist(), table.column("run_id").to_pylist(), strict=True))
         if planned is not None:

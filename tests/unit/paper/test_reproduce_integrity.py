@@ -14,7 +14,8 @@ import pytest
 from dathc.cli.main import main
 from dathc.io.outputs import JOURNAL
 from dathc.io.rundir import read_frame
-from dathc.io.studydir import check_finished, file_digest, finished, read_journal
+from dathc.io.journal import file_digest
+from dathc.io.studydir import check_finished, finished, read_journal
 
 SMALL = ["--cases", "1,8", "--loads", "F1", "--t-end", "3"]
 
