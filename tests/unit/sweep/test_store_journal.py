@@ -100,7 +100,7 @@ def test_a_changed_part_is_refused_then_run_again_and_replaced(made: tuple[Path,
     assert f"results/{victim.name}: " in warning[0] and "run again and rewritten" in warning[0]
     assert "2 of 4 runs had finished, 2 to run" in said
     assert not victim.exists() and len(_parts(store)) == 2  # replaced by the part of its runs run again
-    assert _records(store)[-2] == {"key": victim.stem, "status": REPLACED}
+    assert _records(store)[-1] == {"key": victim.stem, "status": REPLACED}  # after the new part's record
     pd.testing.assert_frame_equal(_rows(store), _rows(made[1]))
     said, _ = _resume(made, store)  # whole again: nothing to say, nothing to run
     assert "warning:" not in said and "resuming" not in said and len(_parts(store)) == 2
