@@ -93,7 +93,7 @@ def test_records_that_are_not_the_layouts_are_not_finished(tmp_path: Path) -> No
             {**ok, "key": "u3", "file": str(tmp_path / "u1.txt")},  # an absolute name
             {**ok, "key": "other"},  # not a unit's key
             {**ok, "key": "u4", "status": "done"},  # no such status
-            [1, 2],  # not a record
+            [1, 2],  # type: ignore[list-item]  # not a record
         ],
     )
     found = check(tmp_path, KEY)
