@@ -24,9 +24,10 @@ The rules of a resume are the same for both (:func:`check`):
   record leaves (or a directory of a dathc that kept no journal). Nothing of it is lost and nothing
   doubled: a file that holds its own results (a sweep part, its rows) is read as it is; one that does
   not (a study's time series, whose summary only the record holds) is run again and replaced.
-- **foreign**: anything else in the directory is not dathc's; the directory's own check refuses it
-  (:mod:`dathc.io.outputs_fs` for a study, :func:`dathc.sweep.store.refuse_foreign` for a store) and
-  nothing of it is ever removed or written over.
+- **foreign**: anything else in the directory is not dathc's: the layout names its own files
+  (:mod:`dathc.io.outputs_fs` for a study, :func:`dathc.sweep.store.foreign_entries` for a store) and
+  the directory is refused in the one line of :func:`foreign_error`; nothing of it is ever removed or
+  written over.
 
 A line that does not parse (torn by a kill: the last line, as a rule) is skipped, so its unit counts
 as not recorded; a key recorded more than once counts by its last record (a unit run again after a
@@ -55,6 +56,8 @@ __all__ = [
     "append",
     "changed_error",
     "check",
+    "describe",
+    "foreign_error",
     "file_digest",
     "read",
     "redo_line",
@@ -265,3 +268,18 @@ def changed_error(where: str, what: str, command: str) -> str:
     """The one line of a reader refusing a recorded file that is missing or changed (``what``:
     ``"FILE: why"``, ``where``: the directory and the unit); ``command`` redoes it."""
     return f"{where}: {what} ({CHANGED}); run the same `{command}` again to redo it"
+
+
+def describe(names: Sequence[str]) -> str:
+    """Up to three names, quoted, and how many more."""
+    shown = ", ".join(repr(n) for n in names[:3])
+    return shown + (f" and {len(names) - 3} more" if len(names) > 3 else "")
+
+
+def foreign_error(where: str, what: str, names: Sequence[str]) -> str:
+    """The one line refusing a directory of dathc's (``what``: ``"a dathc study"``, ``"a sweep store"``)
+    that also holds entries dathc did not write (``names``): nothing of them is removed or written over."""
+    return (
+        f"{where}: {what} that also holds files dathc did not write ({describe(names)}); "
+        "move them away or give a new directory name"
+    )

@@ -46,6 +46,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from dathc.errors import OutputError
+from dathc.io.journal import describe, foreign_error
 from dathc.io.outputs_fs import (
     _STAGING_TAG,
     _TEMP,
@@ -102,11 +103,6 @@ __all__ = [
     "try_lock",
     "write_file",
 ]
-
-
-def _describe(names: Sequence[str]) -> str:
-    shown = ", ".join(repr(n) for n in names[:3])
-    return shown + (f" and {len(names) - 3} more" if len(names) > 3 else "")
 
 
 def resolve(out: str | os.PathLike[str], option: str) -> Path:
@@ -266,9 +262,11 @@ def check_dir(
     what = "run" if kind == "run" else "study"
     if now.state == "file":
         raise OutputError(f"{option} {shown}: is an existing file; give a new directory name")
+    if now.state == "foreign" and now.marker:
+        raise OutputError(foreign_error(f"{option} {shown}", f"a dathc {now.marker['kind']}", now.foreign))
     if now.state == "foreign":
         raise OutputError(
-            f"{option} {shown}: exists and is not a dathc {what} directory (it holds {_describe(now.foreign)}); "
+            f"{option} {shown}: exists and is not a dathc {what} directory (it holds {describe(now.foreign)}); "
             "dathc never writes over files it did not write: give a new directory name"
         )
     if now.state in ("run", "study") and now.state != kind:
@@ -464,7 +462,7 @@ def check_report_dir(
             foreign.append(name)
     if foreign:
         raise OutputError(
-            f"{option} {shown}: holds files dathc did not write, or changed since ({_describe(foreign)}); dathc "
+            f"{option} {shown}: holds files dathc did not write, or changed since ({describe(foreign)}); dathc "
             "never writes into such a folder: give a new directory name"
         )
     if previous and not force:

@@ -68,7 +68,8 @@ class Existing:
 
     ``state`` is ``missing``, ``file``, ``empty`` (an empty directory), ``run`` or ``study`` (a dathc
     output directory), or ``foreign`` (a directory with entries dathc did not write, named in
-    ``foreign``). ``marker`` is the parsed marker file, ``{}`` for an output of dathc 0.1.
+    ``foreign``). ``marker`` is the parsed marker file (also of a ``foreign`` output of dathc's, one
+    holding entries it did not write), ``{}`` for an output of dathc 0.1 or none.
     """
 
     state: Literal["missing", "file", "empty", "run", "study", "foreign"]
@@ -125,7 +126,7 @@ def inspect(path: Path) -> Existing:
     marker = read_marker(path)
     if marker is not None:
         foreign = _foreign_entries(path, marker["kind"])
-        return Existing("foreign", tuple(foreign)) if foreign else Existing(marker["kind"], marker=marker)
+        return Existing("foreign" if foreign else marker["kind"], tuple(foreign), marker=marker)
     if MARKER in names:
         what = "a dathc sweep store (only `dathc sweep` writes there)" if _marker_kind(path) == "sweep" else None
         return Existing("foreign", (what or f"an unreadable {MARKER}",))

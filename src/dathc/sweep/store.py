@@ -98,11 +98,6 @@ def _own_series(q: Path) -> bool:
     return q.is_file() and bool(_SERIES.match(q.name) or _TEMP.match(q.name))
 
 
-def _describe(names: Sequence[str]) -> str:
-    shown = ", ".join(repr(n) for n in names[:3])
-    return shown + (f" and {len(names) - 3} more" if len(names) > 3 else "")
-
-
 @dataclass
 class Store:
     """An open store (made by :func:`open_store`); ``resumed`` when it held a previous attempt.
@@ -135,9 +130,9 @@ class Store:
         A run found in two parts (a copied part) is counted once and said in :attr:`notes`; a sample
         held with two run_ids, or a run ``planned`` does not plan, is refused (:func:`index_parts`).
         """
-        held, _, notes = index_parts(self.results, planned, where, redo=True)
-        self.notes += [n for n in notes if n not in self.notes]
         changed = changed_parts(self.path)
+        held, _, notes = index_parts(self.results, planned, where, redo=True, changed=changed)
+        self.notes += [n for n in notes if n not in self.notes]
         if changed:
             line = journal.redo_line("part", [why for why, _ in changed.values()])
             self.notes += [line] if line not in self.notes else []
@@ -240,7 +235,7 @@ def _check(target: Path, shown: str, option: str, settings: dict[str, Any], inpu
             raise OutputError(f"{where}: holds a dathc {other['kind']}, not a sweep store; give a new directory name")
         names = sorted(p.name for p in target.iterdir())
         raise OutputError(
-            f"{where}: exists and is not a dathc sweep store (it holds {_describe(names)}); "
+            f"{where}: exists and is not a dathc sweep store (it holds {journal.describe(names)}); "
             "dathc never writes over files it did not write: give a new directory name"
         )
     refuse_foreign(target, where)
@@ -258,10 +253,7 @@ def refuse_foreign(target: Path, where: str) -> None:
     """
     foreign = foreign_entries(target)
     if foreign:
-        raise OutputError(
-            f"{where}: a sweep store that also holds files dathc did not write ({_describe(foreign)}); "
-            "move them away or give a new directory name"
-        )
+        raise OutputError(journal.foreign_error(where, "a sweep store", foreign))
 
 
 def _same_sweep(before: Any, now: dict[str, Any], where: str) -> None:
@@ -429,7 +421,12 @@ def changed_parts(store: Path) -> dict[str, tuple[str, set[int]]]:
 
 
 def index_parts(
-    results: Path, planned: dict[int, str] | None = None, where: str = "", *, redo: bool = False
+    results: Path,
+    planned: dict[int, str] | None = None,
+    where: str = "",
+    *,
+    redo: bool = False,
+    changed: dict[str, tuple[str, set[int]]] | None = None,
 ) -> tuple[dict[int, str], dict[Path, set[int]], list[str]]:
     """Which run each part holds, every run keyed once by its ``sample`` and checked by its ``run_id``.
 
@@ -445,6 +442,8 @@ def index_parts(
     redo : bool
         A resume: a part the journal records whose file is missing or changed (:func:`changed_parts`)
         is left out, its runs to be run again; otherwise (a reader) such a part is refused.
+    changed : dict, optional
+        :func:`changed_parts` of the store, where the caller has it already (each part hashed once).
 
     Returns
     -------
@@ -464,7 +463,7 @@ def index_parts(
         changed since dathc wrote it (:func:`dathc.io.journal.changed_error`; a recorded part that is
         missing is not refused: its runs are not held, the store is unfinished).
     """
-    changed = changed_parts(results.parent)
+    changed = changed_parts(results.parent) if changed is None else changed
     present = [name for name in changed if (results / name).is_file()]  # a part moved away: runs not held
     if present and not redo:
         shown = where or os.fspath(results.parent)
@@ -498,7 +497,7 @@ def index_parts(
             repeated[part] = again
             whole = "a copy of" if len(again) == table.num_rows else f"{len(again)} runs repeating"
             notes.append(
-                f"{part}: {whole} runs already in {_describe(sorted(of))} ({len(again)} runs); "
+                f"{part}: {whole} runs already in {journal.describe(sorted(of))} ({len(again)} runs); "
                 "each run is counted once: move the copy out of the store"
             )
     return held, repeated, notes

@@ -329,7 +329,7 @@ def test_figures_that_are_the_users_or_a_link_make_a_study_foreign(
             (st / "figures").rmdir()
             (st / "figures").symlink_to(pics)
         assert main([*argv[:-2], "--t-end", "4", "--force"]) == 2
-        assert "not a dathc study directory" in _error(capsys)
+        assert "a dathc study that also holds files dathc did not write" in _error(capsys)
     assert (pics / "holiday.png").read_bytes() == b"mine too"
 
 

@@ -12,9 +12,9 @@ from pathlib import Path
 import pytest
 
 from dathc.cli.main import main
+from dathc.io.journal import file_digest
 from dathc.io.outputs import JOURNAL
 from dathc.io.rundir import read_frame
-from dathc.io.journal import file_digest
 from dathc.io.studydir import check_finished, finished, read_journal
 
 SMALL = ["--cases", "1,8", "--loads", "F1", "--t-end", "3"]
@@ -111,3 +111,16 @@ def test_reading_one_run_of_a_broken_study_says_so(study: Path) -> None:
         assert main(["explain", str(study / "8-F1")]) == 2
     err = e.getvalue()
     assert err.count("\n") == 1 and "run 8-F1: 8-F1.csv" in err and "changed since dathc wrote it" in err
+
+
+def test_a_run_file_whose_record_a_kill_cut_off_is_run_again_and_replaced(study: Path, made: Path) -> None:
+    """Killed between a run's file and its journal line (torn): the journal's rule for a file without a
+    record; a study's file does not hold its summary, so the run is run again, its file replaced."""
+    lines = (study / JOURNAL).read_text().splitlines()
+    (study / JOURNAL).write_text(lines[0] + "\n" + lines[1][:40])  # 8-F1's line torn
+    assert sorted(finished(study)) == ["1-F1"]
+    status, said, err = _reproduce(study)
+    assert status == 0 and "1 to run" in said and "warning:" not in said, err
+    assert (study / "8-F1.csv").read_bytes() == (made / "8-F1.csv").read_bytes()
+    assert check_finished(study) == (finished(made), {})
+    assert (study / JOURNAL).read_text().splitlines()[1] == lines[1][:40]  # the torn line left, the new one apart
