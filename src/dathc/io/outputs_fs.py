@@ -33,7 +33,8 @@ MARKER = ".dathc.json"
 """The file that marks a directory as dathc's: ``{"kind": "run" | "study", "version", "id", "settings"}``."""
 
 JOURNAL = ".dathc-runs.jsonl"
-"""A study's journal: one JSON line per finished run, appended as the runs finish."""
+"""The one journal (:mod:`dathc.io.journal`) of a study or a sweep store: one JSON line per finished
+unit (a study's run, a store's part), appended as they finish."""
 
 RUN_KEY = re.compile(r"^(\d{1,2})-(F\d)$")
 """The name of one run of a study, ``3-F1``: its file stem and journal key."""

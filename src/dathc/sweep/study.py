@@ -54,7 +54,7 @@ class Progress:
 
 def _todo(store: Store, plan: list[Run], where: str) -> list[Run]:
     """The planned runs the store does not hold; refuses a store whose rows are of other parameters
-    (:func:`dathc.sweep.store.index_parts` with the plan, the check ``dathc sweep summarize`` makes too)."""
+    (:func:`dathc.sweep.parts.index_parts` with the plan, the check ``dathc sweep summarize`` makes too)."""
     held = store.finished({r.sample: r.run_id for r in plan}, where)
     return [r for r in plan if r.sample not in held]
 
