@@ -15,8 +15,8 @@ The rules of a resume are the same for both (:func:`check`):
   so a truncated file costs no hashing; a record of an older dathc without size or hash: the file
   read back). Kept, never run again.
 - **changed**: the last record is ``ok`` but the file is missing, or not what dathc wrote. The unit
-  is run again and its file replaced (a reader refuses it in one line naming the file and saying to
-  run the same command again: :func:`changed_error`).
+  is run again and its file replaced. A reader refuses a changed file in one line naming it and
+  saying to run the same command again (:func:`changed_error`); a missing one is a unit not there.
 - **failed**: the last record is ``failed``: run again.
 - **replaced**: the last record is ``replaced``: a changed unit whose runs were run again under other
   keys (a sweep part), its file removed; no longer part of the directory.
