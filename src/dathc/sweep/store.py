@@ -1,8 +1,13 @@
 """The sweep store: a directory of dathc's holding the resolved sweep and its results.
 
 ``STORE/results/`` is a Parquet dataset (``pandas.read_parquet(STORE / "results")``): one part file
-per finished batch, each written whole through a temporary name and renamed into place, so a store
-killed at any moment (SIGKILL included) holds only whole parts, and every finished run exactly once.
+per finished batch, each written whole through a temporary name and renamed into place, then
+recorded in the store's journal (the one journal of :mod:`dathc.io.journal`, a study's too: the
+part's size, SHA-256 and samples), so a store killed at any moment (SIGKILL included) holds only
+whole parts, and every finished run exactly once. The journal's rules decide a resume: a recorded
+part whose file is missing or changed since dathc wrote it has its runs run again and is replaced
+(every reader refuses it until then); a part no record names (a store of a dathc that kept no
+journal, or a kill between the part and its record) is read as it is, its rows being whole.
 Every reader keys a row by its ``sample`` and checks its ``run_id`` (:func:`index_parts`): a part
 copied under another name is read once, with a warning; parts that disagree on a run are refused;
 a resume and ``dathc sweep summarize`` check the runs against the sweep's plan with one function
@@ -33,14 +38,16 @@ from pathlib import Path
 from typing import Any
 
 from dathc.errors import OutputError
-from dathc.io.outputs import MARKER, atomic_write, read_marker, resolve, try_lock
+from dathc.io import journal
+from dathc.io.outputs import JOURNAL, MARKER, atomic_write, read_marker, resolve, try_lock
 from dathc.safefile import make_parents, remove_empty, write_new
+from dathc.sweep.parts import OLD_COLUMNS as OLD_COLUMNS  # the parts' names, read through the store as before
+from dathc.sweep.parts import PART, RESULTS, changed_parts, current_columns, index_parts, part_files, read_columns
+from dathc.sweep.parts import check_plan as check_plan
 
 KIND = "sweep"
-RESULTS = "results"
 TIMESERIES = "timeseries"
 SWEEP_FILE = "sweep.toml"
-_PART = re.compile(r"^part-\d{8}-[0-9a-f]{8}\.parquet$")
 _TEMP = re.compile(r"^\..+\.tmp-[0-9a-f]{8}$")
 _DEFAULTS = {"keep": "none"}
 """Settings a resolved sweep leaves out at their default (a store written before they existed)."""
@@ -50,12 +57,10 @@ STORE_FORMAT = 2
 (:data:`dathc.sweep.worker.SUMMARY_COLUMNS`); 1 (a marker without ``format``), before them. Every
 reader reads both (:data:`OLD_COLUMNS`), part by part, so a store of format 1 resumed by this
 dathc (its new parts of format 2) reads as one table."""
-OLD_COLUMNS = {"stage1_reversal": "stage_reversal"}
-"""Columns of a format-1 part under their current names: old name -> name."""
 
 
 def _own(name: str) -> bool:
-    return name in (MARKER, SWEEP_FILE) or bool(_TEMP.match(name))
+    return name in (MARKER, SWEEP_FILE, JOURNAL) or bool(_TEMP.match(name))
 
 
 def _marker(path: Path) -> dict[str, Any] | None:
@@ -83,16 +88,11 @@ def foreign_entries(path: Path) -> list[str]:
 
 
 def _own_part(q: Path) -> bool:
-    return q.is_file() and bool(_PART.match(q.name) or _TEMP.match(q.name))
+    return q.is_file() and bool(PART.match(q.name) or _TEMP.match(q.name))
 
 
 def _own_series(q: Path) -> bool:
     return q.is_file() and bool(_SERIES.match(q.name) or _TEMP.match(q.name))
-
-
-def _describe(names: Sequence[str]) -> str:
-    shown = ", ".join(repr(n) for n in names[:3])
-    return shown + (f" and {len(names) - 3} more" if len(names) > 3 else "")
 
 
 @dataclass
@@ -109,6 +109,11 @@ class Store:
     lock_fd: int | None = None
     notes: list[str] = field(default_factory=list)
     """Warnings about what the store holds (a run repeated by a copied part), one line each."""
+    held: set[int] = field(default_factory=set)
+    """The samples the store holds (:meth:`finished`, then each part written)."""
+    replacing: dict[Path, set[int]] = field(default_factory=dict)
+    """Recorded parts whose file changed since dathc wrote it -> their recorded samples: removed once
+    every one of those runs is held again (:meth:`finished`, :meth:`write`)."""
 
     @property
     def results(self) -> Path:
@@ -122,9 +127,26 @@ class Store:
         A run found in two parts (a copied part) is counted once and said in :attr:`notes`; a sample
         held with two run_ids, or a run ``planned`` does not plan, is refused (:func:`index_parts`).
         """
-        held, _, notes = index_parts(self.results, planned, where)
+        changed = changed_parts(self.path)
+        held, _, notes = index_parts(self.results, planned, where, redo=True, changed=changed)
         self.notes += [n for n in notes if n not in self.notes]
+        if changed:
+            line = journal.redo_line("part", [why for why, _ in changed.values()])
+            self.notes += [line] if line not in self.notes else []
+        self.held = set(held)
+        self.replacing = {self.results / name: samples for name, (_, samples) in changed.items()}
+        self._replace()
         return held
+
+    def _replace(self) -> None:
+        """Remove each changed part all of whose recorded runs the store holds again (only then: a run
+        stopped before leaves it, still refused by readers, for the next attempt)."""
+        for part, samples in list(self.replacing.items()):
+            if samples <= self.held:
+                if part.is_file() and not part.is_symlink():
+                    part.unlink()  # first: a kill before the record below leaves it "missing", redone next time
+                journal.append(self.path, [{"key": part.stem, "status": journal.REPLACED}])
+                del self.replacing[part]
 
     def write(self, rows: Sequence[dict[str, Any]], schema: Any) -> Path | None:
         """Write rows as one new part (whole or not at all); returns its path (None for no rows)."""
@@ -136,6 +158,11 @@ class Store:
         table = pa.Table.from_pylist(list(rows), schema=schema)
         part = self.results / f"part-{int(rows[0]['sample']):08d}-{secrets.token_hex(4)}.parquet"
         atomic_write(part, lambda tmp: pq.write_table(table, tmp))
+        samples = [int(r["sample"]) for r in rows]
+        record = {"key": part.stem, "status": "ok", "file": f"{RESULTS}/{part.name}", **journal.file_digest(part)}
+        journal.append(self.path, [{**record, "samples": samples}])
+        self.held.update(samples)
+        self._replace()
         return part
 
     @property
@@ -163,7 +190,7 @@ class Store:
                     p.unlink()
             with contextlib.suppress(OSError):
                 self.timeseries.rmdir()
-        for name in (SWEEP_FILE, MARKER):
+        for name in (JOURNAL, SWEEP_FILE, MARKER):
             p = self.path / name
             if p.is_file() and not p.is_symlink():
                 p.unlink()
@@ -205,7 +232,7 @@ def _check(target: Path, shown: str, option: str, settings: dict[str, Any], inpu
             raise OutputError(f"{where}: holds a dathc {other['kind']}, not a sweep store; give a new directory name")
         names = sorted(p.name for p in target.iterdir())
         raise OutputError(
-            f"{where}: exists and is not a dathc sweep store (it holds {_describe(names)}); "
+            f"{where}: exists and is not a dathc sweep store (it holds {journal.describe(names)}); "
             "dathc never writes over files it did not write: give a new directory name"
         )
     refuse_foreign(target, where)
@@ -223,10 +250,7 @@ def refuse_foreign(target: Path, where: str) -> None:
     """
     foreign = foreign_entries(target)
     if foreign:
-        raise OutputError(
-            f"{where}: a sweep store that also holds files dathc did not write ({_describe(foreign)}); "
-            "move them away or give a new directory name"
-        )
+        raise OutputError(journal.foreign_error(where, "a sweep store", foreign))
 
 
 def _same_sweep(before: Any, now: dict[str, Any], where: str) -> None:
@@ -333,141 +357,6 @@ def settings(store: str | os.PathLike[str]) -> dict[str, Any]:
     return found if isinstance(found, dict) else {}
 
 
-def part_files(results: Path) -> list[Path]:
-    """The part files of a store's ``results/`` (dathc's names only), in name order."""
-    if not results.is_dir():
-        return []
-    return sorted(p for p in results.iterdir() if _PART.match(p.name) and p.is_file() and not p.is_symlink())
-
-
-def _read_columns(part: Path, columns: list[str] | None) -> Any:
-    import pyarrow.parquet as pq
-
-    try:
-        return pq.read_table(part, columns=columns)
-    except (OSError, ValueError, KeyError) as exc:
-        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise OutputError(f"{part}: an unreadable part of the store ({first}); move it away and run again") from None
-
-
-def current_columns(table: Any) -> Any:
-    """A part's table with the current column names and order (a part of format 1 or 2).
-
-    The old names of :data:`OLD_COLUMNS` are renamed, the summary columns
-    (:data:`dathc.sweep.worker.SUMMARY_COLUMNS`) put in their current order after the others, and
-    one a part lacks is added as nulls of its type.
-    """
-    import pyarrow as pa
-
-    from dathc.sweep.worker import SUMMARY_COLUMNS, arrow_type
-
-    names = [OLD_COLUMNS.get(n, n) for n in table.column_names]
-    if names != table.column_names:
-        table = table.rename_columns(names)
-    summary = [c for c, _, _ in SUMMARY_COLUMNS]
-    if names[-len(summary) :] == summary:
-        return table
-    for c, t, _ in SUMMARY_COLUMNS:
-        if c not in names:
-            table = table.append_column(pa.field(c, arrow_type(t)), pa.nulls(table.num_rows, arrow_type(t)))
-    return table.select([n for n in names if n not in summary] + summary)
-
-
-def index_parts(
-    results: Path, planned: dict[int, str] | None = None, where: str = ""
-) -> tuple[dict[int, str], dict[Path, set[int]], list[str]]:
-    """Which run each part holds, every run keyed once by its ``sample`` and checked by its ``run_id``.
-
-    Parameters
-    ----------
-    results : Path
-        A store's ``results/`` directory.
-    planned : dict, optional
-        sample -> run_id of the store's plan: each part's rows are checked against it
-        (:func:`check_plan`, naming the part), the check of a resume and of ``dathc sweep summarize``.
-    where : str
-        The option and the store, for the messages.
-
-    Returns
-    -------
-    held : dict
-        sample -> run_id of every run the store holds, each once.
-    repeated : dict
-        part -> samples of its rows that an earlier part (in name order) already holds with the same
-        run_id: a copied part; these rows are left out of every count.
-    notes : list of str
-        One warning line per part with repeated rows, naming it and what to do.
-
-    Raises
-    ------
-    OutputError
-        A part that does not read, a part holding a run ``planned`` does not plan, or a sample held
-        by two parts with different run_ids (one line naming the part).
-    """
-    held: dict[int, str] = {}
-    home: dict[int, Path] = {}
-    repeated: dict[Path, set[int]] = {}
-    notes: list[str] = []
-    for part in part_files(results):
-        table = _read_columns(part, ["sample", "run_id"])
-        rows = list(zip(table.column("sample").to_pylist(), table.column("run_id").to_pylist(), strict=True))
-        if planned is not None:
-            check_plan(dict(rows), planned, f"{where}: {RESULTS}/{part.name}" if where else str(part))
-        again: set[int] = set()
-        of: set[str] = set()
-        for sample, rid in rows:
-            if sample not in held:
-                held[sample], home[sample] = rid, part
-            elif held[sample] == rid:
-                again.add(sample)
-                of.add(home[sample].name)
-            else:
-                raise OutputError(
-                    f"{part}: holds run {sample} with run_id {rid}, but {home[sample].name} holds it with run_id "
-                    f"{held[sample]}; one of the two parts is not of this store: move it away"
-                )
-        if again:
-            repeated[part] = again
-            whole = "a copy of" if len(again) == table.num_rows else f"{len(again)} runs repeating"
-            notes.append(
-                f"{part}: {whole} runs already in {_describe(sorted(of))} ({len(again)} runs); "
-                "each run is counted once: move the copy out of the store"
-            )
-    return held, repeated, notes
-
-
-def check_plan(held: dict[int, str], planned: dict[int, str], where: str) -> None:
-    """Refuse a store that holds a run its sweep does not plan (one check, for resume and for summarize).
-
-    Parameters
-    ----------
-    held : dict
-        sample -> run_id of the runs the store holds (:func:`index_parts`).
-    planned : dict
-        sample -> run_id of the sweep's plan.
-    where : str
-        The option and the store, for the message.
-
-    Raises
-    ------
-    OutputError
-        A run of another sample number or other parameters (a part of another sweep).
-    """
-    for sample, rid in held.items():
-        want = planned.get(sample)
-        if want is None:
-            raise OutputError(
-                f"{where}: holds run {sample}, which this sweep does not plan (it plans samples 0 to "
-                f"{len(planned) - 1}); a part of another sweep? move it out of the store, or give a new "
-                "directory name"
-            )
-        if want != rid:
-            raise OutputError(
-                f"{where}: holds run {sample} with other parameters (run_id {rid}) than this sweep plans; "
-                "a part of another sweep? move it out of the store, or give a new directory name"
-            )
-
-
 def read_results(
     store: str | os.PathLike[str], notes: list[str] | None = None, planned: dict[int, str] | None = None
 ) -> Any:
@@ -501,7 +390,7 @@ def read_results(
         notes += found
     tables: list[Any] = []
     for part in part_files(path / RESULTS):
-        table = current_columns(_read_columns(part, None))
+        table = current_columns(read_columns(part, None))
         if part in repeated:
             drop = pa.array(sorted(repeated[part]), type=table.schema.field("sample").type)
             table = table.filter(pc.invert(pc.is_in(table.column("sample"), value_set=drop)))
