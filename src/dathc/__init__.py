@@ -4,22 +4,29 @@ double-acting telescopic hydraulic cylinder (DATHC).
 Implements Zhang et al., "A design constraint for a double-acting telescopic hydraulic
 cylinder in a hydraulic erecting system", J. Zhejiang Univ.-Sci. A.
 
+The Python API (:mod:`dathc.api`, docs/api.md): ``dathc.System.from_file("rig.toml")``,
+``rig.with_(**{"cylinder.d4": "110 mm"})``, ``dathc.simulate(rig)``, ``dathc.check("220 mm", ...)``,
+``dathc.assess(rig)``, ``dathc.design("req.toml")``, ``dathc.sweep("sweep.toml", "store")``. Every value
+is a string with its unit, as in a system file; a bare number only where the value has no unit.
+
 ``import dathc`` stays light (no numpy): every name but the errors loads its module on first use, so
 that ``dathc`` commands install their signal handlers before any library loads.
 """
 
 from __future__ import annotations
 
-from numbers import Real
+import types
+from importlib import import_module
 from typing import TYPE_CHECKING, Any
 
 from dathc.errors import ConfigError, DesignError, SimulationError
 
 if TYPE_CHECKING:
+    from dathc.api import Designs, System, check, simulate
     from dathc.io.config import load_system
     from dathc.model.constraint import Areas, CheckResult, areas, meets_constraint, structural_parameter
+    from dathc.model.nstage import NStageResult
     from dathc.simulation.result import SimulationResult
-    from dathc.simulation.run import simulate
 
 from dathc._version import __version__
 
@@ -28,21 +35,28 @@ __all__ = [
     "CheckResult",
     "ConfigError",
     "DesignError",
+    "Designs",
+    "NStageResult",
     "SimulationError",
     "SimulationResult",
+    "System",
     "__version__",
     "areas",
+    "assess",
     "check",
+    "design",
     "load_system",
     "meets_constraint",
     "simulate",
     "structural_parameter",
+    "sweep",
 ]
 
 _LAZY = {
     **{name: ("model.constraint", name) for name in ("Areas", "CheckResult", "areas", "meets_constraint")},
     "structural_parameter": ("model.constraint", "structural_parameter"),
-    "simulate": ("simulation", "simulate"),
+    "NStageResult": ("model.nstage", "NStageResult"),
+    **{name: ("api", name) for name in ("System", "Designs", "simulate", "check")},
     "load_system": ("io.config", "load_system"),
     "SimulationResult": ("simulation.result", "SimulationResult"),
 }
@@ -50,8 +64,6 @@ _LAZY = {
 
 def __getattr__(name: str) -> Any:
     if name in _LAZY:
-        from importlib import import_module
-
         module, attr = _LAZY[name]
         value = getattr(import_module(f"{__name__}.{module}"), attr)
         globals()[name] = value  # later look-ups skip this function
@@ -63,38 +75,16 @@ def __dir__() -> list[str]:
     return sorted(set(globals()) | set(__all__))
 
 
-def _length(value: str | float, field: str) -> float:
-    """A diameter [m]: a string with a unit as on the command line (``"220 mm"``, ``"0.22m"``, ``"220"``
-    = mm), or a number in metres."""
-    if isinstance(value, Real) and not isinstance(value, bool):
-        return float(value)
-    from dathc.units import parse_length
+class _Entry(types.ModuleType):
+    """A package that is also its engine's entry: calling ``dathc.assess``, ``dathc.design`` or
+    ``dathc.sweep`` calls :func:`dathc.api.assess`, :func:`dathc.api.design` or :func:`dathc.api.sweep`
+    (their modules stay importable as ever: ``dathc.assess.verdict``)."""
 
-    return parse_length(value, field)
+    def __call__(self, *args: Any, **kwargs: Any) -> Any:
+        api = import_module(f"{__name__}.api")
+        return getattr(api, self.__name__.rsplit(".", 1)[1])(*args, **kwargs)
 
 
-def check(d1: str | float, d2: str | float, d3: str | float, d4: str | float) -> CheckResult:
-    """Check one design against the constraint lambda < -1 (Eq. 8), with standard-series warnings.
-
-    Parameters
-    ----------
-    d1, d2, d3, d4 : str or float
-        Diameters: a number is in metres [m] (the library is SI); a string takes a unit as the
-        command line does, ``"220 mm"``, ``"0.22m"``, and a bare number in a string is mm
-        (``"220"``). ``dathc.check("220 mm", "180 mm", 0.14, 0.125)``.
-
-    Returns
-    -------
-    CheckResult
-        Areas, lambda (Eq. 9), the verdict and the annulus margin S4 - S2.
-
-    Raises
-    ------
-    ValueError
-        A string that is not a length (one line naming ``d1`` ... ``d4``).
-    DesignError
-        Diameters that are not a design (d1 > d2 > d3 > d4 > 0).
-    """
-    from dathc.model import constraint
-
-    return constraint.check(*(_length(v, f"d{i}") for i, v in enumerate((d1, d2, d3, d4), 1)))
+for _package in ("assess", "design", "sweep"):  # light packages: their engines load when called
+    import_module(f"{__name__}.{_package}").__class__ = _Entry
+del _package

@@ -7,8 +7,6 @@ explains one design. See ``docs/design.md``.
 
 from __future__ import annotations
 
-import shlex
-from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -68,6 +66,9 @@ def example_requirements_text(name: str = "req.toml", stages: int = 2) -> str:
     ValueError
         When ``stages`` is not a whole number from 2 to 6.
     """
+    import shlex
+    from importlib import resources
+
     from dathc.design.examples import stage_example_text
     from dathc.io.tomlfile import one_line
     from dathc.model.nstage import STAGES_MAX, STAGES_MIN
