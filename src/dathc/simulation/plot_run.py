@@ -35,6 +35,9 @@ if TYPE_CHECKING:
 
 PANELS: tuple[str, ...] = ("displacement", "velocity", "pressure", "angle", "margin")
 """The panels of :func:`plot_run`, in their default order."""
+DEFAULT_PANEL = "velocity"
+"""The panel of a run drawn into one Axes (``res.plot(ax=ax)``): the stages' velocities, where an
+overspeed descent shows as a stage moving against its command."""
 
 
 def _root(ax: Axes) -> Figure:
@@ -44,10 +47,18 @@ def _root(ax: Axes) -> Figure:
 
 
 def _title_of(summary: Mapping[str, Any]) -> str:
-    who = ""
-    if summary.get("case") is not None:
-        who = f"case {summary['case']}, load {summary.get('load', '?')}: "
-    return who + headline(summary)
+    """``rig.toml, case 8, load F1, λ = -1.25: <verdict>``: the rig (its file, where known), the paper's
+    case and load, lambda (Eq. 9, two stages) and the one-line verdict."""
+    parts: list[str] = []
+    case, rig = summary.get("case"), summary.get("rig")
+    if rig is not None and not (case is not None and str(rig).startswith(f"case {case} ")):
+        parts.append(str(rig))  # a paper run is named by its case and load alone
+    if case is not None:
+        parts.append(f"case {case}, load {summary.get('load', '?')}")
+    lam = summary.get("lambda")
+    if isinstance(lam, int | float) and not isinstance(lam, bool) and math.isfinite(lam):
+        parts.append(f"λ = {lam:.2f}")
+    return (", ".join(parts) + ": " if parts else "") + headline(summary)
 
 
 def _panel_displacement(ax: Axes, frame: pd.DataFrame, t: NDArray[np.float64], summary: Mapping[str, Any]) -> None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, overload
 
 import numpy as np
 from numpy.typing import NDArray
@@ -17,6 +17,7 @@ if TYPE_CHECKING:
     from pathlib import Path
 
     import pandas as pd
+    import xarray as xr
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
@@ -214,6 +215,74 @@ class SimulationResult:
         df.attrs.update(attrs)
         return df
 
+    def to_xarray(self, extra: bool = False) -> xr.Dataset:
+        """The time series as an :class:`xarray.Dataset`, SI, with units in the attributes.
+
+        Parameters
+        ----------
+        extra : bool
+            Add the diagnostic columns of :data:`EXTRA_COLUMNS`.
+
+        Returns
+        -------
+        xarray.Dataset
+            One variable per column of :meth:`to_frame` over the coordinate ``t`` [s]; every variable
+            (and ``t``) has ``attrs["units"]`` (``"m/s"``) and ``attrs["long_name"]`` (its meaning);
+            the dataset's attributes hold ``case``, ``load`` and ``rig`` when known and ``verdict``,
+            the one-line verdict, when the run has one.
+        """
+        import xarray as xr
+
+        n = stages_of(self.data)
+        spec = {name: (unit, doc) for name, unit, doc in columns(n) + (extra_columns(n) if extra else ())}
+        frame = self.to_frame(extra=extra)
+        ds = xr.Dataset.from_dataframe(frame)
+        for name in [*ds.data_vars, "t"]:
+            unit, doc = spec[str(name)]
+            ds[name].attrs.update(units=unit, long_name=doc)
+        attrs = {k: v for k, v in frame.attrs.items() if k != "units"}
+        rig = self.meta.get("rig")
+        if rig is not None:
+            attrs["rig"] = str(rig)
+        head = self._headline()
+        if head is not None:
+            attrs["verdict"] = head
+        ds.attrs.update(attrs)
+        return ds
+
+    # ------------------------------------------------------------------ plots
+
+    def _plot_summary(self) -> dict[str, Any]:
+        """The summary the plots read: case, load and rig from the meta, then the run's summary."""
+        summary: dict[str, Any] = {k: self.meta[k] for k in ("case", "load", "rig") if k in self.meta}
+        summary.update(self.summary)
+        return summary
+
+    @overload
+    def plot(
+        self, path: str | Path | None = None, *, panels: str | Sequence[str] | None = None, ax: Axes, fig: None = None
+    ) -> Axes: ...
+
+    @overload
+    def plot(
+        self,
+        path: str | Path | None = None,
+        *,
+        panels: str | Sequence[str] | None = None,
+        ax: Sequence[Axes],
+        fig: None = None,
+    ) -> list[Axes]: ...
+
+    @overload
+    def plot(
+        self,
+        path: str | Path | None = None,
+        *,
+        panels: str | Sequence[str] | None = None,
+        ax: None = None,
+        fig: Figure | None = None,
+    ) -> Figure: ...
+
     def plot(
         self,
         path: str | Path | None = None,
@@ -221,11 +290,14 @@ class SimulationResult:
         panels: str | Sequence[str] | None = None,
         ax: Axes | Sequence[Axes] | None = None,
         fig: Figure | None = None,
-    ) -> Figure:
-        """Positions, speeds, pressures, beam angle and margin (4), as a pyplot-free Figure.
+    ) -> Figure | Axes | list[Axes]:
+        """Draw the run: into your axes as pandas does (``res.plot(ax=ax)``), else the whole figure.
 
-        Never changes the matplotlib backend: in a notebook the returned figure shows inline; to
-        draw into your own figure pass ``fig=plt.figure()`` or ``ax=``.
+        ``res.plot(ax=ax)`` draws one panel, the stages' velocities (where an overspeed descent
+        shows), and returns ``ax``; ``panels="pressure"`` picks another, and a sequence of axes takes
+        one panel each (``res.plot(ax=[a, b], panels=("velocity", "pressure"))`` returns the list).
+        Without ``ax`` it is :meth:`figure`: every panel in a pyplot-free Figure, returned. Never
+        changes the matplotlib backend.
 
         Parameters
         ----------
@@ -233,9 +305,48 @@ class SimulationResult:
             File to write: PNG, SVG or PDF after its suffix (any other suffix is a ValueError).
         panels : str or sequence of str, optional
             Which panels, from ``displacement``, ``velocity``, ``pressure``, ``angle``, ``margin``
-            (default all five).
+            (default: ``velocity`` into one Axes; every panel into a figure).
         ax : Axes or sequence of Axes, optional
-            Draw into these axes, one per panel: ``res.plot(ax=ax, panels="velocity")``.
+            Draw into these axes, one per panel; the caller's figure keeps its title.
+        fig : Figure, optional
+            An empty figure to draw every panel (or ``panels``) into.
+
+        Returns
+        -------
+        Axes, list of Axes or Figure
+            The Axes given (a list for a sequence of them); without ``ax``, the figure drawn into.
+        """
+        if ax is None:
+            return self.figure(path, panels=panels, fig=fig)
+        from matplotlib.axes import Axes as _Axes
+
+        from dathc.simulation.plot_run import DEFAULT_PANEL, plot_run
+
+        single = isinstance(ax, _Axes)
+        chosen = DEFAULT_PANEL if panels is None and single else panels
+        plot_run(self.to_frame(), self._plot_summary(), path=path, panels=chosen, ax=ax, fig=fig)
+        return ax if single else list(ax)  # type: ignore[return-value, arg-type]
+
+    def figure(
+        self,
+        path: str | Path | None = None,
+        *,
+        panels: str | Sequence[str] | None = None,
+        fig: Figure | None = None,
+    ) -> Figure:
+        """Positions, speeds, pressures, beam angle and margin (4), as a pyplot-free Figure titled with
+        the rig, lambda (Eq. 9) and the verdict.
+
+        Never changes the matplotlib backend: in a notebook the returned figure shows inline; to
+        draw into your own figure pass ``fig=plt.figure()`` (or axes to :meth:`plot`).
+
+        Parameters
+        ----------
+        path : str or Path, optional
+            File to write: PNG, SVG or PDF after its suffix (any other suffix is a ValueError).
+        panels : str or sequence of str, optional
+            Which panels, from ``displacement``, ``velocity``, ``pressure``, ``angle``, ``margin``
+            (default all that the run has).
         fig : Figure, optional
             An empty figure to draw the panels into.
 
@@ -246,6 +357,4 @@ class SimulationResult:
         """
         from dathc.simulation.plot_run import plot_run
 
-        summary: dict[str, Any] = {k: self.meta[k] for k in ("case", "load") if k in self.meta}
-        summary.update(self.summary)
-        return plot_run(self.to_frame(), summary, path=path, panels=panels, ax=ax, fig=fig)
+        return plot_run(self.to_frame(), self._plot_summary(), path=path, panels=panels, fig=fig)

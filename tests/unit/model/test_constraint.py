@@ -8,8 +8,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from dathc import DesignError, areas, check, structural_parameter
+from dathc import DesignError, areas, structural_parameter
 from dathc.model.constraint import (
+    check,
     annulus_margin,
     coupling_coefficient,
     lambda_plus_one_from_areas,

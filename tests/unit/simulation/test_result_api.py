@@ -52,7 +52,7 @@ def test_import_is_light_and_simulate_is_exported_lazily() -> None:
         import dathc
         heavy = sorted(m for m in ("numba", "pandas", "matplotlib", "pydantic", "pint") if m in sys.modules)
         print("heavy:", ",".join(heavy))
-        from dathc.simulation import simulate
+        from dathc.api import simulate
         from dathc.io.config import load_system
         print(dathc.simulate is simulate, dathc.load_system is load_system)
         """
@@ -62,23 +62,25 @@ def test_import_is_light_and_simulate_is_exported_lazily() -> None:
     assert {"simulate", "load_system"} <= set(dathc.__all__) and "simulate" in dir(dathc)
 
 
-def test_check_takes_quantities_as_the_cli_does() -> None:
-    si = dathc.check(0.22, 0.18, 0.14, 0.125)
-    assert dathc.check("220 mm", "180 mm", 0.14, 0.125).lam == pytest.approx(si.lam)
-    assert dathc.check("0.22m", "18 cm", "140", "125").lam == pytest.approx(si.lam)  # bare strings: mm
+def test_check_takes_values_with_units_and_refuses_a_bare_number() -> None:
+    si = dathc.check("0.22 m", "0.18 m", "0.14 m", "0.125 m")
+    assert dathc.check("220 mm", "180 mm", "14 cm", "125mm").lam == pytest.approx(si.lam)
+    for bare in ((220, 180, 140, 125), ("220", "180 mm", "140 mm", "125 mm"), (0.22, 0.18, 0.14, 0.125)):
+        with pytest.raises(dathc.ConfigError, match=r'^d1: give a unit, for example "\d+ mm"$'):
+            dathc.check(*bare)
     with pytest.raises(ValueError, match="d2"):
-        dathc.check("220 mm", "180 kg", 0.14, 0.125)
+        dathc.check("220 mm", "180 kg", "140 mm", "125 mm")
 
 
 def test_simulate_a_system_file_from_python(tmp_path: Path) -> None:
     from dathc.io.config import example_system_text
 
     path = tmp_path / "rig.toml"
-    path.write_text(example_system_text(), encoding="utf-8")
-    sp, settings = dathc.load_system(path)
-    res = dathc.simulate(sp, rtol=settings.rtol, dt_out=settings.dt_out, t_end=1.0)
+    path.write_text(example_system_text().replace("[solver]", '[solver]\nt_end = "1 s"'), encoding="utf-8")
+    res = dathc.simulate(path)  # the file's [solver] section: its t_end
     df = res.to_frame()
     assert df.index.name == "t" and df.index[-1] == pytest.approx(1.0)
+    assert res.meta["rig"] == str(path)
 
 
 # --------------------------------------------------------------------------- repr
@@ -167,19 +169,35 @@ def test_plot_draws_into_the_callers_axes_and_figure(runaway: SimulationResult) 
     caller = Figure()
     ax = caller.subplots()
     caller.suptitle("mine")
-    assert runaway.plot(ax=ax, panels="velocity") is caller
+    assert runaway.plot(ax=ax) is ax  # one panel by default, as pandas returns the Axes
     assert ax.get_ylabel() == "velocity [mm/s]" and len(ax.lines) >= 2
     assert caller.get_suptitle() == "mine"  # the caller's title is theirs
+    other = Figure().subplots()
+    assert runaway.plot(ax=other, panels="pressure") is other and other.get_ylabel() == "pressure [MPa]"
     pair = Figure().subplots(2)
-    runaway.plot(ax=pair, panels=("pressure", "margin"))
+    assert runaway.plot(ax=pair, panels=("pressure", "margin")) == list(pair)
     assert pair[0].get_ylabel() == "pressure [MPa]" and pair[1].get_yscale() == "symlog"
     with pytest.raises(ValueError, match="2 axes for 5 panels"):
-        runaway.plot(ax=list(pair))
+        runaway.plot(ax=list(Figure().subplots(2)))
     with pytest.raises(ValueError, match="not a panel"):
-        runaway.plot(ax=ax, panels="speed")
+        runaway.plot(ax=Figure().subplots(), panels="speed")
     empty = Figure()
     assert runaway.plot(fig=empty) is empty and len(empty.axes) == 5
     assert "OVERSPEED DESCENT" in empty.get_suptitle()
+    assert empty.get_suptitle().startswith("case 3, load F1, λ = ")  # the rig and lambda (Eq. 9)
     with pytest.raises(ValueError, match="already holds axes"):
         runaway.plot(fig=empty)
+    whole = runaway.figure(panels=("displacement", "velocity"))
+    assert isinstance(whole, Figure) and len(whole.axes) == 2
     assert matplotlib.get_backend()  # nothing above needs pyplot
+
+
+def test_to_xarray_has_the_frame_with_units_in_attributes(runaway: SimulationResult) -> None:
+    ds = runaway.to_xarray()
+    df = runaway.to_frame()
+    assert list(ds.data_vars) == list(df.columns) and np.array_equal(ds["t"].to_numpy(), df.index.to_numpy())
+    assert np.array_equal(ds["v2"].to_numpy(), df["v2"].to_numpy())
+    assert ds["v2"].attrs["units"] == "m/s" and ds["p1"].attrs["units"] == "Pa" and ds["t"].attrs["units"] == "s"
+    assert all(ds[n].attrs["units"] == df.attrs["units"][n] and ds[n].attrs["long_name"] for n in df.columns)
+    assert ds.attrs["case"] == 3 and ds.attrs["load"] == "F1" and "OVERSPEED DESCENT" in ds.attrs["verdict"]
+    assert "F12" in runaway.to_xarray(extra=True).data_vars and "F12" not in ds.data_vars
