@@ -28,8 +28,9 @@ LAYERS = {
     "sweep": 8,
     "assess": 9,
     "report": 10,
-    "web": 11,
-    "cli": 12,
+    "api": 11,
+    "web": 12,
+    "cli": 13,
 }
 """One level per folder, in the real order (the foundation's single modules share level 0): an import
 from a folder to one at its own or a higher level fails."""

@@ -10,8 +10,8 @@ from hypothesis import strategies as st
 
 from dathc import DesignError, areas, structural_parameter
 from dathc.model.constraint import (
-    check,
     annulus_margin,
+    check,
     coupling_coefficient,
     lambda_plus_one_from_areas,
     margin_inequality4,
