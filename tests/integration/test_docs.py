@@ -43,3 +43,14 @@ def test_no_slot_is_numbered_by_hand() -> None:
     indexed = re.compile(r"\b(p\[(K_)?HOLD(ING)?\s*\+\s*\d|blk\[\d|user\[\d|data\[\d|kind\s*==\s*\d)")
     bad = [f"{p.name}: {m.group(0)}" for p in src.rglob("*.py") for m in indexed.finditer(p.read_text())]
     assert not bad, bad
+
+
+def test_api_page_is_up_to_date() -> None:
+    """docs/api.md is generated from the API's docstrings (``python -m dathc.api.doc > docs/api.md``)."""
+    from dathc.api.doc import api_reference_markdown
+
+    page = api_reference_markdown()
+    assert (DOCS / "api.md").read_text(encoding="utf-8") == page
+    for name in ("dathc.System.from_file", "System.with_", "dathc.simulate", "dathc.check", "dathc.assess"):
+        assert f"### `{name}(" in page, name
+    assert "**Values: one rule, the system file's**" in page and "`SimulationResult.to_xarray(extra=False)`" in page
