@@ -50,7 +50,7 @@ def test_import_is_light_and_simulate_is_exported_lazily() -> None:
         """
         import sys
         import dathc
-        heavy = sorted(m for m in ("numba", "pandas", "matplotlib", "pydantic", "pint") if m in sys.modules)
+        heavy = sorted(m for m in ("numpy", "numba", "pandas", "matplotlib", "pydantic", "pint") if m in sys.modules)
         print("heavy:", ",".join(heavy))
         from dathc.api import simulate
         from dathc.io.config import load_system
