@@ -149,7 +149,7 @@ def test_a_simulation_is_the_clis_run_with_its_files(client: TestClient) -> None
     loaded = system_file_from_dict(tomllib.loads(text))
     assert loaded.system.cylinder.diameters == (0.22, 0.18, 0.14, 0.125) and loaded.origin == {"case": 1, "load": "F1"}
     rows = list(csv.reader(io.StringIO(client.get(files["timeseries.csv"]).text)))
-    assert rows[0][:3] == ["t", "x1", "x2"] and len(rows) == res["samples"] + 1
+    assert rows[0][:3] == ["t [s]", "x1 [m]", "x2 [m]"] and len(rows) == res["samples"] + 1
     png = client.get(files["figure.png"])
     assert png.content[:8] == b"\x89PNG\r\n\x1a\n" and png.headers["content-type"] == "image/png"
     assert b"<svg" in client.get(files["figure.svg"]).content[:2000]

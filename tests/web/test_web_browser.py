@@ -187,7 +187,7 @@ def test_a_simulation_shows_curves_events_and_the_moving_rig(page: Page, server:
     assert after != before and after.startswith(f"t = {job['result']['series']['t'][100]:.2f} s")
     assert page.locator("#rig-drawing line").count() >= 4
     csv = page.request.get(server + page.get_attribute("#downloads a[download='timeseries.csv']", "href"))
-    assert csv.ok and csv.text().startswith("t,x1,x2,")
+    assert csv.ok and csv.text().startswith("t [s],x1 [m],x2 [m],")
     page.fill("#time", str(job["result"]["series"]["t"].index(_near(job, job["result"]["summary"]["onset_time"]))))
     page.dispatch_event("#time", "input")
     page.screenshot(path=tmp_path / "simulation.png", full_page=True)

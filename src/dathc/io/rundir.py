@@ -5,9 +5,11 @@ A run directory (``dathc simulate --out DIR``) holds ``timeseries.csv`` (or ``.p
 ``<case>-<load>.csv`` per run (see :mod:`dathc.io.studydir`). Where and how directories are created,
 replaced and protected is :mod:`dathc.io.outputs`' job.
 
-The CSV has one plain header row of column names (SI units, listed by :func:`dathc.simulation.result.columns`
-and in the run's ``summary.json`` under ``units``), so ``pandas.read_csv(path)`` reads it as is, and
-every number reads back to the identical float.
+The CSV has one header row naming each column with its SI unit, ``t [s],x1 [m],v1 [m/s],...,p1 [Pa]``
+(the columns and units of :func:`dathc.simulation.result.columns`, also in the run's ``summary.json``
+under ``units``), so a spreadsheet or ``pandas.read_csv(path)`` shows the units; :func:`read_frame`
+gives the plain names (``x1``) with the units checked, and still reads the plain header of older files.
+Every number reads back to the identical float.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -31,6 +34,7 @@ if TYPE_CHECKING:
 __all__ = [
     "UNITS",
     "atomic_write",
+    "csv_header",
     "load_run",
     "read_frame",
     "run_summary",
@@ -48,6 +52,39 @@ def column_units(n_stages: int = 2) -> dict[str, str]:
 
 UNITS: dict[str, str] = column_units(2)
 """Unit of every time-series column of a two-stage run (SI)."""
+
+_HEADED = re.compile(r"^(\S+) \[([^\]]*)\]$")
+"""A CSV column header with its unit: ``x1 [m]``."""
+
+
+def csv_header(units: Mapping[str, str]) -> list[str]:
+    """The CSV's column headers: each name with its SI unit, ``["t [s]", "x1 [m]", ...]``."""
+    return [f"{name} [{unit}]" for name, unit in units.items()]
+
+
+def _plain_names(frame: pd.DataFrame, path: Path) -> pd.DataFrame:
+    """The frame with headers ``x1 [m]`` renamed ``x1``, each unit checked against the column's SI unit
+    (a file with the plain names of older versions passes as it is).
+
+    Raises
+    ------
+    ConfigError
+        A known column in another unit (``column 'x1 [mm]': in mm, but dathc's run files are SI (m)``).
+    """
+    known = {n: u for k in range(2, 7) for n, u in column_units(k).items()}
+    names = {}
+    for header in frame.columns:
+        m = _HEADED.match(str(header))
+        if m is None:
+            continue
+        name, unit = m.groups()
+        if name in known and unit != known[name]:
+            raise ConfigError(
+                f"{path}: column {str(header)!r}: in {unit or 'no unit'}, but dathc's run files are SI ({known[name]})"
+            )
+        names[header] = name
+    return frame.rename(columns=names)
+
 
 _META_KEYS = ("case", "load", "rtol", "dt_out", "solver")
 
@@ -80,9 +117,10 @@ def _arrow_column(values: Any) -> Any:
 def write_timeseries(res: SimulationResult, path: Path, fmt: str = "csv") -> None:
     """Write the time series (the columns of :func:`dathc.simulation.result.columns`, SI) to ``path`` as CSV or Parquet.
 
-    CSV: a plain header row, then one row per sample, each number in the shortest text that reads
-    back to the identical float (lossless; written by Arrow's CSV writer). Parquet: the same columns,
-    units and case/load/solver settings in the file's key-value metadata.
+    CSV: a header row of names with their units (``x1 [m]``, :func:`csv_header`), then one row per
+    sample, each number in the shortest text that reads back to the identical float (lossless;
+    written by Arrow's CSV writer). Parquet: the same columns under their plain names, units and
+    case/load/solver settings in the file's key-value metadata.
     """
     import pyarrow as pa
 
@@ -92,7 +130,7 @@ def write_timeseries(res: SimulationResult, path: Path, fmt: str = "csv") -> Non
         import pyarrow.csv as pc
 
         with open(path, "wb") as fh:
-            fh.write((",".join(units) + "\n").encode("ascii"))
+            fh.write((",".join(csv_header(units)) + "\n").encode("ascii"))
             pc.write_csv(table, fh, pc.WriteOptions(include_header=False))
         return
     if fmt != "parquet":
@@ -200,6 +238,7 @@ def read_frame(path: Path) -> pd.DataFrame:
             frame = pd.read_csv(path, comment="#")  # '#' lines: files of dathc 0.1
     except (ValueError, OSError, ImportError) as exc:  # pandas' parser errors are ValueErrors
         raise ConfigError(f"{path}: unreadable time series ({str(exc).splitlines()[0]})") from None
+    frame = _plain_names(frame, path)
     units = column_units(max(2, stages_of(dict.fromkeys(frame.columns))))
     missing = [c for c in units if c not in frame.columns]
     if missing:

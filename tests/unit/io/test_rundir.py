@@ -139,3 +139,26 @@ def test_reproduce_in_parquet(tmp_path: Path) -> None:
     assert len(frame) == 301 and "x2" in frame
     f2, s2 = load_run(out / "8-F1")
     assert s2["case"] == 8 and len(f2) == 301
+
+
+def test_csv_headers_carry_the_units_and_read_back_as_names(saved: Path, tmp_path: Path) -> None:
+    import pandas as pd
+
+    from dathc.io.rundir import column_units
+
+    text = (saved / "timeseries.csv").read_text()
+    header = text.split("\n", 1)[0].split(",")
+    assert header == [f"{n} [{u}]" for n, u in column_units(2).items()] and header[:2] == ["t [s]", "x1 [m]"]
+    assert "v1 [m/s]" in header and "p1 [Pa]" in header
+    raw = pd.read_csv(saved / "timeseries.csv")
+    frame, _ = load_run(saved)
+    assert list(frame.columns) == [h.split(" [")[0] for h in header[1:]]  # the plain names, t the index
+    assert frame["x1"].to_numpy().tolist() == raw["x1 [m]"].to_numpy().tolist()
+    plain = ",".join(column_units(2)) + "\n" + text.split("\n", 1)[1]  # the plain header of older files
+    (tmp_path / "old").mkdir()
+    (tmp_path / "mm").mkdir()
+    old, _ = load_run(_edited(saved, tmp_path / "old", csv=plain))
+    assert old.equals(frame)
+    mm = text.replace("x1 [m]", "x1 [mm]", 1)
+    with pytest.raises(ConfigError, match=r"column 'x1 \[mm\]': in mm, but dathc's run files are SI \(m\)"):
+        load_run(_edited(saved, tmp_path / "mm", csv=mm))
