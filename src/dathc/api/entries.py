@@ -65,7 +65,7 @@ def simulate(
     if override:
         rig = rig.with_(**override)
     s = rig.settings
-    meta = {**rig.origin, "rig": rig.name}
+    meta = {**rig.origin, "system": rig.name}  # as `dathc simulate` names its system file
     return run(rig.parameters, rtol=s.rtol, dt_out=s.dt_out, t_end=s.t_end, meta=meta, max_wall_time=max_wall_time)
 
 

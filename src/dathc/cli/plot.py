@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Any
 
 EXAMPLE = """examples:
   dathc plot run                  run/plot.png
@@ -49,19 +50,29 @@ def default_path(run: Path) -> Path:
     return path
 
 
+def _run(run: Path) -> tuple[Any, dict[str, Any]]:
+    """The run's frame and summary; a run directory's rig named by its resolved system file, for the title."""
+    from dathc.io.rundir import load_run
+
+    frame, summary = load_run(run)
+    system = run / "system.toml"
+    if run.is_dir() and system.is_file():
+        summary = {"system": str(system), **summary}
+    return frame, summary
+
+
 def run(args: argparse.Namespace) -> int:
     from dathc.io.outputs import check_file, write_file
-    from dathc.io.rundir import load_run
     from dathc.report.plotting import plot_run
     from dathc.simulation.plot_common import _DPI  # save_figure's resolution
 
     if args.out is None:
-        frame, summary = load_run(args.run_dir)
+        frame, summary = _run(args.run_dir)
         out = default_path(args.run_dir)  # dathc's own file name inside its own directory: replaced
         plot_run(frame, summary, path=out)
     else:  # checked before any work; --force replaces only a figure dathc wrote (its mark)
         out = check_file(args.out, force=args.force, suffixes=SUFFIXES)
-        frame, summary = load_run(args.run_dir)
+        frame, summary = _run(args.run_dir)
         fig = plot_run(frame, summary)
         fmt = out.suffix.lower().lstrip(".")
         write_file(out, lambda tmp: fig.savefig(tmp, format=fmt, dpi=_DPI), force=args.force)

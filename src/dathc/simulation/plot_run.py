@@ -50,7 +50,7 @@ def _title_of(summary: Mapping[str, Any]) -> str:
     """``rig.toml, case 8, load F1, λ = -1.25: <verdict>``: the rig (its file, where known), the paper's
     case and load, lambda (Eq. 9, two stages) and the one-line verdict."""
     parts: list[str] = []
-    case, rig = summary.get("case"), summary.get("rig")
+    case, rig = summary.get("case"), summary.get("system")
     if rig is not None and not (case is not None and str(rig).startswith(f"case {case} ")):
         parts.append(str(rig))  # a paper run is named by its case and load alone
     if case is not None:

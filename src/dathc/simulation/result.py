@@ -228,7 +228,7 @@ class SimulationResult:
         xarray.Dataset
             One variable per column of :meth:`to_frame` over the coordinate ``t`` [s]; every variable
             (and ``t``) has ``attrs["units"]`` (``"m/s"``) and ``attrs["long_name"]`` (its meaning);
-            the dataset's attributes hold ``case``, ``load`` and ``rig`` when known and ``verdict``,
+            the dataset's attributes hold ``case``, ``load`` and ``system`` (its file) when known and ``verdict``,
             the one-line verdict, when the run has one.
         """
         import xarray as xr
@@ -241,9 +241,9 @@ class SimulationResult:
             unit, doc = spec[str(name)]
             ds[name].attrs.update(units=unit, long_name=doc)
         attrs = {k: v for k, v in frame.attrs.items() if k != "units"}
-        rig = self.meta.get("rig")
+        rig = self.meta.get("system")
         if rig is not None:
-            attrs["rig"] = str(rig)
+            attrs["system"] = str(rig)
         head = self._headline()
         if head is not None:
             attrs["verdict"] = head
@@ -254,7 +254,7 @@ class SimulationResult:
 
     def _plot_summary(self) -> dict[str, Any]:
         """The summary the plots read: case, load and rig from the meta, then the run's summary."""
-        summary: dict[str, Any] = {k: self.meta[k] for k in ("case", "load", "rig") if k in self.meta}
+        summary: dict[str, Any] = {k: self.meta[k] for k in ("case", "load", "system") if k in self.meta}
         summary.update(self.summary)
         return summary
 

@@ -101,3 +101,13 @@ def test_titles_follow_the_runs_drawn() -> None:
     assert titles["fig08_cases_7-12"].startswith("Case 9 (lambda < -1) under load F1")
     assert titles["fig12_case3_loads"].startswith("Case 3 under loads F1, F4")
     assert "fig13_case8_loads" not in titles
+
+
+def test_the_title_names_the_rig_and_lambda() -> None:
+    from dathc.simulation.plot_run import _title_of
+
+    base = {"erected": True, "overspeed_descent": False, "max_angle": 1.5}
+    assert _title_of({**base, "system": "rig.toml", "lambda": -1.2474}).startswith("rig.toml, λ = -1.25: ")
+    paper = _title_of({**base, "system": "case 3 under F1", "case": 3, "load": "F1", "lambda": 0.12})
+    assert paper.startswith("case 3, load F1, λ = 0.12: ")  # a paper run by its case and load alone
+    assert ", λ" not in _title_of({**base, "case": 5, "load": "F2"}) and _title_of(base) == _title_of(dict(base))

@@ -80,7 +80,9 @@ def test_simulate_a_system_file_from_python(tmp_path: Path) -> None:
     res = dathc.simulate(path)  # the file's [solver] section: its t_end
     df = res.to_frame()
     assert df.index.name == "t" and df.index[-1] == pytest.approx(1.0)
-    assert res.meta["rig"] == str(path)
+    assert res.meta["system"] == str(path) and res.to_xarray().attrs["system"] == str(path)
+    title = res.figure().get_suptitle()
+    assert path.name in title and "λ = -1.25: " in title  # the run plot names the rig and lambda (Eq. 9)
 
 
 # --------------------------------------------------------------------------- repr
