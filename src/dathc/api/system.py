@@ -274,4 +274,5 @@ def as_system(system: System | PathLike) -> System:
         return system
     if isinstance(system, str | os.PathLike):
         return System.from_file(system)
-    raise TypeError(f"expected a dathc.System or the path of a system file, got {type(system).__name__}")
+    hint = " (a SystemParameters, SI, runs with dathc.simulation.simulate)" if hasattr(system, "cylinder") else ""
+    raise TypeError(f"expected a dathc.System or the path of a system file, got {type(system).__name__}{hint}")

@@ -7,12 +7,13 @@ explains one design. See ``docs/design.md``.
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from dathc.design.objectives import OBJECTIVES
 
 if TYPE_CHECKING:
+    from pathlib import Path
+
     from dathc.design.requirements import Requirements, load_requirements, requirements_from_dict
     from dathc.design.screening import CHECKS, CheckOutcome, DesignVerdict, Screen, candidates, screen, why
 
@@ -92,6 +93,8 @@ def write_example_requirements(path: str | Path, overwrite: bool = False, stages
     FileExistsError
         When ``path`` exists and ``overwrite`` is false.
     """
+    from pathlib import Path
+
     p = Path(path)
     if p.exists() and not overwrite:
         raise FileExistsError(f"{p}: already exists (not overwritten)")
