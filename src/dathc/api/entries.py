@@ -31,7 +31,7 @@ def simulate(
     rtol: Any = None,
     dt_out: Any = None,
     t_end: Any = None,
-    max_wall_time: float | None = None,
+    max_wall_time: Any = None,
 ) -> SimulationResult:
     """Simulate a rig with its file's ``[solver]`` settings (Eqs. 10-35).
 
@@ -42,8 +42,8 @@ def simulate(
     rtol, dt_out, t_end : optional
         In place of the file's ``solver.rtol`` (a number), ``solver.dt_out`` and ``solver.t_end``
         (strings with a unit, ``t_end="65 s"``), read and checked as the file's keys are.
-    max_wall_time : float, optional
-        Give up after this many seconds of computing [s].
+    max_wall_time : str, optional
+        Give up after this much computing time, with its unit (``"2 min"``).
 
     Returns
     -------
@@ -57,8 +57,11 @@ def simulate(
     SimulationError
         The integration failed.
     """
+    from dathc.io.config_keys import SOLVER
     from dathc.simulation.run import simulate as run
+    from dathc.units import read_value
 
+    budget = None if max_wall_time is None else read_value(max_wall_time, SOLVER["t_end"], "max_wall_time")
     rig = as_system(system)
     given = {"solver.rtol": rtol, "solver.dt_out": dt_out, "solver.t_end": t_end}
     override = {k: v for k, v in given.items() if v is not None}
@@ -66,7 +69,7 @@ def simulate(
         rig = rig.with_(**override)
     s = rig.settings
     meta = {**rig.origin, "system": rig.name}  # as `dathc simulate` names its system file
-    return run(rig.parameters, rtol=s.rtol, dt_out=s.dt_out, t_end=s.t_end, meta=meta, max_wall_time=max_wall_time)
+    return run(rig.parameters, rtol=s.rtol, dt_out=s.dt_out, t_end=s.t_end, meta=meta, max_wall_time=budget)
 
 
 def check(*diameters: Any) -> CheckResult | NStageResult:

@@ -121,6 +121,8 @@ def test_simulate_honours_the_files_solver_section(tmp_path: Path) -> None:
     assert shorter["t"][-1] == pytest.approx(0.5) and len(shorter["t"]) == 101
     with pytest.raises(dathc.ConfigError, match=r'^solver.t_end: give a unit, for example "100 s"$'):
         dathc.simulate(path, t_end=0.5)
+    with pytest.raises(dathc.ConfigError, match=r"^max_wall_time: give a unit"):
+        dathc.simulate(path, max_wall_time=60)
     with pytest.raises(TypeError, match="a dathc.System or the path"):
         dathc.simulate(42)  # type: ignore[arg-type]
 
