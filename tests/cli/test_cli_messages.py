@@ -49,9 +49,10 @@ def test_csv_reads_with_pandas_without_options(tmp_path: Path) -> None:
 
     assert _run("simulate", "--case", "8", "--load", "F1", "--t-end", "2", "--out", tmp_path / "r").returncode == 0
     df = pd.read_csv(tmp_path / "r" / "timeseries.csv")
-    assert list(df.columns[:3]) == ["t", "x1", "x2"] and len(df) == 201
+    assert list(df.columns[:3]) == ["t [s]", "x1 [m]", "x2 [m]"] and len(df) == 201  # each header with its unit
     units = json.loads((tmp_path / "r" / "summary.json").read_text())["units"]
     assert units["p1"] == "Pa" and units["t"] == "s"
+    assert list(df.columns) == [f"{name} [{unit}]" for name, unit in units.items()]  # the summary's units
 
 
 def test_top_level_help_speaks_to_users() -> None:
