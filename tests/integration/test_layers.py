@@ -29,8 +29,9 @@ LAYERS = {
     "assess": 9,
     "fit": 10,
     "report": 11,
-    "web": 12,
-    "cli": 13,
+    "api": 12,
+    "web": 13,
+    "cli": 14,
 }
 """One level per folder, in the real order (the foundation's single modules share level 0): an import
 from a folder to one at its own or a higher level fails."""

@@ -7,14 +7,13 @@ explains one design. See ``docs/design.md``.
 
 from __future__ import annotations
 
-import shlex
-from importlib import resources
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from dathc.design.objectives import OBJECTIVES
 
 if TYPE_CHECKING:
+    from pathlib import Path
+
     from dathc.design.requirements import Requirements, load_requirements, requirements_from_dict
     from dathc.design.screening import CHECKS, CheckOutcome, DesignVerdict, Screen, candidates, screen, why
 
@@ -68,6 +67,9 @@ def example_requirements_text(name: str = "req.toml", stages: int = 2) -> str:
     ValueError
         When ``stages`` is not a whole number from 2 to 6.
     """
+    import shlex
+    from importlib import resources
+
     from dathc.design.examples import stage_example_text
     from dathc.io.tomlfile import one_line
     from dathc.model.nstage import STAGES_MAX, STAGES_MIN
@@ -91,6 +93,8 @@ def write_example_requirements(path: str | Path, overwrite: bool = False, stages
     FileExistsError
         When ``path`` exists and ``overwrite`` is false.
     """
+    from pathlib import Path
+
     p = Path(path)
     if p.exists() and not overwrite:
         raise FileExistsError(f"{p}: already exists (not overwritten)")
