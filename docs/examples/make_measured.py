@@ -16,9 +16,8 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parents[1] / "tests"))
 
-from fittools import NOISE, TRUE, synthetic  # noqa: E402
-
 from dathc.io.config import example_system_text  # noqa: E402
+from fittools import NOISE, TRUE, synthetic  # noqa: E402
 
 if __name__ == "__main__":
     with tempfile.TemporaryDirectory() as d:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import doctest
 import re
 import shlex
+import shutil
 from pathlib import Path
 
 import pytest
@@ -57,6 +58,7 @@ def test_readme_has_examples() -> None:
 def test_console_examples_are_real_output(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     for name, value in {"COLUMNS": "100", "NO_COLOR": "1", "TERM": "dumb"}.items():
         monkeypatch.setenv(name, value)
+    shutil.copytree(README.parent / "docs" / "examples", tmp_path / "docs" / "examples")  # the files the examples name
     for block in _blocks("console"):
         for cmd, expected, status in _commands(block):
             argv = shlex.split(cmd)

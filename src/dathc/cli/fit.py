@@ -67,6 +67,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _print(res: object, meas: object) -> None:
+    from dathc.fit.measured import DIMENSION
+
     for i, p in enumerate(res.parameters):  # type: ignore[attr-defined]
         spec = p.target.spec
         v, (lo, hi) = res.values[i], res.ci95[i]  # type: ignore[attr-defined]
@@ -77,9 +79,13 @@ def _print(res: object, meas: object) -> None:
             else "no interval (not identifiable)"
         )
         print(f"{p.key} = {shown}  ({interval}; file: {_shown(p.start, spec)})")
+    from dathc.units import parse_quantity
+
     for c in meas.channels:  # type: ignore[attr-defined]
-        print(f"  {c.name}: {c.t.size} samples, rms residual {res.rms[c.name]:.3g} {c.si_unit}")  # type: ignore[attr-defined]
-    print(f"{res.runs} simulations; {res.message}")  # type: ignore[attr-defined]
+        f = parse_quantity(f"1 {c.unit}", DIMENSION[c.si_unit], c.si_unit, c.name)
+        rms = res.rms[c.name] / f  # type: ignore[attr-defined]
+        print(f"  {c.name}: {c.t.size} samples, rms residual {rms:.3g} {c.unit}")
+    print(f"{res.runs} simulations")  # type: ignore[attr-defined]
     for w in res.warnings:  # type: ignore[attr-defined]
         print(f"warning: {w}")
 

@@ -39,6 +39,6 @@ def residual_figure(meas: Measured, res: FitResult) -> Any:
 
 
 def _dimension(si_unit: str) -> str:
-    from dathc.fit.measured import _DIMENSION
+    from dathc.fit.measured import DIMENSION
 
-    return _DIMENSION[si_unit]
+    return DIMENSION[si_unit]

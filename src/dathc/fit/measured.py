@@ -24,7 +24,7 @@ from dathc.errors import ConfigError
 MAX_MEASURED_BYTES = 256 * 1024 * 1024
 """Largest measurement file accepted [bytes]."""
 
-_DIMENSION = {
+DIMENSION = {
     "s": "[time]",
     "m": "[length]",
     "m/s": "[length] / [time]",
@@ -142,7 +142,7 @@ def read_measured(path: str | Path, n_stages: int, where: str = "MEASURED") -> M
         if ch in seen:
             raise ConfigError(f"{col}: {ch} is given twice; keep one column per channel")
         seen.add(ch)
-        factor = parse_quantity(f"1 {unit}", _DIMENSION[known[ch]], known[ch], col)
+        factor = parse_quantity(f"1 {unit}", DIMENSION[known[ch]], known[ch], col)
         y = _numbers(frame.iloc[:, j].tolist(), col, allow_empty=True) * factor
         given = ~np.isnan(y)
         if int(given.sum()) < 3:
