@@ -21,6 +21,8 @@ are module-level functions, not closures, so that numba can cache them.
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -137,9 +139,7 @@ def compile_system(sp: SystemParameters) -> CompiledSystem:
     tc, uc = sp.command.arrays()
     lay = sp.layout
     scale = np.asarray(lay.scales, dtype=np.float64)
-    header = np.zeros(_H)
-    header[[D_M, D_NS, D_NP, D_NO]] = tc.size, lay.n_states, p.size, lay.n_outputs
-    data = np.concatenate([header, p, tc, uc, scale, np.zeros(lay.n_states + lay.n_outputs)]).astype(np.float64)
+    data = _data_block(p, tc, uc, scale, lay.n_outputs)
     return CompiledSystem(
         p=p,
         tc=tc,
@@ -151,4 +151,31 @@ def compile_system(sp: SystemParameters) -> CompiledSystem:
         state_names=tuple(lay.state_names),
         n_outputs=int(lay.n_outputs),
         c_data=data,
+    )
+
+
+def _data_block(
+    p: NDArray[np.float64], tc: NDArray[np.float64], uc: NDArray[np.float64], scale: NDArray[np.float64], n_outputs: int
+) -> NDArray[np.float64]:
+    """The C callbacks' data block (:data:`DATA_HEADER`) of these packed parameters, command and scales."""
+    n_states = scale.size
+    header = np.zeros(_H)
+    header[[D_M, D_NS, D_NP, D_NO]] = tc.size, n_states, p.size, n_outputs
+    return np.concatenate([header, p, tc, uc, scale, np.zeros(n_states + n_outputs)]).astype(np.float64)
+
+
+def held(model: CompiledSystem, command: float, p: NDArray[np.float64] | None = None) -> CompiledSystem:
+    """``model`` with the PDCV command held at ``command`` [-] for all time (a profile of two equal
+    points, so the right-hand side sees no breakpoint) and, given, the packed parameters ``p``
+    (:func:`dathc.model.packing.pack` of a system of the same N). Used by a stepper that integrates one
+    communication step at a time (:mod:`dathc.simulation.stepper`); nothing is compiled."""
+    u = float(command)
+    if not (math.isfinite(u) and -1.0 <= u <= 1.0):
+        raise ValueError(f"command = {u:g} must lie in [-1, 1]")
+    packed = model.p if p is None else np.ascontiguousarray(p, dtype=np.float64)
+    if packed.shape != model.p.shape:
+        raise ValueError(f"p: {packed.size} packed parameters, the model has {model.p.size}")
+    tc, uc = np.array([0.0, 1.0]), np.array([u, u])
+    return dataclasses.replace(
+        model, p=packed, tc=tc, uc=uc, breakpoints=(), c_data=_data_block(packed, tc, uc, model.scale, model.n_outputs)
     )

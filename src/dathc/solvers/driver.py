@@ -33,7 +33,7 @@ from dathc.errors import SimulationError
 from dathc.solvers import cvode
 from dathc.solvers.backend_cvode import CVODE
 from dathc.solvers.backend_scipy import LSODA, RADAU
-from dathc.solvers.base import IntegrationFailure, Model, Problem, SolverBackend, System
+from dathc.solvers.base import IntegrationFailure, Model, Problem, SolverBackend, Stats, System
 from dathc.solvers.tolerances import (  # declared where system files and help need no numba
     BYTES_PER_SAMPLE,
     DEFAULT_DT_OUT,
@@ -310,6 +310,80 @@ def integrate(
         run_info["solver"] = {"name": chosen.name, "description": chosen.description}
         run_info["solver_stats"] = dict(stats)
     return t, Y, D
+
+
+def advance(
+    model: Model,
+    y0: NDArray[np.float64],
+    t0: float,
+    t1: float,
+    *,
+    rtol: float | None = None,
+    method: str | None = None,
+    max_step: float = 0.5,
+) -> tuple[NDArray[np.float64], Stats]:
+    """Integrate ``model`` from the state ``y0`` at ``t0`` to ``t1`` [s], in one stretch (one restart).
+
+    The building block of a stepper (:mod:`dathc.simulation.stepper`): the integrator starts afresh
+    at ``t0``, as :func:`integrate` does at every command breakpoint, so a command that changes between
+    two calls is a breakpoint. ``rtol`` and ``method`` as in :func:`integrate` (checked the same way).
+
+    Returns
+    -------
+    y1 : ndarray
+        The state at ``t1``.
+    stats : dict
+        The backend's counters (:data:`dathc.solvers.base.Stats`).
+
+    Raises
+    ------
+    SimulationError
+        When the integrator fails (naming the time and the state).
+    ValueError
+        For an rtol or method out of range, or ``t1 <= t0``.
+    """
+    rtol = DEFAULT_RTOL if rtol is None else float(rtol)
+    if not (math.isfinite(rtol) and RTOL_MIN <= rtol <= RTOL_MAX):
+        raise ValueError(
+            f"rtol = {rtol:g} must lie in [{RTOL_MIN:g}, {RTOL_MAX:g}], the converged range (docs/solver.md)"
+        )
+    if not (math.isfinite(t0) and math.isfinite(t1) and t1 > t0):
+        raise ValueError(f"step from t = {t0:g} s to {t1:g} s: the end must come after the start")
+    if method is None:
+        method = default_method()
+        if method == "lsoda":
+            _warn_fallback()
+    chosen = backend(method)
+    if not chosen.available():
+        raise SimulationError(f"method {method}: {chosen.unavailable_reason()}")
+    scale = np.asarray(model.scale)
+    problem = Problem(
+        p=model.p,
+        tc=model.tc,
+        uc=model.uc,
+        y0=np.ascontiguousarray(y0, dtype=np.float64),
+        t_all=np.array([float(t0), float(t1)]),
+        cuts=np.array([float(t1)]),
+        ends=np.array([2], dtype=np.intp),
+        rtol=rtol,
+        atol=rtol * scale,
+        scale=scale,
+        max_step=max_step,
+        rhs=model.rhs,
+        jacobian=model.jacobian,
+        c_rhs=model.c_rhs,
+        c_jac=model.c_jac,
+        c_data=model.c_data,
+    )
+    try:
+        _, Y, stats = chosen.integrate(problem)
+    except IntegrationFailure as exc:
+        names = model.state_names
+        state = ", ".join(f"{n}={v:.4g}" for n, v in zip(names, exc.y[: len(names)], strict=True))
+        raise SimulationError(
+            f"integrator failed at t = {exc.t:.4f} s ({exc.message}); state: {state}"
+        ) from None
+    return np.ascontiguousarray(Y[-1]), stats
 
 
 def make_problem(
