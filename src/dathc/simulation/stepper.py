@@ -116,6 +116,7 @@ class Stepper:
         """The pump's shaft speed held over the last step [rev/s]."""
         self._held = held(self._model, self.command)
         self._speed_of_held = self.pump_speed
+        self._last = self._held
         self.steps = 0
         """Steps taken."""
         self.stats: dict[str, int] = {}
@@ -146,9 +147,18 @@ class Stepper:
         """Every state and output by name at :attr:`t`, SI (with the command held over the last step)."""
         return dict(self._values)
 
-    def step(self, dt: float, *, command: float | None = None, pump_speed: float | None = None) -> dict[str, float]:
+    def step(
+        self,
+        dt: float,
+        *,
+        command: float | None = None,
+        pump_speed: float | None = None,
+        follow_profile: bool = False,
+    ) -> dict[str, float]:
         """Advance by ``dt`` [s] with ``command`` [-] (in [-1, 1]) and ``pump_speed`` [rev/s] held;
-        ``None`` keeps the previous value. Returns :meth:`values` at the new time.
+        ``None`` keeps the previous value. With ``follow_profile`` the command is the system's own
+        profile (``sp.command``) over the step, restarted at its breakpoints inside it, as
+        :func:`~dathc.simulation.simulate` does. Returns :meth:`values` at the new time.
 
         Raises
         ------
@@ -159,29 +169,38 @@ class Stepper:
         """
         if not (math.isfinite(dt) and dt > 0):
             raise ValueError(f"step size = {dt:g} s must be positive")
-        u = self.command if command is None else float(command)
         speed = self.pump_speed if pump_speed is None else float(pump_speed)
-        if u != self.command or speed != self._speed_of_held:
-            p = None
-            if speed != self.sp.pump.speed:
-                p = pack(dataclasses.replace(self.sp, pump=dataclasses.replace(self.sp.pump, speed=speed)))
-            self._held = held(self._model, u, p)
-            self._speed_of_held = speed
-        self.command, self.pump_speed = u, speed
         t1 = self.t + dt
-        self.y, stats = advance(
-            self._held, self.y, self.t, t1, rtol=self.rtol, method=self.method, max_step=self.max_step
-        )
+        if follow_profile:
+            m = self._model if speed == self.sp.pump.speed else dataclasses.replace(self._model, p=self._packed(speed))
+            u = float(command_at(t1, m.tc, m.uc))
+            cuts = [b for b in m.breakpoints if self.t + 1e-12 < b < t1 - 1e-12] + [t1]
+        else:
+            u = self.command if command is None else float(command)
+            if u != self.command or speed != self._speed_of_held:
+                self._held = held(self._model, u, None if speed == self.sp.pump.speed else self._packed(speed))
+                self._speed_of_held = speed
+            m, cuts = self._held, [t1]
+        self._last = m
+        self.command, self.pump_speed = u, speed
+        t0 = self.t
+        for cut in cuts:
+            self.y, stats = advance(m, self.y, t0, cut, rtol=self.rtol, method=self.method, max_step=self.max_step)
+            t0 = cut
+            for key, value in stats.items():
+                self.stats[key] = self.stats.get(key, 0) + int(value)
         self.t = t1
         self.steps += 1
-        for key, value in stats.items():
-            self.stats[key] = self.stats.get(key, 0) + int(value)
         self._values = self._evaluate()
         self.detector.update(self.t, self._values)
         return dict(self._values)
 
+    def _packed(self, speed: float) -> NDArray[np.float64]:
+        """The packed parameters with the pump at ``speed`` [rev/s] (its flow and leakage, Eq. 10)."""
+        return pack(dataclasses.replace(self.sp, pump=dataclasses.replace(self.sp.pump, speed=speed)))
+
     def _evaluate(self) -> dict[str, float]:
-        m = self._held
+        m = self._last
         row = m.outputs(np.array([self.t]), self.y[None, :], m.p, m.tc, m.uc)[0]
         values = dict(zip(self._names, self.y.tolist(), strict=True))
         values.update(zip(self._output_names, row[self._output_columns].tolist(), strict=True))

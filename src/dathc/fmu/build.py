@@ -1,0 +1,93 @@
+"""Build an FMI 2.0 co-simulation FMU of a system file with pythonfmu (``dathc export-fmu``).
+
+The FMU holds the system file as given (``resources/system.toml``), a three-line script naming the
+slave class (:class:`dathc.fmu.slave.ErectingSystemSlave`) and pythonfmu's own binaries and Python
+files; its model description (variables, default experiment) is pythonfmu's, from an instance of
+the slave on that file. The FMU runs dathc from the importing tool's Python interpreter (docs/fmu.md).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib.util
+import shutil
+import sys
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+
+MODEL_NAME = "DathcErectingSystem"
+"""The FMU's model name and model identifier (its binaries are named after it)."""
+
+SCRIPT = f'''"""dathc's erecting system as an FMI 2.0 co-simulation slave, written by dathc export-fmu."""
+
+from dathc.fmu.slave import ErectingSystemSlave
+
+
+class {MODEL_NAME}(ErectingSystemSlave):
+    """The slave pythonfmu loads; everything it does is in dathc.fmu.slave."""
+'''
+"""The script pythonfmu packs and loads (its module name is the file's stem)."""
+
+MODULE = "dathc_fmu_slave"
+"""The script's module name inside the FMU."""
+
+
+def fmu_available() -> str | None:
+    """Why an FMU cannot be built here (pythonfmu missing), or None."""
+    if importlib.util.find_spec("pythonfmu") is None:
+        return "pythonfmu is not installed; pip install 'dathc[fmu]' (or pip install pythonfmu)"
+    return None
+
+
+@contextlib.contextmanager
+def _import_state() -> Iterator[None]:
+    """Leave ``sys.path`` and ``sys.modules`` as they were: pythonfmu's builder puts the script's
+    folder on the path and imports the script by name."""
+    path = list(sys.path)
+    modules = set(sys.modules)
+    try:
+        yield
+    finally:
+        sys.path[:] = path
+        for name in set(sys.modules) - modules:
+            if name == MODULE or name.startswith("pythonfmu_"):
+                del sys.modules[name]
+
+
+def build_fmu(system_text: str, dest: Path) -> Path:
+    """Write the FMU of the system file ``system_text`` (TOML, as the user wrote it) to ``dest``.
+
+    The file is checked first (:func:`dathc.io.config.system_file_from_dict`); ``dest`` is written as
+    it is (the caller checks and replaces it: :func:`dathc.io.outputs.write_file`).
+
+    Raises
+    ------
+    ConfigError
+        For a system file dathc refuses (one line naming the key).
+    RuntimeError
+        When pythonfmu is not installed.
+    """
+    import tomllib
+
+    from dathc.io.config import system_file_from_dict
+
+    system_file_from_dict(tomllib.loads(system_text))  # a bad file is refused before pythonfmu runs
+    missing = fmu_available()
+    if missing is not None:
+        raise RuntimeError(missing)
+    from pythonfmu import FmuBuilder
+
+    with tempfile.TemporaryDirectory(prefix="dathc-fmu-") as tmp:
+        work = Path(tmp)
+        src = work / "src"
+        src.mkdir()
+        script = src / f"{MODULE}.py"
+        script.write_text(SCRIPT, encoding="utf-8")
+        system = src / "system.toml"
+        system.write_text(system_text, encoding="utf-8")
+        built = work / f"{MODEL_NAME}.fmu"
+        with _import_state():
+            FmuBuilder.build_FMU(script, dest=built, project_files=[system])
+        shutil.copyfile(built, dest)
+    return dest
