@@ -29,6 +29,7 @@ LAYERS = {
     "assess": 9,
     "report": 10,
     "web": 11,
+    "fmu": 11,  # beside web: the FMU export (pythonfmu), imported by the CLI alone
     "cli": 12,
 }
 """One level per folder, in the real order (the foundation's single modules share level 0): an import

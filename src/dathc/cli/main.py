@@ -40,14 +40,14 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from dathc.cli import assess, check, design, explain, init, plot, reproduce, serve, simulate, sweep
+    from dathc.cli import assess, check, design, explain, export_fmu, init, plot, reproduce, serve, simulate, sweep
 
     parser = _Parser(
         prog="dathc", description=DESCRIPTION, epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--version", action="store_true", help="print the version and exit")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser, metavar="COMMAND")
-    for module in (check, assess, simulate, explain, plot, reproduce, sweep, init, design, serve):
+    for module in (check, assess, simulate, explain, plot, reproduce, sweep, init, design, export_fmu, serve):
         module.register(sub)
     return parser
 

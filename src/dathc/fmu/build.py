@@ -55,27 +55,28 @@ def _import_state() -> Iterator[None]:
                 del sys.modules[name]
 
 
-def build_fmu(system_text: str, dest: Path) -> Path:
-    """Write the FMU of the system file ``system_text`` (TOML, as the user wrote it) to ``dest``.
+def build_fmu(system: str | Path, dest: str | Path) -> Path:
+    """Write the FMU of the system file ``system`` to ``dest``.
 
-    The file is checked first (:func:`dathc.io.config.system_file_from_dict`); ``dest`` is written as
-    it is (the caller checks and replaces it: :func:`dathc.io.outputs.write_file`).
+    The file is read and checked first as ``dathc simulate`` reads it
+    (:func:`dathc.io.config.load_system_file`) and packed as written; ``dest`` is written as it is
+    (the CLI checks it first and replaces only a file of dathc's: :func:`dathc.io.outputs.write_file`).
 
     Raises
     ------
     ConfigError
-        For a system file dathc refuses (one line naming the key).
-    RuntimeError
+        For a system file dathc refuses (one line naming the file or the key).
+    ValueError
         When pythonfmu is not installed.
     """
-    import tomllib
+    from dathc.io.config import load_system_file
+    from dathc.io.tomlfile import read_input
 
-    from dathc.io.config import system_file_from_dict
-
-    system_file_from_dict(tomllib.loads(system_text))  # a bad file is refused before pythonfmu runs
+    load_system_file(system)  # a bad file is refused before pythonfmu runs
+    system_text = read_input(system, "system file", f"dathc init {system}").decode("utf-8")
     missing = fmu_available()
     if missing is not None:
-        raise RuntimeError(missing)
+        raise ValueError(f"export-fmu: {missing}")
     from pythonfmu import FmuBuilder
 
     with tempfile.TemporaryDirectory(prefix="dathc-fmu-") as tmp:
@@ -90,4 +91,4 @@ def build_fmu(system_text: str, dest: Path) -> Path:
         with _import_state():
             FmuBuilder.build_FMU(script, dest=built, project_files=[system])
         shutil.copyfile(built, dest)
-    return dest
+    return Path(dest)
