@@ -89,6 +89,7 @@ def build_fmu(system: str | Path, dest: str | Path) -> Path:
         system.write_text(system_text, encoding="utf-8")
         built = work / f"{MODEL_NAME}.fmu"
         with _import_state():
-            FmuBuilder.build_FMU(script, dest=built, project_files=[system])
+            # pythonfmu loads the slave into the importing process once only (its issue 228): say so
+            FmuBuilder.build_FMU(script, dest=built, project_files=[system], canBeInstantiatedOnlyOncePerProcess=True)
         shutil.copyfile(built, dest)
     return Path(dest)
