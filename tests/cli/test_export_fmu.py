@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from clitools import run_cli
 
 fmpy = pytest.importorskip("fmpy")
@@ -17,9 +18,7 @@ pytest.importorskip("pythonfmu")
 TOLERANCE = {"x1": 5e-5, "x2": 5e-5, "phi": 5e-5, "v1": 1e-2, "v2": 1e-2, "p1": 1e5, "p2": 1e5}
 """Largest difference FMU - dathc simulate on the same 10 ms samples [SI: m, rad, m/s, Pa] (docs/fmu.md)."""
 
-PROFILE = np.array(
-    [(0.0, 1.0), (50.0, 1.0), (50.0, -0.2), (100.0, -0.2)], dtype=[("time", float), ("command", float)]
-)
+PROFILE = np.array([(0.0, 1.0), (50.0, 1.0), (50.0, -0.2), (100.0, -0.2)], dtype=[("time", float), ("command", float)])
 """The paper's command (extend until 50 s, then retract at -20 %) as an FMPy input signal."""
 
 
@@ -121,7 +120,9 @@ def test_fmpy_runs_the_papers_case_as_dathc_simulate(tmp_path: Path, case: int) 
     assert bool(r["overspeed"][-1]) == res.summary.overspeed_descent
     if res.summary.onset_time is not None:
         assert r["overspeed_onset"][-1] == pytest.approx(res.summary.onset_time, abs=0.011)
-    follow = _fmpy(out, tmp_path, stop_time=100.0, step_size=0.01, start_values={"follow_profile": True})
+    follow = _fmpy(
+        out, tmp_path, stop_time=100.0, step_size=0.01, output_interval=0.01, start_values={"follow_profile": True}
+    )
     assert float(np.max(np.abs(follow["x2"] - r["x2"]))) <= TOLERANCE["x2"]
 
 

@@ -100,7 +100,10 @@ class ErectingSystemSlave(Fmi2Slave):
         self._base = Base(raw=raw, loaded=loaded)
         sp, settings = loaded.system, loaded.settings
         self.default_experiment = DefaultExperiment(
-            start_time=0.0, stop_time=settings.t_end or sp.command.t_end, step_size=settings.dt_out, tolerance=settings.rtol
+            start_time=0.0,
+            stop_time=settings.t_end or sp.command.t_end,
+            step_size=settings.dt_out,
+            tolerance=settings.rtol,
         )
         self._starts = parameter_keys(self._base)
         self._params = {key: value for key, (value, _) in self._starts.items()}

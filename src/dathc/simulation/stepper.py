@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+
 import numpy as np
 from numpy.typing import NDArray
 

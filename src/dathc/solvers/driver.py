@@ -380,9 +380,7 @@ def advance(
     except IntegrationFailure as exc:
         names = model.state_names
         state = ", ".join(f"{n}={v:.4g}" for n, v in zip(names, exc.y[: len(names)], strict=True))
-        raise SimulationError(
-            f"integrator failed at t = {exc.t:.4f} s ({exc.message}); state: {state}"
-        ) from None
+        raise SimulationError(f"integrator failed at t = {exc.t:.4f} s ({exc.message}); state: {state}") from None
     return np.ascontiguousarray(Y[-1]), stats
 
 
