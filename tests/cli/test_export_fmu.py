@@ -15,7 +15,7 @@ fmpy = pytest.importorskip("fmpy")
 fmpy_validation = pytest.importorskip("fmpy.validation")
 pytest.importorskip("pythonfmu")
 
-TOLERANCE = {"x1": 5e-5, "x2": 5e-5, "phi": 5e-5, "v1": 1e-2, "v2": 1e-2, "p1": 1e5, "p2": 1e5}
+TOLERANCE = {"x1": 5e-6, "x2": 5e-6, "phi": 5e-6, "v1": 2e-3, "v2": 2e-3, "p1": 2e4, "p2": 2e4}
 """Largest difference FMU - dathc simulate on the same 10 ms samples [SI: m, rad, m/s, Pa] (docs/fmu.md)."""
 
 PROFILE = np.array([(0.0, 1.0), (50.0, 1.0), (50.0, -0.2), (100.0, -0.2)], dtype=[("time", float), ("command", float)])

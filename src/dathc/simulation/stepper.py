@@ -4,7 +4,8 @@
 importer, :mod:`dathc.fmu`) instead sets the inputs, asks for a step ``[t, t + dt]`` and reads the
 outputs, again and again. :class:`Stepper` keeps the state ``y`` between steps and integrates each
 step with the inputs held (the PDCV command ``u`` and the pump speed ``n``), restarting the
-integrator at every step (:func:`dathc.solvers.driver.advance`): a held input that changes between
+integrator at every step (:class:`dathc.solvers.driver.Stepping`; CVODE keeps its memory and is
+re-initialised): a held input that changes between
 two steps is a breakpoint, as a command step is in :func:`~dathc.simulation.simulate`. States and
 outputs are read by their names in the layout (:mod:`dathc.model.layout`), for any N.
 
@@ -25,7 +26,7 @@ from dathc.model.packing import pack
 from dathc.model.system import SystemParameters
 from dathc.model.system import command as command_at
 from dathc.simulation.detect import DetectorSettings
-from dathc.solvers.driver import advance
+from dathc.solvers.driver import Stepping
 
 
 class OnlineDetector:
@@ -120,8 +121,7 @@ class Stepper:
         self._last = self._held
         self.steps = 0
         """Steps taken."""
-        self.stats: dict[str, int] = {}
-        """The integrator's counters, summed over the steps."""
+        self._stepping = Stepping(self._model, rtol=rtol, method=method, max_step=max_step)
         lay = sp.layout
         self._names, self._output_names = lay.state_names, lay.output_names
         self._output_columns = np.array([lay.output(name) for name in lay.output_names])
@@ -138,6 +138,15 @@ class Stepper:
     def output_names(self) -> tuple[str, ...]:
         """The outputs' names, after the states in :meth:`values`."""
         return self.sp.layout.output_names
+
+    @property
+    def stats(self) -> dict[str, int]:
+        """The integrator's counters, summed over the steps (:data:`dathc.solvers.base.Stats`)."""
+        return self._stepping.counters()
+
+    def close(self) -> None:
+        """Free the integrator's memory (also done when the stepper is garbage-collected)."""
+        self._stepping.close()
 
     @property
     def overspeed(self) -> bool:
@@ -186,10 +195,8 @@ class Stepper:
         self.command, self.pump_speed = u, speed
         t0 = self.t
         for cut in cuts:
-            self.y, stats = advance(m, self.y, t0, cut, rtol=self.rtol, method=self.method, max_step=self.max_step)
+            self.y = self._stepping.advance(m, self.y, t0, cut)
             t0 = cut
-            for key, value in stats.items():
-                self.stats[key] = self.stats.get(key, 0) + int(value)
         self.t = t1
         self.steps += 1
         self._values = self._evaluate()

@@ -15,6 +15,7 @@ not; :mod:`dathc.solvers.driver` falls back to LSODA (scipy) otherwise, with one
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import glob
 import os
@@ -480,6 +481,132 @@ def integrate_cvode(
         api["N_VDestroy"](av)
         api["SUNContext_Free"](ctypes.byref(ctx))
     return out[: int(ends[-1]) - 1] if ends.size else out[:0], 0, 0.0, "", stats
+
+
+class CvodeSession:
+    """One CVODE memory kept for many integrations of one system, each restarted at its start.
+
+    A stepper (:class:`dathc.solvers.driver.Stepping`) integrates thousands of short stretches; setting
+    CVODE up for each (context, vectors, matrix, linear solver) would cost more than the stretch.
+    Here it is set up once with the tolerances; :meth:`advance` integrates to the stretch's end
+    (``CVodeSetStopTime``: never past it), going on from where the last stretch ended when it starts
+    there with the same data, and re-initialising CVODE otherwise (``CVodeReInit``, as
+    :func:`integrate_cvode` does at every cut): after :meth:`set_data` or from another state.
+    :meth:`set_data` puts another data block of the same system (a new held command) in place.
+    Call :meth:`close` to free it (also done when it is garbage-collected).
+    """
+
+    def __init__(
+        self,
+        c_rhs: int,
+        c_jac: int,
+        c_data: NDArray[np.float64],
+        atol: NDArray[np.float64],
+        rtol: float,
+        max_step: float,
+        max_steps: int = 200_000,
+    ) -> None:
+        if not (c_rhs and c_jac):
+            raise ValueError("cvode: the model brings no C right-hand side and Jacobian (c_rhs, c_jac)")
+        api = self._api = _api()
+        n = self.n = int(atol.size)
+        self.data = np.array(c_data, dtype=np.float64)  # the callbacks' own copy: they write its scratch part
+        self.user = np.zeros(len(CV_USER), dtype=np.intp)
+        self.user[[U_RHS, U_JAC, U_DATA]] = c_rhs, c_jac, self.data.ctypes.data
+        self.stats = dict.fromkeys(STAT_KEYS, 0)
+        self._closed = True
+        ctx = self._ctx = ctypes.c_void_p()
+        if api["SUNContext_Create"](0, ctypes.byref(ctx)) != 0:
+            raise SimulationError("CVODE set-up failed: SUNContext_Create")
+        api["SUNContext_ClearErrHandlers"](ctx)
+        self._y = api["N_VNew_Serial"](n, ctx)
+        self._av = api["N_VNew_Serial"](n, ctx)
+        self._yv = carray_view(api["N_VGetArrayPointer"](self._y), n)
+        carray_view(api["N_VGetArrayPointer"](self._av), n)[:] = atol
+        self._mem = api["CVodeCreate"](CV_BDF, ctx)
+        self._A = api["SUNDenseMatrix"](n, n, ctx)
+        self._LS = api["SUNLinSol_Dense"](self._y, self._A, ctx)
+        self._closed = False
+        self._tret = ctypes.c_double(0.0)
+        self._addr = ctypes.addressof(self._tret)
+        self._one = np.empty((1, n))
+        self._initialised = False
+        self._settings = (rtol, max_step, max_steps)
+        self._last: tuple[float, NDArray[np.float64]] | None = None
+        self.restarts = 0
+        """Integrations (re)started: the first, and every one after new data or from another state."""
+
+    def _init(self, t0: float) -> None:
+        api, mem = self._api, self._mem
+        rtol, max_step, max_steps = self._settings
+        _check(api["CVodeInit"](mem, ctypes.c_void_p(_rhs_c.address), t0, self._y), "CVodeInit")
+        _check(api["CVodeSVtolerances"](mem, rtol, self._av), "CVodeSVtolerances")
+        _check(api["CVodeSetUserData"](mem, self.user.ctypes.data), "CVodeSetUserData")
+        _check(api["CVodeSetLinearSolver"](mem, self._LS, self._A), "CVodeSetLinearSolver")
+        _check(api["CVodeSetJacFn"](mem, ctypes.c_void_p(_jac_c.address)), "CVodeSetJacFn")
+        _check(api["CVodeSetMaxStep"](mem, max_step), "CVodeSetMaxStep")
+        _check(api["CVodeSetMaxNumSteps"](mem, max_steps), "CVodeSetMaxNumSteps")
+        self._initialised = True
+
+    def set_data(self, c_data: NDArray[np.float64]) -> None:
+        """Use the data block ``c_data`` (the same system's layout, any command length) from the next
+        :meth:`advance` on; the callbacks find it through the user data, read at every call."""
+        self._last = None  # the right-hand side changes: the next advance restarts
+        if c_data.size == self.data.size:
+            self.data[:] = c_data
+        else:
+            self.data = np.array(c_data, dtype=np.float64)
+            self.user[U_DATA] = self.data.ctypes.data
+
+    def advance(self, y0: NDArray[np.float64], t0: float, t1: float) -> tuple[NDArray[np.float64], int, float, str]:
+        """Integrate from ``y0`` at ``t0`` to ``t1`` [s]: ``(y1, flag, t_reached, message)``, flag 0 on
+        success (else CVODE's negative flag, ``y1`` the last state reached)."""
+        if self._closed:
+            raise ValueError("cvode: the session is closed")
+        api, mem = self._api, self._mem
+        going_on = self._last is not None and self._last[0] == t0 and np.array_equal(self._last[1], y0)
+        if not going_on:  # a new start, a new data block or another state: restart
+            self._yv[:] = y0
+            if not self._initialised:
+                self._init(t0)
+            else:
+                for key, value in _read_stats(api, mem).items():
+                    self.stats[key] += value
+                _check(api["CVodeReInit"](mem, t0, self._y), "CVodeReInit")
+            self.restarts += 1
+        self._last = None
+        _check(api["CVodeSetStopTime"](mem, t1), "CVodeSetStopTime")
+        _, ret = _drive(_cvode_fn(), mem, self._y, self._addr, np.array([t1]), self._one)
+        if ret < 0:
+            return self._yv.copy(), ret, self._tret.value, _FLAGS.get(ret, f"CVODE flag {ret}")
+        y1 = self._one[0].copy()
+        self._last = (t1, y1.copy())
+        return y1, 0, t1, ""
+
+    def counters(self) -> dict[str, int]:
+        """CVODE's counters summed over every :meth:`advance` so far."""
+        if self._closed or not self._initialised:
+            return dict(self.stats)
+        now = _read_stats(self._api, self._mem)
+        return {key: self.stats[key] + now[key] for key in STAT_KEYS}
+
+    def close(self) -> None:
+        """Free CVODE's memory (idempotent)."""
+        if self._closed:
+            return
+        self._closed = True
+        api = self._api
+        pmem = ctypes.c_void_p(self._mem)
+        api["CVodeFree"](ctypes.byref(pmem))
+        api["SUNLinSolFree"](self._LS)
+        api["SUNMatDestroy"](self._A)
+        api["N_VDestroy"](self._y)
+        api["N_VDestroy"](self._av)
+        api["SUNContext_Free"](ctypes.byref(self._ctx))
+
+    def __del__(self) -> None:
+        with contextlib.suppress(Exception):
+            self.close()
 
 
 _FLAGS = {

@@ -342,11 +342,7 @@ def advance(
     ValueError
         For an rtol or method out of range, or ``t1 <= t0``.
     """
-    rtol = DEFAULT_RTOL if rtol is None else float(rtol)
-    if not (math.isfinite(rtol) and RTOL_MIN <= rtol <= RTOL_MAX):
-        raise ValueError(
-            f"rtol = {rtol:g} must lie in [{RTOL_MIN:g}, {RTOL_MAX:g}], the converged range (docs/solver.md)"
-        )
+    rtol = _checked_rtol(rtol)
     if not (math.isfinite(t0) and math.isfinite(t1) and t1 > t0):
         raise ValueError(f"step from t = {t0:g} s to {t1:g} s: the end must come after the start")
     if method is None:
@@ -382,6 +378,79 @@ def advance(
         state = ", ".join(f"{n}={v:.4g}" for n, v in zip(names, exc.y[: len(names)], strict=True))
         raise SimulationError(f"integrator failed at t = {exc.t:.4f} s ({exc.message}); state: {state}") from None
     return np.ascontiguousarray(Y[-1]), stats
+
+
+class Stepping:
+    """Many integrations of one system's stretches, each restarted at its start (:func:`advance`).
+
+    With CVODE the integrator's memory is set up once and re-initialised per stretch
+    (:class:`dathc.solvers.cvode.CvodeSession`), which costs a fraction of setting it up each time;
+    other backends run :func:`advance`. The models given to :meth:`advance` are one system with held
+    inputs (:func:`dathc.model.compiled.held`): the same size, tolerances and callbacks, their data
+    block put in place when it changes. ``rtol`` and ``method`` as in :func:`integrate`.
+    """
+
+    def __init__(self, model: Model, *, rtol: float | None = None, method: str | None = None, max_step: float = 0.5):
+        self.rtol = _checked_rtol(rtol)
+        if method is None:
+            method = default_method()
+            if method == "lsoda":
+                _warn_fallback()
+        chosen = backend(method)
+        if not chosen.available():
+            raise SimulationError(f"method {method}: {chosen.unavailable_reason()}")
+        self.method, self.max_step = method, max_step
+        self.stats: Stats = {}
+        """The counters of the stretches so far (CVODE: read with :meth:`counters`)."""
+        self._session: cvode.CvodeSession | None = None
+        self._data: object = None
+        if method == "cvode":
+            atol = self.rtol * np.asarray(model.scale)
+            self._session = cvode.CvodeSession(model.c_rhs, model.c_jac, model.c_data, atol, self.rtol, max_step)
+            self._data = model.c_data
+
+    def advance(self, model: Model, y0: NDArray[np.float64], t0: float, t1: float) -> NDArray[np.float64]:
+        """The state at ``t1`` from ``y0`` at ``t0`` [s] (:func:`advance`'s errors)."""
+        if self._session is None:
+            y1, stats = advance(model, y0, t0, t1, rtol=self.rtol, method=self.method, max_step=self.max_step)
+            for key, value in stats.items():
+                self.stats[key] = self.stats.get(key, 0) + int(value)
+            return y1
+        if not (math.isfinite(t0) and math.isfinite(t1) and t1 > t0):
+            raise ValueError(f"step from t = {t0:g} s to {t1:g} s: the end must come after the start")
+        if model.c_data is not self._data:
+            self._session.set_data(model.c_data)
+            self._data = model.c_data
+        y1, flag, t_fail, message = self._session.advance(np.ascontiguousarray(y0, dtype=np.float64), t0, t1)
+        if flag != 0 or not np.all(np.isfinite(y1)):
+            names = model.state_names
+            state = ", ".join(f"{n}={v:.4g}" for n, v in zip(names, y1[: len(names)], strict=True))
+            why = message or "the state is not finite"
+            raise SimulationError(f"integrator failed at t = {t_fail:.4f} s ({why}); state: {state}")
+        return y1
+
+    def counters(self) -> Stats:
+        """The integrator's counters summed over the stretches (:data:`dathc.solvers.base.Stats`)."""
+        if self._session is None:
+            return dict(self.stats)
+        from dathc.solvers.backend_cvode import _STATS
+
+        raw = self._session.counters()
+        return {ours: raw[theirs] for theirs, ours in _STATS.items() if theirs in raw}
+
+    def close(self) -> None:
+        """Free the integrator's memory (idempotent)."""
+        if self._session is not None:
+            self._session.close()
+
+
+def _checked_rtol(rtol: float | None) -> float:
+    rtol = DEFAULT_RTOL if rtol is None else float(rtol)
+    if not (math.isfinite(rtol) and RTOL_MIN <= rtol <= RTOL_MAX):
+        raise ValueError(
+            f"rtol = {rtol:g} must lie in [{RTOL_MIN:g}, {RTOL_MAX:g}], the converged range (docs/solver.md)"
+        )
+    return rtol
 
 
 def make_problem(

@@ -2,15 +2,17 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
-from dathc.model.system import command
+from dathc.model.system import CommandProfile, command
 from dathc.paper import system as paper_system
 from dathc.simulation import simulate
 from dathc.simulation.stepper import Stepper
 
-TOLERANCE = {"x1": 5e-5, "x2": 5e-5, "phi": 5e-5, "v1": 1e-2, "v2": 1e-2, "p1": 1e5, "p2": 1e5}
+TOLERANCE = {"x1": 5e-6, "x2": 5e-6, "phi": 5e-6, "v1": 2e-3, "v2": 2e-3, "p1": 2e4, "p2": 2e4}
 """Largest difference stepper - simulate [SI: m, rad, m/s, Pa] (docs/fmu.md)."""
 
 
@@ -37,8 +39,7 @@ def test_ten_seconds_in_steps_equal_one_simulate() -> None:
     assert got["x2"][-1] > 0.1  # it moved: the comparison is not of two rests
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("case", [3, 8])
+@pytest.mark.parametrize("case", [pytest.param(3, marks=pytest.mark.slow), 8])
 def test_a_hundred_seconds_in_steps_equal_one_simulate_and_its_verdict(case: int) -> None:
     sp = paper_system(case, "F1")
     res = simulate(sp)
@@ -51,9 +52,29 @@ def test_a_hundred_seconds_in_steps_equal_one_simulate_and_its_verdict(case: int
         assert st.detector.onset_time == pytest.approx(res.summary.onset_time, abs=0.011)
 
 
+def test_a_command_changed_at_every_step_restarts_as_simulate_does_at_its_breakpoints() -> None:
+    """Every step a new held command: the integrator restarts each step, as simulate does at each of
+    the profile's steps."""
+    sp = paper_system(8, "F1")
+    levels = [1.0 - 0.05 * (k % 7) for k in range(30)]  # a staircase, 0.1 s a stair
+    times = [t for k in range(30) for t in (0.1 * k, 0.1 * (k + 1))]
+    values = [u for u in levels for _ in range(2)]
+    sp = dataclasses.replace(sp, command=CommandProfile(tuple(times), tuple(values)))
+    frame = simulate(sp).to_frame()
+    st = Stepper(sp)
+    rows = [st.values()]
+    for u in levels:
+        for _ in range(10):
+            rows.append(st.step(0.01, command=u))
+    got = {name: np.array([r[name] for r in rows]) for name in TOLERANCE}
+    diff = _max_differences(got, frame)
+    assert all(diff[k] <= TOLERANCE[k] for k in TOLERANCE), diff
+    assert st._stepping._session is None or st._stepping._session.restarts >= 25  # restarted at the stairs
+
+
 def test_following_the_profile_in_long_steps_restarts_at_its_breakpoints() -> None:
     sp = paper_system(8, "F1")
-    sp = type(sp)(**{**sp.__dict__, "command": type(sp.command)((0.0, 2.0, 2.0, 4.0), (1.0, 1.0, -0.2, -0.2))})
+    sp = dataclasses.replace(sp, command=CommandProfile((0.0, 2.0, 2.0, 4.0), (1.0, 1.0, -0.2, -0.2)))
     frame = simulate(sp).to_frame()
     st = Stepper(sp)
     for _ in range(4):  # breakpoint at 2 s falls inside a step only with steps of 1.5 s
