@@ -124,3 +124,14 @@ def test_bad_inputs_are_one_line_errors(kwargs: dict, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         st.step(dt, **kwargs)
     assert st.t == 0.0 and st.steps == 0  # nothing advanced
+
+
+def test_the_scipy_fallback_steps_as_cvode_does() -> None:
+    sp = paper_system(8, "F1")
+    cv, ls = Stepper(sp), Stepper(sp, method="lsoda")
+    for _ in range(20):
+        a, b = cv.step(0.05, command=1.0), ls.step(0.05, command=1.0)
+    assert ls._stepping._session is None and ls.stats["segments"] == 20  # a restart per step
+    for name in ("x1", "x2", "p1"):
+        assert a[name] == pytest.approx(b[name], abs=TOLERANCE[name])
+    assert a["x1"] > 0.01
