@@ -161,3 +161,28 @@ def test_dathc_and_its_help_load_neither_pythonfmu_nor_numpy() -> None:
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip().splitlines()[-1] == "[]"
+
+
+def test_the_slave_refuses_a_bad_parameter_and_a_bad_input_in_one_line(fmu8: tuple[Path, Path], tmp_path: Path) -> None:
+    """The slave class itself, as pythonfmu's binary drives it (no FMPy: it loads once per process)."""
+    from dathc.errors import ConfigError
+    from dathc.fmu.slave import ErectingSystemSlave
+
+    system, _ = fmu8
+    (tmp_path / "system.toml").write_text(system.read_text())
+    slave = ErectingSystemSlave(instance_name="a", resources=str(tmp_path))
+    ref = {v.name: v.value_reference for v in slave.vars.values()}
+    slave.set_real([ref["cylinder.d1"]], [-1.0])
+    with pytest.raises(ConfigError, match=r"cylinder.d1: -1000 mm must lie in"):
+        slave.exit_initialization_mode()
+    assert "cylinder.d1" in slave.log_queue[-1].msg
+    slave = ErectingSystemSlave(instance_name="b", resources=str(tmp_path))
+    slave.set_real([ref["command"]], [3.0])
+    slave.exit_initialization_mode()
+    with pytest.raises(ValueError, match=r"command = 3 must lie in \[-1, 1\]"):
+        slave.do_step(0.0, 0.01)
+    slave.set_real([ref["command"]], [1.0])
+    assert slave.do_step(0.0, 0.01) is True  # the refused step left the state as it was
+    assert slave.get_real([ref["x_spool"]])[0] > 0.0
+    assert slave.do_step(0.5, 0.01) is False  # only forward from the time reached
+    slave.terminate()

@@ -89,7 +89,15 @@ def build_fmu(system: str | Path, dest: str | Path) -> Path:
         system.write_text(system_text, encoding="utf-8")
         built = work / f"{MODEL_NAME}.fmu"
         with _import_state():
-            # pythonfmu loads the slave into the importing process once only (its issue 228): say so
-            FmuBuilder.build_FMU(script, dest=built, project_files=[system], canBeInstantiatedOnlyOncePerProcess=True)
+            try:
+                # pythonfmu loads the slave into the importing process once only (its issue 228): say so
+                FmuBuilder.build_FMU(
+                    script, dest=built, project_files=[system], canBeInstantiatedOnlyOncePerProcess=True
+                )
+            except (ImportError, AttributeError, TypeError, KeyError, RuntimeError, OSError) as exc:
+                text = str(exc).splitlines()[0] if str(exc).strip() else ""
+                raise ValueError(
+                    f"export-fmu: pythonfmu could not build the FMU ({type(exc).__name__}: {text})"
+                ) from exc
         shutil.copyfile(built, dest)
     return Path(dest)

@@ -32,6 +32,7 @@ from typing import Any
 
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Real
 from pythonfmu.default_experiment import DefaultExperiment
+from pythonfmu.enums import Fmi2Status
 
 SYSTEM_FILE = "system.toml"
 """The system file's name among the FMU's resources."""
@@ -202,7 +203,11 @@ class ErectingSystemSlave(Fmi2Slave):
         """Build the system with the parameters set, and the stepper from rest."""
         from dathc.simulation.stepper import Stepper
 
-        self._stepper = Stepper(self._system(), rtol=self.rtol)
+        try:
+            self._stepper = Stepper(self._system(), rtol=self.rtol)
+        except ValueError as exc:  # a parameter dathc refuses (ConfigError, DesignError): one line, then fail
+            self.log(f"dathc: error: {str(exc).splitlines()[0]}", Fmi2Status.error)
+            raise
         self._publish()
 
     def _system(self) -> Any:
@@ -221,9 +226,20 @@ class ErectingSystemSlave(Fmi2Slave):
         if st is None or not math.isclose(current_time, st.t, rel_tol=0.0, abs_tol=1e-9 * max(1.0, st.t)):
             return False  # no state to roll back to: only forward steps from the time reached
         u = None if self.follow_profile else self.command
-        st.step(step_size, command=u, pump_speed=self.pump_speed, follow_profile=self.follow_profile)
+        from dathc.errors import SimulationError
+
+        try:
+            st.step(step_size, command=u, pump_speed=self.pump_speed, follow_profile=self.follow_profile)
+        except (SimulationError, ValueError) as exc:  # an input out of range, a failed integration: one line
+            self.log(f"dathc: error: {str(exc).splitlines()[0]}", Fmi2Status.error)
+            raise  # pythonfmu turns it into fmi2Error (a False return would not stop the master)
         self._publish()
         return True
+
+    def terminate(self) -> None:
+        """Free the integrator's memory."""
+        if self._stepper is not None:
+            self._stepper.close()
 
     def _publish(self) -> None:
         values = self._stepper.values()
