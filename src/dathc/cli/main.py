@@ -25,6 +25,7 @@ EPILOG = """start here:
   dathc simulate rig.toml --out run  simulate it; then `dathc explain run`, `dathc plot run`
   dathc reproduce --out study        the paper's 48 runs with a report
   dathc design req.toml              standard-diameter designs that meet requirements
+  dathc export-fmu rig.toml --out rig.fmu   the rig as an FMI 2.0 co-simulation FMU (docs/fmu.md)
   dathc serve                        the web checker: check and simulate in a browser (port 8000)
 Exit status: 0 done, 1 at risk (assess) or no feasible design (design), 2 bad input or a failed run,
 130 interrupted (Ctrl-C), 143 terminated (SIGTERM). `dathc COMMAND --help` shows each command."""
