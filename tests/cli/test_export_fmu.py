@@ -186,3 +186,18 @@ def test_the_slave_refuses_a_bad_parameter_and_a_bad_input_in_one_line(fmu8: tup
     assert slave.get_real([ref["x_spool"]])[0] > 0.0
     assert slave.do_step(0.5, 0.01) is False  # only forward from the time reached
     slave.terminate()
+
+
+def test_a_three_stage_rig_has_its_stages_and_list_parameters(tmp_path: Path) -> None:
+    from dathc.fmu.slave import ErectingSystemSlave
+
+    assert run_cli("init", "--stages", "3", tmp_path / "system.toml").returncode == 0
+    slave = ErectingSystemSlave(instance_name="c", resources=str(tmp_path))
+    ref = {v.name: v.value_reference for v in slave.vars.values()}
+    assert {"x3", "v3", "cylinder.diameters[5]", "cylinder.masses[2]"} <= set(ref)
+    assert "cylinder.d1" not in ref  # a two-stage key
+    slave.set_real([ref["cylinder.masses[2]"]], [90.0])
+    slave.exit_initialization_mode()
+    assert slave._stepper.sp.cylinder.masses[2] == 90.0
+    assert slave.do_step(0.0, 0.5) and slave.get_real([ref["x3"]])[0] > 0.001
+    slave.terminate()
