@@ -48,14 +48,12 @@ def parameter_keys(base: Any) -> dict[str, tuple[float, str]]:
     """``{key: (resolved SI value, description)}`` of every FMU parameter of a sweep base
     (:class:`dathc.sweep.keys.Base`): the scalar keys of its active tables, or, for N != 2, the
     keys that are not two-stage keys and the cylinder list elements."""
-    from dataclasses import replace
-
     from dathc.io.config import read_values, resolved_toml
     from dathc.io.config_keys import SECTIONS, STAGE_LISTS, VALVES
     from dathc.model.components.cylinder import TWO_STAGE_KEYS
 
     loaded = base.loaded
-    text = resolved_toml(loaded.system, replace(loaded.settings), source="FMU", origin=loaded.origin or None)
+    text = resolved_toml(loaded.system, loaded.settings, source="FMU", origin=loaded.origin or None)
     resolved = read_values(tomllib.loads(text))
     two_stage = {k for _, pair, _ in TWO_STAGE_KEYS for k in pair}
     n = base.n_stages
