@@ -31,6 +31,7 @@ LAYERS = {
     "report": 11,
     "api": 12,
     "web": 13,
+    "fmu": 13,  # beside web: the FMU export (pythonfmu), imported by the CLI alone
     "cli": 14,
 }
 """One level per folder, in the real order (the foundation's single modules share level 0): an import
