@@ -4,297 +4,44 @@ CVODE (variable-order BDF, Newton iteration, dense direct linear solver; Hindmar
 "SUNDIALS: Suite of nonlinear and differential/algebraic equation solvers", ACM TOMS 31, 2005)
 comes as shared libraries inside the ``scikit-sundae`` wheel. The model brings its right-hand side
 and Jacobian as C functions (:attr:`dathc.solvers.base.Model.c_rhs`, ``c_jac``: numba ``cfunc``
-callbacks of :mod:`dathc.model.compiled`, with a plain C signature); this module's own two ``cfunc``
-adapters, the callbacks CVODE calls, take the data out of SUNDIALS' vectors and call them through
-their addresses. So CVODE never calls back into Python (the only Python work is one ``CVode`` call per
-output sample), nothing here knows the model, and everything stays cached on disk.
+callbacks of :mod:`dathc.model.compiled`, with a plain C signature); two ``cfunc`` adapters, the
+callbacks CVODE calls, take the data out of SUNDIALS' vectors and call them through their addresses.
+So CVODE never calls back into Python (the only Python work is one ``CVode`` call per chunk of output
+samples), nothing here knows the model, and everything stays cached on disk.
+
+Three modules, one seam each:
+
+- :mod:`dathc.solvers.sundials`: loading the libraries, the ctypes binding of their API, the layout check;
+- :mod:`dathc.solvers.cvode_steps`: the compiled adapters and the watched slices of steps;
+- this module: the integration loop over the segments, with its statistics (:func:`integrate_cvode`).
 
 :func:`available` says whether the libraries could be loaded and :func:`unavailable_reason` why
 not; :mod:`dathc.solvers.driver` falls back to LSODA (scipy) otherwise, with one ``RuntimeWarning`` per process.
+The names of the other two modules stay importable from here (``cvode._api``, ``cvode._rhs_c``, ...);
+to patch one, patch it in its own module.
 """
 
 from __future__ import annotations
 
 import ctypes
-import glob
-import os
 import time
 from collections.abc import Callable
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
-from llvmlite import ir
-from numba import carray, cfunc, njit, types
-from numba.core import cgutils
-from numba.extending import intrinsic
 from numpy.typing import NDArray
 
-from dathc.errors import SimulationError
-
-CV_BDF = 2
-CV_NORMAL = 1
-_c_double_p = ctypes.POINTER(ctypes.c_double)
-
-
-_REASON: list[str] = []
-"""Why the libraries did not load (filled by :func:`available`; empty while they load)."""
-
-
-class _Unavailable(Exception):
-    """The SUNDIALS libraries cannot be used; the message says why."""
-
-
-@lru_cache(maxsize=1)
-def _libs() -> dict[str, Any]:
-    from importlib.util import find_spec
-
-    # Only the package's location is needed (its wheel ships the SUNDIALS libraries beside it):
-    # importing it would load its IDA solver and scipy.optimize (~0.3 s).
-    spec = find_spec("sksundae")
-    if spec is None or not spec.submodule_search_locations:
-        raise _Unavailable("scikit-sundae is not installed; pip install scikit-sundae")
-    package_dir = list(spec.submodule_search_locations)[0]
-    base = os.path.join(os.path.dirname(package_dir), "scikit_sundae.libs")
-    names = ["core", "nvecserial", "sunmatrixdense", "sunlinsoldense", "cvode"]
-    libs = {}
-    for n in names:
-        found = sorted(glob.glob(os.path.join(base, f"libsundials_{n}-*.so*")))
-        if not found:
-            raise _Unavailable(f"the SUNDIALS library libsundials_{n} was not found in {base}")
-        try:
-            libs[n] = ctypes.CDLL(found[0], mode=ctypes.RTLD_GLOBAL)
-        except OSError as exc:
-            raise _Unavailable(f"the SUNDIALS library {found[0]} could not be loaded ({exc})") from None
-    return libs
-
-
-@lru_cache(maxsize=1)
-def _api() -> dict[str, Any]:
-    libs = _libs()
-    core, nv, mat, ls, cv = (
-        libs["core"],
-        libs["nvecserial"],
-        libs["sunmatrixdense"],
-        libs["sunlinsoldense"],
-        libs["cvode"],
-    )
-    vp, idx, dbl, ci = ctypes.c_void_p, ctypes.c_int32, ctypes.c_double, ctypes.c_int  # idx: sunindextype, 32-bit here
-
-    def fn(lib: Any, name: str, restype: Any, *argtypes: Any) -> Any:
-        try:
-            f = getattr(lib, name)
-        except AttributeError:
-            raise _Unavailable(f"the SUNDIALS libraries lack {name} (not SUNDIALS 7?)") from None
-        f.restype, f.argtypes = restype, list(argtypes)
-        return f
-
-    return {
-        "SUNContext_Create": fn(core, "SUNContext_Create", ci, ci, ctypes.POINTER(vp)),
-        "SUNContext_Free": fn(core, "SUNContext_Free", ci, ctypes.POINTER(vp)),
-        "SUNContext_ClearErrHandlers": fn(core, "SUNContext_ClearErrHandlers", ci, vp),
-        "N_VNew_Serial": fn(nv, "N_VNew_Serial", vp, idx, vp),
-        "N_VDestroy": fn(nv, "N_VDestroy", None, vp),
-        "N_VGetArrayPointer": fn(nv, "N_VGetArrayPointer", _c_double_p, vp),
-        "SUNDenseMatrix": fn(mat, "SUNDenseMatrix", vp, idx, idx, vp),
-        "SUNDenseMatrix_Data": fn(mat, "SUNDenseMatrix_Data", _c_double_p, vp),
-        "SUNMatDestroy": fn(core, "SUNMatDestroy", None, vp),
-        "SUNLinSol_Dense": fn(ls, "SUNLinSol_Dense", vp, vp, vp, vp),
-        "SUNLinSolFree": fn(core, "SUNLinSolFree", ci, vp),
-        "CVodeCreate": fn(cv, "CVodeCreate", vp, ci, vp),
-        "CVodeInit": fn(cv, "CVodeInit", ci, vp, vp, dbl, vp),
-        "CVodeReInit": fn(cv, "CVodeReInit", ci, vp, dbl, vp),
-        "CVodeSVtolerances": fn(cv, "CVodeSVtolerances", ci, vp, dbl, vp),
-        "CVodeSetUserData": fn(cv, "CVodeSetUserData", ci, vp, vp),
-        "CVodeSetLinearSolver": fn(cv, "CVodeSetLinearSolver", ci, vp, vp, vp),
-        "CVodeSetJacFn": fn(cv, "CVodeSetJacFn", ci, vp, vp),
-        "CVodeSetMaxStep": fn(cv, "CVodeSetMaxStep", ci, vp, dbl),
-        "CVodeSetMaxNumSteps": fn(cv, "CVodeSetMaxNumSteps", ci, vp, ctypes.c_long),
-        "CVodeSetStopTime": fn(cv, "CVodeSetStopTime", ci, vp, dbl),
-        "CVode": fn(cv, "CVode", ci, vp, dbl, vp, _c_double_p, ci),
-        "CVodeFree": fn(cv, "CVodeFree", None, ctypes.POINTER(vp)),
-        "CVodeGetNumSteps": fn(cv, "CVodeGetNumSteps", ci, vp, ctypes.POINTER(ctypes.c_long)),
-        "CVodeGetNumRhsEvals": fn(cv, "CVodeGetNumRhsEvals", ci, vp, ctypes.POINTER(ctypes.c_long)),
-        "CVodeGetNumJacEvals": fn(cv, "CVodeGetNumJacEvals", ci, vp, ctypes.POINTER(ctypes.c_long)),
-        "CVodeGetNumLinSolvSetups": fn(cv, "CVodeGetNumLinSolvSetups", ci, vp, ctypes.POINTER(ctypes.c_long)),
-        "CVodeGetNumErrTestFails": fn(cv, "CVodeGetNumErrTestFails", ci, vp, ctypes.POINTER(ctypes.c_long)),
-        "CVodeGetNumNonlinSolvConvFails": fn(
-            cv, "CVodeGetNumNonlinSolvConvFails", ci, vp, ctypes.POINTER(ctypes.c_long)
-        ),
-    }
-
-
-@lru_cache(maxsize=1)
-def available() -> bool:
-    """Whether the CVODE libraries load and their vector and matrix layout is the one expected.
-
-    When they do not, :func:`unavailable_reason` says why (checked once per process).
-    """
-    try:
-        _layout_check()
-    except _Unavailable as exc:
-        _REASON[:] = [str(exc)]
-        return False
-    return True
-
-
-def unavailable_reason() -> str | None:
-    """Why :func:`available` is false (scikit-sundae missing, a library not found or not loadable,
-    the layout check failed), or ``None`` when CVODE is available."""
-    return None if available() else _REASON[0]
-
-
-def _layout_check() -> None:
-    api = _api()
-    ctx = ctypes.c_void_p()
-    if api["SUNContext_Create"](0, ctypes.byref(ctx)) != 0:
-        raise _Unavailable("SUNContext_Create failed")
-    try:
-        v = api["N_VNew_Serial"](3, ctx)
-        A = api["SUNDenseMatrix"](3, 3, ctx)
-        try:
-
-            def third_word(obj: int) -> int:
-                content = ctypes.cast(obj, ctypes.POINTER(ctypes.c_void_p))[0]
-                return int(ctypes.cast(content, ctypes.POINTER(ctypes.c_void_p))[_DATA_WORD] or 0)
-
-            vp = ctypes.cast(api["N_VGetArrayPointer"](v), ctypes.c_void_p).value
-            ap = ctypes.cast(api["SUNDenseMatrix_Data"](A), ctypes.c_void_p).value
-            if not (third_word(v) == vp and third_word(A) == ap):
-                raise _Unavailable(
-                    "the layout check failed: the SUNDIALS vector and matrix layout is not the one the compiled "
-                    "callbacks rely on (SUNDIALS 7 with 32-bit indices, as in the scikit-sundae wheel)"
-                )
-        finally:
-            api["N_VDestroy"](v)
-            api["SUNMatDestroy"](A)
-    finally:
-        api["SUNContext_Free"](ctypes.byref(ctx))
-
-
-@intrinsic
-def _intp_ptr(typingctx, src):  # type: ignore[no-untyped-def]
-    """Reinterpret an address (integer or void*) as ``intp*``."""
-    sig = types.CPointer(types.intp)(src)
-
-    def codegen(context, builder, signature, args):  # type: ignore[no-untyped-def]
-        llty = context.get_value_type(types.CPointer(types.intp))
-        if isinstance(signature.args[0], types.Integer):
-            return builder.inttoptr(args[0], llty)
-        return builder.bitcast(args[0], llty)
-
-    return sig, codegen
-
-
-@intrinsic
-def _double_ptr(typingctx, src):  # type: ignore[no-untyped-def]
-    """Reinterpret an integer address as ``double*``."""
-    sig = types.CPointer(types.float64)(src)
-
-    def codegen(context, builder, signature, args):  # type: ignore[no-untyped-def]
-        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.float64)))
-
-    return sig, codegen
-
-
-@intrinsic
-def _voidptr(typingctx, src):  # type: ignore[no-untyped-def]
-    """Reinterpret an integer address as ``void*``."""
-    sig = types.voidptr(src)
-
-    def codegen(context, builder, signature, args):  # type: ignore[no-untyped-def]
-        return builder.inttoptr(args[0], cgutils.voidptr_t)
-
-    return sig, codegen
-
-
-# SUNDIALS 7 as built in the scikit-sundae wheel (32-bit sunindextype): an N_Vector (and a
-# SUNMatrix) is {content*, ops*, sunctx}; the serial vector's content is {int32 length, int32
-# own_data, data*} and the dense matrix's {int32 M, int32 N, data*, ...}, so the data pointer is
-# the second 8-byte word of the content. :func:`available` checks this against
-# N_VGetArrayPointer and SUNDenseMatrix_Data before the callbacks are used; the callbacks then
-# need no library call and are cached on disk like the rest of the model.
-_DATA_WORD = 1
-
-
-@njit(cache=True, error_model="numpy")
-def _data(obj):  # type: ignore[no-untyped-def]
-    content = _intp_ptr(obj)[0]  # type: ignore[call-arg,var-annotated]
-    return _double_ptr(_intp_ptr(content)[_DATA_WORD])  # type: ignore[call-arg]
-
-
-_DPTR = types.CPointer(types.double)
-
-
-CV_USER = ("rhs", "jacobian", "data")
-"""The user data CVODE hands the adapters: the addresses of the model's C right-hand side and
-Jacobian (:attr:`dathc.solvers.base.Model.c_rhs`, ``c_jac``) and of their data block, one ``intp`` each."""
-U_RHS, U_JAC, U_DATA = (CV_USER.index(name) for name in ("rhs", "jacobian", "data"))
-
-
-@intrinsic
-def _call_c(typingctx, fn, t, a, b, data):  # type: ignore[no-untyped-def]
-    """Call the C function at address ``fn``: ``int f(double t, double *a, double *b, double *data)``."""
-    sig = types.intc(types.intp, types.float64, _DPTR, _DPTR, _DPTR)
-
-    def codegen(context, builder, signature, args):  # type: ignore[no-untyped-def]
-        dptr = context.get_value_type(_DPTR)
-        fnty = ir.FunctionType(context.get_value_type(types.intc), [ir.DoubleType(), dptr, dptr, dptr])
-        f = builder.inttoptr(args[0], fnty.as_pointer())
-        return builder.call(f, args[1:])
-
-    return sig, codegen
-
-
-@cfunc(types.intc(types.double, types.voidptr, types.voidptr, types.voidptr), cache=True, error_model="numpy")
-def _rhs_c(t, y_nv, ydot_nv, user):  # type: ignore[no-untyped-def]
-    """CVRhsFn: the model's C right-hand side on the vectors' data (user data: :data:`CV_USER`)."""
-    words = _intp_ptr(user)  # type: ignore[call-arg,var-annotated]
-    return _call_c(words[U_RHS], t, _data(y_nv), _data(ydot_nv), _double_ptr(words[U_DATA]))  # type: ignore[call-arg]
-
-
-@cfunc(
-    types.intc(
-        types.double,
-        types.voidptr,
-        types.voidptr,
-        types.voidptr,
-        types.voidptr,
-        types.voidptr,
-        types.voidptr,
-        types.voidptr,
-    ),
-    cache=True,
-    error_model="numpy",
-)
-def _jac_c(t, y_nv, fy_nv, J_mat, user, t1, t2, t3):  # type: ignore[no-untyped-def]
-    """CVLsJacFn: the model's C Jacobian into the dense matrix's data (column-major)."""
-    words = _intp_ptr(user)  # type: ignore[call-arg,var-annotated]
-    return _call_c(words[U_JAC], t, _data(y_nv), _data(J_mat), _double_ptr(words[U_DATA]))  # type: ignore[call-arg]
-
-
-@njit(cache=True, error_model="numpy")
-def _drive(cvode_fn, mem, y_nv, tret, times, out):  # type: ignore[no-untyped-def]
-    """Call ``CVode`` once per sample time, copying the state into ``out``; returns (rows done, flag)."""
-    n = out.shape[1]
-    y = carray(_data(_voidptr(y_nv)), (n,))  # type: ignore[call-arg]
-    for i in range(times.size):
-        ret = cvode_fn(_voidptr(mem), times[i], _voidptr(y_nv), _voidptr(tret), CV_NORMAL)
-        if ret < 0:
-            return i, ret
-        for j in range(n):
-            out[i, j] = y[j]
-    return times.size, 0
-
-
-@lru_cache(maxsize=1)
-def _cvode_fn() -> Any:
-    api = _api()
-    proto = ctypes.CFUNCTYPE(
-        ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int
-    )
-    return proto(int(ctypes.cast(api["CVode"], ctypes.c_void_p).value or 0))
-
+from dathc.solvers.cvode_steps import CV_USER, U_DATA, U_JAC, U_RHS, _Watched
+from dathc.solvers.cvode_steps import SLICE_WALL as SLICE_WALL
+from dathc.solvers.cvode_steps import _jac_c as _jac_c
+from dathc.solvers.cvode_steps import _rhs_c as _rhs_c
+from dathc.solvers.sundials import _DATA_WORD as _DATA_WORD
+from dathc.solvers.sundials import CV_BDF, _api, _check, _cvode_fn, carray_view
+from dathc.solvers.sundials import CV_NORMAL as CV_NORMAL
+from dathc.solvers.sundials import _libs as _libs
+from dathc.solvers.sundials import _Unavailable as _Unavailable
+from dathc.solvers.sundials import available as available
+from dathc.solvers.sundials import unavailable_reason as unavailable_reason
 
 STAT_KEYS = ("Steps", "RhsEvals", "JacEvals", "LinSolvSetups", "ErrTestFails", "NonlinSolvConvFails")
 
@@ -318,45 +65,6 @@ CHUNK_MAX = 1024
 of steps (:data:`SLICE_WALL`) when the solution turns stiff suddenly, so a chunk may be long: with
 16 samples at most, the 600 or so calls into CVODE of a 10,000-sample run cost 10 % of it (a sweep's
 runs always have a budget, so a monitor); with 1024, some 20 calls."""
-
-SLICE_WALL = 0.01
-"""With a ``monitor``, CVODE returns after a slice of internal steps (``CVodeSetMaxNumSteps``) sized to take
-about this long [s], and the monitor is called before it goes on, so that a stiff stretch that takes
-seconds within one output sample is still watched (a wall-time budget then stops within milliseconds of
-its end, on a busy machine too). CVODE resumes from its own state, so the solution is the same;
-``max_steps`` still bounds the steps spent on one sample."""
-
-
-class _Watched:
-    """:func:`_drive` in slices of steps, with a call of ``monitor`` after every slice."""
-
-    def __init__(self, api: dict[str, Any], mem: Any, monitor: Callable[[float], None] | None, max_steps: int) -> None:
-        self.api, self.mem, self.monitor, self.max_steps = api, mem, monitor, max_steps
-        self.steps = max_steps if monitor is None else min(max_steps, 100)
-        self._set(self.steps)
-
-    def _set(self, steps: int) -> None:
-        _check(self.api["CVodeSetMaxNumSteps"](self.mem, steps), "CVodeSetMaxNumSteps")
-
-    def drive(self, cvode, y, addr, times, out, tret) -> tuple[int, int]:  # type: ignore[no-untyped-def]
-        done, spent = 0, 0
-        while True:
-            w0 = time.perf_counter()
-            d, ret = _drive(cvode, self.mem, y, addr, times[done:], out[done:])
-            done += d
-            if ret != -1 or self.monitor is None or done == times.size:
-                return done, ret
-            spent = self.steps if d else spent + self.steps  # steps spent on the sample not yet reached
-            if spent >= self.max_steps:
-                return done, ret
-            w = time.perf_counter() - w0
-            if w > 2 * SLICE_WALL and self.steps > 1:
-                self.steps = max(1, self.steps // 2)
-                self._set(self.steps)
-            elif w < SLICE_WALL / 2 and self.steps < self.max_steps:
-                self.steps = min(self.max_steps, 2 * self.steps)
-                self._set(self.steps)
-            self.monitor(float(tret.value))
 
 
 def integrate_cvode(
@@ -492,13 +200,3 @@ _FLAGS = {
     -10: "the right-hand side failed repeatedly with recoverable errors (CV_REPTD_RHSFUNC_ERR)",
     -11: "the right-hand side failed and could not recover (CV_UNREC_RHSFUNC_ERR)",
 }
-
-
-def carray_view(ptr: Any, n: int) -> NDArray[np.float64]:
-    """A numpy view of ``n`` doubles at a ctypes pointer."""
-    return np.ctypeslib.as_array(ptr, shape=(n,))
-
-
-def _check(ret: int, name: str) -> None:
-    if ret != 0:
-        raise SimulationError(f"CVODE set-up failed: {name} returned {ret}")

@@ -14,7 +14,7 @@ from dathc import SimulationError
 from dathc.model.system import CommandProfile, command
 from dathc.paper import system
 from dathc.simulation import simulate
-from dathc.solvers import cvode
+from dathc.solvers import cvode, sundials
 from dathc.solvers import driver as solver
 
 
@@ -176,7 +176,7 @@ def test_lsoda_fallback_is_announced_once_with_the_reason(monkeypatch: pytest.Mo
 
 
 def _clear_cvode_caches() -> None:
-    for fn in (cvode.available, cvode._api, cvode._libs):
+    for fn in (sundials.available, sundials._api, sundials._libs):
         fn.cache_clear()
 
 
@@ -191,7 +191,7 @@ def test_cvode_records_why_it_is_unavailable(monkeypatch: pytest.MonkeyPatch) ->
         assert (cvode.unavailable_reason() or "").startswith("scikit-sundae is not installed")
         monkeypatch.delitem(sys.modules, "sksundae")
         _clear_cvode_caches()
-        monkeypatch.setattr(cvode, "_DATA_WORD", 0)  # the layout the callbacks rely on does not match
+        monkeypatch.setattr(sundials, "_DATA_WORD", 0)  # the layout the callbacks rely on does not match
         assert not cvode.available()
         assert (cvode.unavailable_reason() or "").startswith("the layout check failed")
     finally:
