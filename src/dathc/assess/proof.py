@@ -53,6 +53,23 @@ RANGES: dict[str, tuple[float, float, str]] = {
 }
 """Each factor drawn uniformly per run: key, low, high [SI] and why."""
 
+UNSEEN: dict[str, tuple[tuple[tuple[float, float], ...], str]] = {
+    "counterbalance.p_mk": (((17e6, 19e6), (23e6, 25e6)), "settings 2-4 MPa below or above the training's 19-23 MPa"),
+    "counterbalance.kappa": (((1.8, 2.5), (4.5, 6.0)), "pilot ratios below or above the training's 2.5-4.5"),
+    "supply.p_k3": (((18e6, 19e6), (23e6, 25e6)), "relief settings below or above the training's 19-23 MPa"),
+}
+"""The held-out rigs' valve settings (``rigs = "unseen"``): drawn per run from either interval [SI], never from
+the training's :data:`RANGES`."""
+BEAM_SCALE = {"G": (0.7, 1.1), "x_g": (0.9, 1.1), "y_g": (0.8, 1.2), "J": (0.6, 1.6)}
+"""Factors on a Table 4 beam for the held-out rigs: weight, centre of gravity and the moment of inertia
+(on its slender-beam value, :func:`dathc.model.components.beam.moment_of_inertia`), drawn per run."""
+HINGE_SHIFT = {"x_o1": 0.1, "y_o1": 0.06, "x_o2": 0.1, "y_o2": 0.04}
+"""Shifts of a Table 4 beam's hinge points for the held-out rigs [m], drawn per run in +-this."""
+RIGS = ("paper", "unseen")
+"""A sample's rigs: ``"paper"`` the paper's beams of Table 4 with the settings of :data:`RANGES` (the
+training sample), ``"unseen"`` other beams, hinge points and valve settings (:data:`UNSEEN`, :data:`BEAM_SCALE`,
+:data:`HINGE_SHIFT`; the held-out sample)."""
+
 
 def can_erect(d1: Any, d2: Any, d3: Any, d4: Any) -> NDArray[np.bool_]:
     """Designs that can erect every load of Table 4 on the paper's rig within its command: each stage
@@ -107,9 +124,12 @@ def draw_designs(n: int, seed: int) -> NDArray[np.float64]:
     return pool[rng.choice(pool.shape[0], size=n, p=weight / weight.sum())]
 
 
-def sweep_table(designs: NDArray[np.float64], seed: int) -> dict[str, list[float]]:
+def sweep_table(designs: NDArray[np.float64], seed: int, rigs: str = "paper") -> dict[str, list[float]]:
     """The factors' values [SI], one per run: each design under each load of Table 4, with the
-    factors of :data:`RANGES` drawn per run."""
+    factors of :data:`RANGES` drawn per run; with ``rigs = "unseen"`` each beam's weight, centre of
+    gravity, inertia and hinge points and the valve settings drawn as :data:`RIGS` says."""
+    if rigs not in RIGS:
+        raise ValueError(f"rigs: {rigs!r} is not one of {', '.join(RIGS)}")
     rng = np.random.default_rng([seed, 1])
     loads = list(LOAD_NAMES)
     n = designs.shape[0] * len(loads)
@@ -121,7 +141,28 @@ def sweep_table(designs: NDArray[np.float64], seed: int) -> dict[str, list[float
         table[f"beam.{name}"] = [geometry[r % len(loads)][name] for r in range(n)]
     for key, (low, high, _) in RANGES.items():
         table[key] = rng.uniform(low, high, n).tolist()
+    if rigs == "unseen":
+        _unseen(table, np.random.default_rng([seed, 5]))
     return table
+
+
+def _unseen(table: dict[str, list[float]], rng: np.random.Generator) -> None:
+    """Redraw the beams and valve settings of ``table`` for rigs the training never saw (:data:`RIGS`)."""
+    from dathc.model.components.beam import moment_of_inertia
+
+    n = len(table["beam.G"])
+    for name, (lo, hi) in BEAM_SCALE.items():
+        if name != "J":
+            table[f"beam.{name}"] = (np.asarray(table[f"beam.{name}"]) * rng.uniform(lo, hi, n)).tolist()
+    for name, half in HINGE_SHIFT.items():
+        table[f"beam.{name}"] = (np.asarray(table[f"beam.{name}"]) + rng.uniform(-half, half, n)).tolist()
+    l_g = np.hypot(table["beam.x_g"], table["beam.y_g"])
+    slender = moment_of_inertia(np.asarray(table["beam.G"]), l_g)  # type: ignore[arg-type]
+    table["beam.J"] = (np.asarray(slender) * rng.uniform(*BEAM_SCALE["J"], n)).tolist()
+    for key, (intervals, _) in UNSEEN.items():
+        side = rng.integers(0, len(intervals), n)
+        lo, hi = np.array([intervals[i][0] for i in side]), np.array([intervals[i][1] for i in side])
+        table[key] = (lo + (hi - lo) * rng.uniform(0.0, 1.0, n)).tolist()
 
 
 def sweep_text(table: dict[str, list[float]], base: str | None = None) -> str:
@@ -179,20 +220,27 @@ def confusion(called_safe: Sequence[bool], fault: Sequence[bool]) -> Confusion:
     return Confusion(int(np.sum(s & ~f)), int(np.sum(s & f)), int(np.sum(~s & ~f)), int(np.sum(~s & f)))
 
 
-def compare(frame: Any) -> dict[str, Any]:
+def compare(frame: Any, band: float | None = None) -> dict[str, Any]:
     """Both criteria against the simulation over the erected runs of a store's results.
+
+    ``band`` is the envelope's margin band [Pa] (default :data:`dathc.model.envelope_band.MARGIN_BAND`).
 
     Returns
     -------
     dict
-        ``runs``, ``erected``, ``faults`` (counts), ``lambda`` and ``envelope`` (:class:`Confusion`),
-        and ``false_safe`` (the envelope's false "safe" rows).
+        ``runs``, ``erected``, ``faults`` (counts), ``lambda`` and ``envelope`` (:class:`Confusion`, the
+        envelope with no band: margin > 0 is safe), ``banded`` (:class:`Banded`, two stages; None for
+        N >= 3, where the store does not say which seat is the worst) and ``false_safe`` (the envelope's
+        false "safe" rows, no band).
     """
     ok = frame[frame["status"] == "ok"]
     erected = ok[ok["erected"].astype(bool) & ok["envelope_margin"].notna()]
     fault = erected["overspeed_descent"].astype(bool).to_numpy()
     lam_safe = erected["meets_condition"].astype(bool).to_numpy()  # lambda < -1; C1 < ... < CN for N stages
     env_safe = (erected["envelope_margin"] > 0.0).to_numpy()
+    from dathc.assess.proof_band import banded, pressure_margins
+
+    pm = pressure_margins(erected)
     return {
         "runs": int(len(frame)),
         "ok": int(len(ok)),
@@ -200,6 +248,7 @@ def compare(frame: Any) -> dict[str, Any]:
         "faults": int(fault.sum()),
         "lambda": confusion(lam_safe, fault),
         "envelope": confusion(env_safe, fault),
+        "banded": None if pm is None else banded(pm, fault, band),
         "false_safe": erected[env_safe & fault],
     }
 
@@ -278,9 +327,9 @@ def _foreign(d: Path) -> list[str]:
     return out
 
 
-def run(designs: int, seed: int, out: str | os.PathLike[str], *, jobs: int | None = None) -> Any:
-    """Draw a sample, write its sweep file into ``out`` (a new or resumed directory) and run it into
-    ``out/store``; return the store's results.
+def run(designs: int, seed: int, out: str | os.PathLike[str], *, jobs: int | None = None, rigs: str = "paper") -> Any:
+    """Draw a sample (on the rigs ``rigs``, :data:`RIGS`), write its sweep file into ``out`` (a new or
+    resumed directory) and run it into ``out/store``; return the store's results.
 
     Raises
     ------
@@ -290,7 +339,7 @@ def run(designs: int, seed: int, out: str | os.PathLike[str], *, jobs: int | Non
     check_designs(designs)
     root = Path(out)
     sweep_file = root / "proof-sweep.toml"
-    write_sample_files({sweep_file: sweep_text(sweep_table(draw_designs(designs, seed), seed))})
+    write_sample_files({sweep_file: sweep_text(sweep_table(draw_designs(designs, seed), seed, rigs))})
     return finished_or_run(sweep_file, root / "store", 4 * designs, jobs)
 
 

@@ -71,11 +71,11 @@ def _proof(args: argparse.Namespace) -> int:
         if getattr(args, name) < 0:
             raise ValueError(f"--{name.replace('_', '-')}: {getattr(args, name)} must be 0 or more")
     check_proof_dir(args.proof)  # before any work: a directory of the user's is refused now, not at the end
-    from dathc.assess import proof3
+    from dathc.assess import proof3, proof_band
 
     samples = [(f"Two stages: {args.designs} designs, seed {args.seed}", ("main", args.designs, args.seed, 2))]
     wanted = [
-        ("Two stages, held out", "holdout", args.holdout_designs, args.holdout_seed, 2),
+        ("Two stages, held out on unseen rigs", "holdout", args.holdout_designs, args.holdout_seed, 2),
         ("Three stages", "three", args.three_designs, 3, 3),
         ("Three stages, held out", "three-holdout", args.three_holdout_designs, 4, 3),
     ]
@@ -84,12 +84,14 @@ def _proof(args: argparse.Namespace) -> int:
     for label, (sub, n, seed, stages) in samples:
         # two samplers: the two-stage proof draws Table 3-like designs on the paper's rig, proof3 the
         # three-stage designs on the three-stage rig (docs/constraint.md 11.6)
-        runner = run_proof if stages == 2 else proof3.run
-        frame = runner(n, seed, args.proof / sub, jobs=args.jobs)
+        if stages == 2:  # the held-out sample's rigs are ones the training never saw (dathc.assess.proof.RIGS)
+            frame = run_proof(n, seed, args.proof / sub, jobs=args.jobs, rigs="unseen" if sub == "holdout" else "paper")
+        else:
+            frame = proof3.run(n, seed, args.proof / sub, jobs=args.jobs)
         frames.append((label, frame))
-        env = compare(frame)["envelope"]
-        print(f"{label}: {env.total} erected runs, envelope false safe {env.safe_fault}, "
-              f"false unsafe {env.unsafe_safe}")  # fmt: skip
+        print(proof_band.summary_line(label, compare(frame)))
+        if sub == "main":
+            print(proof_band.band_line(frame))
     paths = write_proof_report(args.proof, frames)
     print(f"report: {paths['md']} (and {paths['html'].name}, {len(paths) - 2} figures)")
     return 0

@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 import textwrap
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,7 +37,14 @@ requirements (overspeed constraint, force, stroke, walls, buckling, times) and
 rank the feasible designs. The table shows lambda (Eq. 9) and the smallest
 margin of each design; --wide shows every margin. Margins are the fraction to
 spare (+25% = 25% to spare, negative: fails). With stages = N (3 to 6) in the
-file: nestings d1 > ... > d2N that meet C1 < ... < CN, every check per stage."""
+file: nestings d1 > ... > d2N that meet C1 < ... < CN, every check per stage.
+
+Overspeed rule ([constraint] overspeed in the file, two stages):
+  "constraint" (default)  lambda < lambda_max and S4 - S2 > annulus_margin_min
+  "envelope"              the envelope criterion on the requirements' rig with its
+                          margin band (docs/constraint.md 11.7): a margin in the
+                          band is marginal and the design is simulated on that rig;
+                          it is listed as feasible only if the simulation passes."""
 
 EPILOG = """\
 examples:
@@ -48,7 +56,8 @@ examples:
   dathc design req3.toml --why 250 220 200 160 140 63   a 3-stage design (stages = 3)
   (write req.toml with: dathc init --design req.toml)
 
-exit status: 0 feasible designs found, 1 no feasible design (with --why: the design fails a check), 2 bad input."""
+exit status: 0 feasible designs found, 1 no feasible design (with --why: the design fails a check;
+with --verify: a listed design fails its simulation, with a warning line), 2 bad input."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -119,7 +128,10 @@ def _legend(names: list[str], objective: str, req: Any, wide: bool, show_fails: 
     n, lambda_max = req.n_stages, req.constraint.lambda_max
     parts = [_lb().OBJECTIVE_LEGEND[objective]]
     if n == 2 and req.constraint.overspeed == "envelope":  # the paper's lambda and the envelope: two stages
-        parts.append("lambda: structural parameter (Eq. 9), shown only: the envelope rule decides (float check)")
+        parts.append(
+            "lambda: structural parameter (Eq. 9), shown only: the envelope rule decides (float check, with "
+            "its margin band; a marginal design is listed only if its simulation passes)"
+        )
     elif n == 2:  # the paper's lambda (Eq. 9) exists only for two stages
         parts.append(f"lambda: structural parameter (Eq. 9), must be < {lambda_max:g}")
     else:
@@ -271,7 +283,21 @@ def run(args: argparse.Namespace) -> int:
         _print_tables(req, objective, found, args.wide)
         if args.out:
             print(f"wrote {len(found.screen)} candidates to {args.out}")
-    return 0 if found.best else 1
+    refuted = _refuted(found)
+    for line in refuted:
+        print(line, file=sys.stderr)
+    return 0 if found.best and not refuted else 1
+
+
+def _refuted(found: _Found) -> list[str]:
+    """A warning line for every design listed as feasible that its --verify simulation shows to fail."""
+    out = []
+    for r in found.checked or []:
+        if r.screen_feasible and r.ok is False:
+            name = "/".join(f"{d * 1e3:g}" for d in r.diameters)
+            what = "ran away (overspeed descent)" if r.overspeed_descent else "did not erect the beam"
+            out.append(f"warning: {name} mm is listed as feasible, but its simulation on the requirements' rig {what}")
+    return out
 
 
 @dataclass

@@ -25,10 +25,7 @@ def two_stage_detail(name: str, r: dict[str, float], req: Requirements, load: St
     if name == "lambda":
         return f"lambda = {r['lambda']:.3f}, must be < {req.constraint.lambda_max:.2f}"
     if name == "float":
-        if math.isnan(r["float_force"]):
-            return "not evaluated: the design fails another check"
-        state = "no stage can leave its seat" if r["float_force"] > 0 else "a seat can open"
-        return f"envelope: smallest contact force of the retraction {r['float_force'] * kN:+.1f} kN: {state}"
+        return _float_detail(r)
     if name == "annulus":
         return (
             f"S4 - S2 = {r['S4'] * cm2:.1f} - {r['S2'] * cm2:.1f} = {r['annulus'] * cm2:+.1f} cm^2, "
@@ -207,3 +204,27 @@ def stage_detail(
     if base in ("erect_time", "lower_time"):
         return _walls_and_times(base, r, req)
     raise KeyError(name)
+
+
+def _float_detail(r: dict[str, float]) -> str:
+    """The envelope rule's words: the contact force, it as a pressure against the band, and for a marginal
+    design its simulation (:mod:`dathc.design.float_check`)."""
+    from dathc.model.envelope_band import MARGIN_BAND
+
+    if math.isnan(r["float_force"]):
+        return "not evaluated: the design fails another check"
+    head = (
+        f"envelope: smallest contact force of the retraction {r['float_force'] * kN:+.1f} kN, "
+        f"{r['float_pressure'] * MPa:+.2f} MPa on its seat's bore"
+    )
+    if not r["float_force"] > 0:
+        return f"{head}: a seat can open"
+    if r["float_pressure"] >= MARGIN_BAND:
+        return f"{head}, at or above the margin band {MARGIN_BAND * MPa:g} MPa: no stage can leave its seat"
+    sim = r.get("float_simulated", math.nan)
+    verdict = (
+        "not simulated"
+        if math.isnan(sim)
+        else "simulated on the requirements' rig: " + ("passed" if sim == 1.0 else "ran away or did not erect")
+    )
+    return f"{head}, below the margin band {MARGIN_BAND * MPa:g} MPa: marginal, decided by simulation: {verdict}"

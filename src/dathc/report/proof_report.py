@@ -112,6 +112,7 @@ def summary_lines(label: str, frame: Any) -> list[str]:
         f"The envelope has {env.safe_fault} false 'safe' ({100 * env.safe_fault / max(env.total, 1):.2f} % of the "
         f"runs) and {env.unsafe_safe} false 'unsafe', {100 * share:.1f} % of lambda's {lam.unsafe_safe}.",
         "",
+        *_banded_lines(r.get("banded")),
     ]
     fs = r["false_safe"]
     if len(fs):
@@ -144,6 +145,19 @@ def summary_lines(label: str, frame: Any) -> list[str]:
             )
         lines.append("")
     return lines
+
+
+def _banded_lines(b: Any) -> list[str]:
+    """The envelope with its margin band (two stages; docs/constraint.md section 11.7)."""
+    if b is None:
+        return []
+    return [
+        f"With the margin band {b.band / 1e6:.2f} MPa (dathc.model.envelope_band): "
+        f"cannot float {b.safe_safe} safe / {b.safe_fault} ran away (false safe); marginal, decided by "
+        f"simulation, {b.marginal_safe} safe / {b.marginal_fault} ran away; may float {b.unsafe_safe} safe "
+        f"(false unsafe) / {b.unsafe_fault} ran away.",
+        "",
+    ]
 
 
 def _kind(row: Any) -> str:

@@ -64,3 +64,43 @@ def test_cli_legend_and_verify(tmp_path: Path) -> None:
     assert r.returncode == 0, r.stderr
     assert "shown only: the envelope rule decides" in " ".join(r.stdout.split())
     assert "160/125/110/63 │ feasible │     no │        ok" in r.stdout  # admitted, lambda -0.80, simulated safe
+
+
+RUNAWAY = (0.16, 0.125, 0.11, 0.07)
+"""Issue 21, item 1: lambda -0.65, envelope margin +13.6 kN (1.43 MPa on its seat's bore), runs away on the
+requirements' rig of the shipped example."""
+
+
+def test_issue_21_a_marginal_design_that_runs_away_is_not_feasible(tmp_path: Path) -> None:
+    from clitools import run_cli
+    from dathc.model.envelope_band import MARGIN_BAND
+
+    req = load_requirements(_req(tmp_path, True))
+    v = why(req, *RUNAWAY)
+    check = next(c for c in v.checks if c.name == "float")
+    assert 0 < v.metrics["float_pressure"] < MARGIN_BAND and v.metrics["float_simulated"] == 0.0
+    assert not v.feasible and not check.passed
+    assert "marginal, decided by simulation: simulated on the requirements' rig: ran away" in check.detail
+    r = run_cli("design", str(_req(tmp_path, True)), "--why", "160", "125", "110", "70")
+    assert r.returncode == 1 and "FAIL  overspeed float" in r.stdout and "NOT FEASIBLE" in r.stdout
+    safe = why(req, 0.16, 0.125, 0.11, 0.063)  # +28.9 kN, above the band: the envelope decides, no simulation
+    assert safe.feasible and np.isnan(safe.metrics["float_simulated"])
+
+
+def test_a_verify_that_refutes_a_listed_design_exits_1_with_a_warning(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """With no band (the envelope's margin > 0 alone, as before issue 21) the runaway is listed as feasible;
+    --verify then shows it running away: one warning line and exit status 1."""
+    from clitools import run_cli
+    from dathc.model import envelope_band
+
+    monkeypatch.setattr(envelope_band, "MARGIN_BAND", 1.0)  # 1 Pa: every positive margin "cannot float"
+    r = run_cli("design", str(_req(tmp_path, True)), "--top", "5", "--verify", "5")
+    assert "160/125/110/70 │ feasible │     no │ OVERSPEED" in r.stdout
+    warnings = [w for w in r.stderr.splitlines() if w.startswith("warning: ")]
+    assert warnings == [
+        "warning: 160/125/110/70 mm is listed as feasible, but its simulation on the requirements' rig ran away "
+        "(overspeed descent)"
+    ]
+    assert r.returncode == 1
