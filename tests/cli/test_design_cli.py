@@ -112,6 +112,9 @@ def test_help_has_examples_and_exit_status() -> None:
     assert "dathc design req.toml --top 5" in r.stdout
     text = " ".join(r.stdout.split())
     assert "exit status: 0 feasible designs found, 1 no feasible design (with --why: the design fails a check)" in text
+    assert "or --verify shows a listed design failing its simulation" in text
+    assert '"envelope" the envelope criterion on the requirements\' rig with its margin band' in text
+    assert "simulated on that rig and listed as feasible only if the simulation passes" in text
 
 
 def test_json_top_k(example: Path) -> None:

@@ -161,8 +161,9 @@ def _unseen(table: dict[str, list[float]], rng: np.random.Generator) -> None:
     table["beam.J"] = (np.asarray(slender) * rng.uniform(*BEAM_SCALE["J"], n)).tolist()
     for key, (intervals, _) in UNSEEN.items():
         side = rng.integers(0, len(intervals), n)
-        lo, hi = np.array([intervals[i][0] for i in side]), np.array([intervals[i][1] for i in side])
-        table[key] = (lo + (hi - lo) * rng.uniform(0.0, 1.0, n)).tolist()
+        low = np.array([intervals[i][0] for i in side])
+        high = np.array([intervals[i][1] for i in side])
+        table[key] = (low + (high - low) * rng.uniform(0.0, 1.0, n)).tolist()
 
 
 def sweep_text(table: dict[str, list[float]], base: str | None = None) -> str:

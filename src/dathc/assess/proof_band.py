@@ -57,7 +57,11 @@ class Banded:
         )
 
 
-def banded(margin_pressure: Sequence[float], fault: Sequence[bool], band: float | None = None) -> Banded:
+def banded(
+    margin_pressure: Sequence[float] | NDArray[np.float64],
+    fault: Sequence[bool] | NDArray[np.bool_],
+    band: float | None = None,
+) -> Banded:
     """The banded confusion of pressure margins [Pa] against the simulation's faults."""
     from dathc.model.envelope_band import MARGIN_BAND
 

@@ -41,10 +41,10 @@ file: nestings d1 > ... > d2N that meet C1 < ... < CN, every check per stage.
 
 Overspeed rule ([constraint] overspeed in the file, two stages):
   "constraint" (default)  lambda < lambda_max and S4 - S2 > annulus_margin_min
-  "envelope"              the envelope criterion on the requirements' rig with its
-                          margin band (docs/constraint.md 11.7): a margin in the
-                          band is marginal and the design is simulated on that rig;
-                          it is listed as feasible only if the simulation passes."""
+  "envelope"  the envelope criterion on the requirements' rig with its margin
+              band (docs/constraint.md 11.7): a design in the band is marginal,
+              simulated on that rig and listed as feasible only if the
+              simulation passes."""
 
 EPILOG = """\
 examples:
@@ -56,8 +56,8 @@ examples:
   dathc design req3.toml --why 250 220 200 160 140 63   a 3-stage design (stages = 3)
   (write req.toml with: dathc init --design req.toml)
 
-exit status: 0 feasible designs found, 1 no feasible design (with --why: the design fails a check;
-with --verify: a listed design fails its simulation, with a warning line), 2 bad input."""
+exit status: 0 feasible designs found, 1 no feasible design (with --why: the design fails a check),
+or --verify shows a listed design failing its simulation (a warning line names it), 2 bad input."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]

@@ -90,8 +90,15 @@ def test_short_proof_end_to_end(tmp_path: Path) -> None:
     assert len(frame) == 24 and set(frame["status"]) == {"ok"}
     res = compare(frame)
     assert res["envelope"].unsafe_safe <= res["lambda"].unsafe_safe and res["lambda"].safe_fault == 0
+    assert res["banded"] is not None and res["banded"].total == res["envelope"].total
+    assert "band from this training sample:" in r.stdout and "with its band" in r.stdout
+    assert "With the margin band" in (tmp_path / "p" / "proof.md").read_text()
+    held = load(tmp_path / "p" / "holdout" / "store")
+    assert set(held["counterbalance.kappa"].round(6)).isdisjoint(set(frame["counterbalance.kappa"].round(6)))
+    assert held["beam.J"].notna().all()  # the unseen rigs: their own inertia
     text = (tmp_path / "p" / "proof.md").read_text()
-    assert "### Two stages: 6 designs, seed 1" in text and "### Two stages, held out: 2 designs, seed 2" in text
+    assert "### Two stages: 6 designs, seed 1" in text
+    assert "### Two stages, held out on unseen rigs: 2 designs, seed 2" in text
     assert "### Three stages: 2 designs, seed 3" in text and "held out: 0" not in text
     three = load(tmp_path / "p" / "three" / "store")
     assert len(three) == 8 and three["lambda"].isna().all() and three["envelope_margin"].notna().all()
