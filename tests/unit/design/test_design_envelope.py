@@ -3,8 +3,6 @@ designs the constraint rejects, keeps every design the constraint admits, and sa
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -26,9 +24,33 @@ def _req(tmp_path: Path, envelope: bool, stages: int = 2) -> Path:
     return p
 
 
-def test_envelope_rule_keeps_every_constraint_design_and_admits_more(tmp_path: Path) -> None:
+def _no_marginal_runs(monkeypatch: pytest.MonkeyPatch) -> list[tuple[float, ...]]:
+    """Stand in for the simulation of the marginal designs (each passes), so that a test of the screen's
+    other rules costs no runs; returns the designs it was asked to simulate."""
+    from dathc.design import float_check
+
+    asked: list[tuple[float, ...]] = []
+
+    def passed(req, designs, workers=None):  # type: ignore[no-untyped-def]
+        asked.extend(designs)
+        return np.ones(len(designs))
+
+    monkeypatch.setattr(float_check, "simulate_designs", passed)
+    return asked
+
+
+def test_envelope_rule_keeps_every_constraint_design_and_admits_more(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from dathc.model.envelope_band import MARGIN_BAND
+
+    asked = _no_marginal_runs(monkeypatch)
     base = screen(load_requirements(_req(tmp_path, False)))
     env = screen(load_requirements(_req(tmp_path, True)))
+    p = env.columns["float_pressure"]
+    marginal = (p > 0) & (p < MARGIN_BAND)
+    assert len(asked) == marginal.sum() > 0 and np.all(env.columns["float_simulated"][marginal] == 1.0)
+    assert np.all(np.isnan(env.columns["float_simulated"][~marginal]))  # the others: the envelope decides
     assert "float" in env.check_names and "lambda" not in env.check_names and "lambda" in base.check_names
     assert np.all(env.feasible[base.feasible])  # lambda < -1 implies the envelope's verdict (sufficient)
     admitted = env.feasible & ~base.feasible
@@ -54,13 +76,11 @@ def test_envelope_rule_takes_two_stages(tmp_path: Path) -> None:
         screen(load_requirements(_req(tmp_path, True, stages=3)))
 
 
-def test_cli_legend_and_verify(tmp_path: Path) -> None:
-    r = subprocess.run(
-        [sys.executable, "-m", "dathc", "design", str(_req(tmp_path, True)), "--top", "2", "--verify", "2"],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+def test_cli_legend_and_verify(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from clitools import run_cli
+
+    _no_marginal_runs(monkeypatch)  # the two lightest are above the band: --verify simulates them
+    r = run_cli("design", str(_req(tmp_path, True)), "--top", "2", "--verify", "2")
     assert r.returncode == 0, r.stderr
     assert "shown only: the envelope rule decides" in " ".join(r.stdout.split())
     assert "160/125/110/63 │ feasible │     no │        ok" in r.stdout  # admitted, lambda -0.80, simulated safe
@@ -104,3 +124,16 @@ def test_a_verify_that_refutes_a_listed_design_exits_1_with_a_warning(
         "(overspeed descent)"
     ]
     assert r.returncode == 1
+
+
+@pytest.mark.slow
+def test_issue_21_the_runaway_is_no_longer_listed(tmp_path: Path) -> None:
+    """The shipped example with the envelope rule, the marginal designs simulated for real (some 40 runs):
+    160/125/110/70 mm, fifth lightest before the band, is not listed; the search still finds designs (exit 0)."""
+    from clitools import run_cli
+
+    r = run_cli("design", str(_req(tmp_path, True)), "--top", "10")
+    assert r.returncode == 0, r.stderr
+    rows = [line for line in r.stdout.splitlines() if line.startswith("│")]
+    assert len(rows) == 10 and not any("│  160 │  125 │  110 │   70 │" in line for line in rows)
+    assert any("│  160 │  125 │  110 │   63 │" in line for line in rows)  # above the band: still listed
