@@ -11,7 +11,7 @@ The band is a **pressure**: the margin [N] over the bore the seated stage slides
 rise of p1 by that much over its steady value opens the seat, and the start transient is a pressure
 transient of the circuit, much the same whatever the beam; a band in newtons, taken from the paper's
 beams, would not carry over to a lighter or a heavier one. Declared here once, with the proof it
-comes from (:data:`BAND_SOURCE`); :func:`dathc.assess.proof.derive_band` is the rule that derives it.
+comes from (:data:`BAND_SOURCE`); :func:`dathc.assess.proof_band.derive_band` is the rule that derives it.
 All values SI.
 """
 
@@ -23,14 +23,17 @@ from typing import Literal
 from dathc.model.envelope import Envelope
 from dathc.model.system import SystemParameters
 
-MARGIN_BAND = 2.0e6
+MARGIN_BAND = 2.2e6
 """The envelope's margin band [Pa], as a pressure margin (:func:`pressure_margin`): at or above it a
-positive margin means "cannot float"; between zero and it, "marginal: decided by simulation"."""
+positive margin means "cannot float"; between zero and it, "marginal: decided by simulation". From the
+training sample of :data:`BAND_SOURCE`: 1600 runs, 18 false "safe" with pressure margins 0.05-1.47 MPa
+(4-23 kN); 1.5 x 1.466 MPa rounded up to 0.1 MPa. Re-derive it when the model changes (the command prints
+the band its training sample gives beside this one)."""
 
 BAND_SOURCE = (
     "dathc assess --proof proof-band --designs 400 --seed 1 --holdout-designs 200 --holdout-seed 7 "
     "--three-designs 0 --three-holdout-designs 0: the training sample (400 two-stage designs under F1-F4 on "
-    "the paper's rig, seed 1); the rule of dathc.assess.proof.derive_band (docs/constraint.md section 11.7)"
+    "the paper's rig, seed 1) and the rule of dathc.assess.proof_band.derive_band (docs/constraint.md section 11.7)"
 )
 """Where :data:`MARGIN_BAND` comes from: the command that regenerates the proof and the rule applied to it."""
 
