@@ -19,8 +19,10 @@ from typing import Any
 from dathc.errors import ConfigError
 from dathc.io.config import LoadedSystem
 
-DEFAULT_SAMPLES = 64
-"""Monte Carlo runs when neither the file nor ``--samples`` says."""
+DEFAULT_SAMPLES = 80
+"""Monte Carlo runs when neither the file nor ``--samples`` says: 73 runs without a runaway bring the
+95 % upper bound below the default threshold of 5 % (:func:`dathc.assess.verdict.runs_needed`), and a
+few more leave room for draws that do not erect."""
 MAX_SAMPLES = 100_000
 UNCERTAINTY_KEYS = ("method", "samples", "seed", "factors")
 
@@ -188,6 +190,9 @@ class MonteCarlo:
         The uncertain keys.
     worst : dict or None
         The factor values [SI] of the first faulty run (None when none).
+    plausible : int
+        Erected runs without a runaway that passed their own plausibility checks: the runs that can
+        confirm a rig safe (:mod:`dathc.simulation.plausibility`).
     warnings : tuple of str
         One line per factor that does not act on this rig (:func:`dathc.sweep.factors.not_acting`):
         the count says nothing about it.
@@ -205,6 +210,7 @@ class MonteCarlo:
     factors: tuple[str, ...]
     worst: dict[str, float] | None
     warnings: tuple[str, ...] = ()
+    plausible: int = 0
 
     @property
     def probability(self) -> float:
@@ -248,4 +254,5 @@ def monte_carlo(system: dict[str, Any], table: dict[str, Any], *, jobs: int | No
         factors=sweep.keys,
         worst=worst,
         warnings=tuple(not_acting(sweep.factors, sweep.base)),
+        plausible=sum(1 for r in erected if not r["overspeed_descent"] and r.get("plausible", True) is not False),
     )

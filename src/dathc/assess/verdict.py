@@ -1,14 +1,23 @@
 """One safety verdict for a rig, and the evidence behind it in words and numbers.
 
-Levels (:data:`LEVELS`), first match wins:
+Levels (:data:`LEVELS`), each meaning one thing; the first rule that applies wins:
 
 1. **runs away**: the nominal simulation shows an overspeed descent;
-2. **at risk**: the Monte Carlo over the declared uncertainties finds faults (the probability with
-   its 95 % interval), or nothing proves the rig safe (the constraint fails, the envelope finds a
-   state that can float, or the nominal run never erected the beam);
-3. **safe by design**: the constraint holds (lambda < -1; C1 < ... < CN for N stages);
-4. **safe for this rig**: the constraint fails, the envelope's margin is positive over the whole
-   operating range, and the nominal simulation confirms it.
+2. **at risk**: the Monte Carlo over the declared uncertainties finds runs that run away (their
+   share with its 95 % Wilson interval), or the constraint fails and the envelope finds a seat that
+   can open during the retraction (a runaway is possible, although the nominal run did not show one);
+3. **cannot judge**: the nominal simulation failed its own plausibility checks
+   (:mod:`dathc.simulation.plausibility`): it is outside its validity, so it confirms nothing;
+4. **does not erect**: the nominal run never reached the upright stop (stalled at the relief
+   setting, too slow for the extend command, too short a stroke): the rig does not do its job, and
+   its descent from the top was not tested;
+5. **safe by design**: the constraint holds (lambda < -1; C1 < ... < CN for N stages) and the
+   nominal run confirms it;
+6. **safe for this rig**: the constraint fails, the envelope's margin is positive over the whole
+   retraction, the nominal run confirms it, and the Monte Carlo's 95 % upper bound of the runaway
+   probability is below the threshold (:data:`DEFAULT_THRESHOLD`);
+7. **not confirmed**: as 6, but without a Monte Carlo ("nominal only") or with one too small for
+   its upper bound to reach the threshold (the words say how many runs would).
 
 The simulation's verdict comes from the simulation alone; the envelope is computed from the system
 alone (:mod:`dathc.model.envelope`); neither is derived from lambda.
@@ -21,12 +30,37 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from dathc.assess.uncertainty import MonteCarlo
+from dathc.assess.uncertainty import MAX_SAMPLES, MonteCarlo
 from dathc.model.envelope import Envelope, start_thresholds
 from dathc.model.system import SystemParameters
 
-LEVELS = ("safe by design", "safe for this rig", "at risk", "runs away")
-SAFE_LEVELS = LEVELS[:2]
+from dathc.assess.levels import DEFAULT_THRESHOLD, LEVELS, MEANING, SAFE_LEVELS
+
+__all__ = ["DEFAULT_THRESHOLD", "LEVELS", "MEANING", "SAFE_LEVELS", "Assessment", "assess", "level_of", "to_dict"]
+
+
+def upper_bound(faults: int, runs: int) -> float:
+    """The 95 % Wilson upper bound of a runaway probability from ``faults`` of ``runs`` [-] (NaN for none)."""
+    if runs <= 0:
+        return math.nan
+    from scipy.stats import binomtest
+
+    return float(binomtest(faults, runs).proportion_ci(confidence_level=0.95, method="wilson").high)
+
+
+def runs_needed(threshold: float) -> int | None:
+    """The fewest runs without a runaway whose 95 % upper bound is below ``threshold``; None beyond
+    :data:`~dathc.assess.uncertainty.MAX_SAMPLES`."""
+    lo, hi = 1, MAX_SAMPLES
+    if upper_bound(0, hi) >= threshold:
+        return None
+    while lo < hi:  # the bound falls with every run: bisect
+        mid = (lo + hi) // 2
+        if upper_bound(0, mid) < threshold:
+            hi = mid
+        else:
+            lo = mid + 1
+    return lo
 
 
 @dataclass(frozen=True)
@@ -81,6 +115,13 @@ class Assessment:
         The nominal run's summary (SI).
     monte_carlo : MonteCarlo or None
         None when no samples were asked for.
+    threshold : float
+        The largest 95 % upper bound that counts as safe for this rig [-].
+    rests_on : tuple of str
+        What the level rests on, one short phrase per piece of evidence (:func:`rests_on`).
+    valve_setting : float
+        The rig's highest valve setting [Pa] (:func:`dathc.simulation.plausibility.limits`): the
+        evidence calls a pressure beyond its plausible multiple outside the model's validity.
     """
 
     level: str
@@ -90,7 +131,9 @@ class Assessment:
     thresholds: tuple[float, ...]
     nominal: dict[str, Any]
     monte_carlo: MonteCarlo | None = None
-    notes: tuple[str, ...] = field(default_factory=tuple)
+    threshold: float = DEFAULT_THRESHOLD
+    rests_on: tuple[str, ...] = field(default_factory=tuple)
+    valve_setting: float = math.nan
 
     @property
     def safe(self) -> bool:
@@ -98,7 +141,34 @@ class Assessment:
         return self.level in SAFE_LEVELS
 
 
-def level_of(meets: bool, envelope: Envelope, nominal: Mapping[str, Any], mc: MonteCarlo | None) -> tuple[str, str]:
+def _confirmed(mc: MonteCarlo | None, threshold: float) -> tuple[bool, str]:
+    """Whether the Monte Carlo confirms a rig that the envelope and the nominal run find safe, and why."""
+    pct = f"{100 * threshold:g} %"
+    need = runs_needed(threshold)
+    more = (
+        f"no count of runs up to {MAX_SAMPLES} brings the 95 % upper bound below {pct}"
+        if need is None
+        else f"{need} runs without a runaway would bring the 95 % upper bound below {pct} (--samples {need} or more)"
+    )
+    if mc is None:
+        return False, f"nominal only: no Monte Carlo was run; {more}"
+    runs = mc.plausible
+    high = upper_bound(0, runs)
+    if runs and high < threshold:
+        return True, f"none of {runs} Monte Carlo runs ran away: 95 % upper bound {100 * high:.1f} %, below {pct}"
+    left = mc.erected - mc.plausible
+    outside = f" ({left} erected runs left the simulation's validity and do not count)" if left else ""
+    bound = f"a 95 % upper bound of {100 * high:.1f} %" if runs else "no bound"
+    return False, f"none of {runs} counted Monte Carlo runs ran away{outside}, but that gives {bound}: {more}"
+
+
+def level_of(
+    meets: bool,
+    envelope: Envelope,
+    nominal: Mapping[str, Any],
+    mc: MonteCarlo | None,
+    threshold: float = DEFAULT_THRESHOLD,
+) -> tuple[str, str]:
     """The level and its one-sentence reason (module docstring for the rules)."""
     if nominal.get("overspeed_descent"):
         onset = nominal.get("onset_time")
@@ -109,32 +179,89 @@ def level_of(meets: bool, envelope: Envelope, nominal: Mapping[str, Any], mc: Mo
             f"{mc.faults} of {mc.erected} erected Monte Carlo runs ran away "
             f"(p = {100 * mc.probability:.1f} %, 95 % interval {100 * mc.low:.1f}-{100 * mc.high:.1f} %)"
         )
+    if nominal.get("plausible") is False:
+        warnings = list(nominal.get("warnings") or ())
+        because = f": {warnings[0]}" if warnings else ""
+        return "cannot judge", f"cannot judge: the simulation is outside its validity{because}"
     if not nominal.get("erected"):
-        return "at risk", "the nominal simulation never erected the beam, so its descent was not tested"
-    if meets:
-        return "safe by design", "the constraint holds: no floating state can carry the load"
-    if envelope.cannot_float:
-        return "safe for this rig", (
-            "the constraint fails, but on this rig no stage can leave its seat during the retraction "
-            f"(envelope margin {envelope.margin / 1e3:+.1f} kN) and the nominal simulation confirms it"
+        reason = nominal.get("not_erected_reason")
+        return "does not erect", (
+            "the rig does not do its job: the nominal run never erected the beam"
+            + (f": {reason}" if reason else "")
+            + "; its descent from the top was not tested"
         )
-    return "at risk", (
-        "the constraint fails and the envelope finds a seat that can open during the retraction "
-        f"(margin {envelope.margin / 1e3:+.1f} kN), although the nominal simulation did not run away"
+    if meets:
+        return "safe by design", "the constraint holds: no floating state can carry the load, and the nominal run agrees"
+    if not envelope.cannot_float:
+        return "at risk", (
+            "the constraint fails and the envelope finds a seat that can open during the retraction "
+            f"(margin {envelope.margin / 1e3:+.1f} kN), although the nominal simulation did not run away"
+        )
+    ok, why = _confirmed(mc, threshold)
+    seated = (
+        "the constraint fails, but on this rig no stage can leave its seat during the retraction "
+        f"(envelope margin {envelope.margin / 1e3:+.1f} kN) and the nominal simulation confirms it; "
     )
+    return ("safe for this rig" if ok else "not confirmed"), seated + why
+
+
+def rests_on(
+    con: Constraint, envelope: Envelope, nominal: Mapping[str, Any], mc: MonteCarlo | None, threshold: float
+) -> tuple[str, ...]:
+    """What a level rests on: the constraint, the envelope and its margin, the nominal run, the Monte
+    Carlo with its count and 95 % interval (the threshold it is held to)."""
+    lam = f", lambda = {con.lam:.2f}" if con.lam is not None else ""
+    out = [f"the constraint ({'holds' if con.meets else 'fails'}{lam})"]
+    if envelope.worst.get("retract") is None:
+        out.append("the envelope (no seated stage to judge)")
+    else:
+        state = "cannot float" if envelope.cannot_float else "can float"
+        out.append(f"the envelope ({state}, margin {envelope.margin / 1e3:+.1f} kN)")
+    if nominal.get("overspeed_descent"):
+        run = "runs away"
+    elif not nominal.get("erected"):
+        run = "not erected"
+    else:
+        run = "no overspeed descent"
+    valid = "within its validity" if nominal.get("plausible", True) else "outside its validity"
+    out.append(f"the nominal run ({run}, {valid})")
+    if mc is None:
+        out.append("no Monte Carlo (nominal only)")
+    else:
+        interval = (
+            f"95 % interval {100 * mc.low:.1f}-{100 * mc.high:.1f} %" if mc.erected else "no interval: none erected"
+        )
+        out.append(
+            f"the Monte Carlo ({mc.faults} of {mc.erected} erected runs ran away, n = {mc.samples}, {interval}; "
+            f"threshold {100 * threshold:g} %)"
+        )
+    return tuple(out)
 
 
 def assess(
-    sp: SystemParameters, nominal: Mapping[str, Any], mc: MonteCarlo | None = None, envelope: Envelope | None = None
+    sp: SystemParameters,
+    nominal: Mapping[str, Any],
+    mc: MonteCarlo | None = None,
+    envelope: Envelope | None = None,
+    threshold: float = DEFAULT_THRESHOLD,
 ) -> Assessment:
-    """The assessment of a rig from its system, its nominal run's summary and a Monte Carlo."""
-    from dathc.model.envelope import envelope as compute
+    """The assessment of a rig from its system, its nominal run's summary and a Monte Carlo.
 
+    ``threshold`` is the largest 95 % upper bound of the runaway probability that counts as safe for
+    this rig [-], strictly between 0 and 1.
+    """
+    from dathc.model.envelope import envelope as compute
+    from dathc.simulation.plausibility import limits
+
+    if not 0.0 < threshold < 1.0:
+        raise ValueError(f"threshold: {threshold:g} must lie strictly between 0 and 1 (a probability)")
     env = envelope if envelope is not None else compute(sp)
     con = constraint_of(sp)
-    level, why = level_of(con.meets, env, nominal, mc)
+    level, why = level_of(con.meets, env, nominal, mc, threshold)
     thr = tuple(float(x) for x in start_thresholds(sp))
-    return Assessment(level, why, con, env, thr, dict(nominal), mc)
+    basis = rests_on(con, env, nominal, mc, threshold)
+    setting = limits(sp).valve_setting
+    return Assessment(level, why, con, env, thr, dict(nominal), mc, threshold, basis, setting)
 
 
 def _num(x: Any) -> Any:
@@ -159,6 +286,9 @@ def to_dict(a: Assessment) -> dict[str, Any]:
         "level": a.level,
         "safe": a.safe,
         "why": a.why,
+        "meaning": MEANING[a.level],
+        "rests_on": list(a.rests_on),
+        "threshold": a.threshold,
         "constraint": {"meets": a.constraint.meets, "lambda": a.constraint.lam, "margins": list(a.constraint.margins)},
         "envelope": env,
         "start_thresholds": list(a.thresholds),

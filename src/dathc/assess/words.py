@@ -26,11 +26,40 @@ def constraint_line(a: Assessment) -> str:
     return f"the {len(c.margins) + 1}-stage constraint {'holds' if c.meets else 'fails'}: {terms}"
 
 
+def _load(force: float) -> str:
+    """A cylinder load in words: its size and whether it pushes or pulls (compression positive)."""
+    if abs(force) < 0.5e3:
+        return "load 0 kN"
+    return f"load {abs(force) / 1e3:.0f} kN {'compression' if force > 0 else 'tension'}"
+
+
 def _where(m: Margin) -> str:
     return (
         f"at {_deg(m.phi)} (stage {m.seated} on its {m.seat} seat in stage {m.seated - 1}, "
-        f"load {m.load / 1e3:+.0f} kN, "
+        f"{_load(m.load)}, "
         f"p1 {m.p1 / 1e6:.1f} MPa, p2 {m.p2 / 1e6:.1f} MPa)"
+    )
+
+
+LOAD_SIGNS = (
+    "compression: the beam's weight pushes the cylinder in; tension: the beam, past its balance point, "
+    "pulls the cylinder out"
+)
+"""The one explanation of a load's sign, printed once below the evidence."""
+
+
+def _beyond(a: Assessment, m: Margin) -> str:
+    """A comment on an operating point whose pressure is beyond every valve setting, as the
+    simulation's plausibility check would say of a run (:mod:`dathc.simulation.plausibility`)."""
+    from dathc.simulation.plausibility import PlausibilityLimits
+
+    setting, factor = a.valve_setting, PlausibilityLimits.pressure_factor
+    high = max(m.p1, m.p2)
+    if not (math.isfinite(setting) and setting > 0) or high <= factor * setting:
+        return ""
+    return (
+        f"; {high / 1e6:.1f} MPa is {high / setting:.1f}x the highest valve setting {setting / 1e6:.0f} MPa "
+        f"(plausible up to {factor:g}x): this steady operating point is outside the model's validity"
     )
 
 
@@ -41,21 +70,37 @@ def envelope_lines(a: Assessment) -> list[str]:
     if r is None:
         return ["no seated stage to judge (one stage, or no angle the cylinder can reach)"]
     verdict = "cannot float" if env.cannot_float else "CAN FLOAT"
-    lines = [f"{verdict}: smallest contact force of the retraction {r.margin / 1e3:+.1f} kN {_where(r)}"]
-    thr = a.thresholds
-    order = sorted(range(len(thr)), key=lambda k: -thr[k])
-    first = order[0] + 1
-    shown = ", ".join(f"stage {k + 1} below {thr[k] / 1e6:.2f} MPa" for k in order)
-    nominal = first == len(thr)
-    seq = "the innermost first, as intended" if nominal else "an outer stage first: the inner ride extended"
-    lines.append(f"retraction starts with stage {first} ({seq}); cap pressure to start: {shown}")
+    lines = [f"{verdict}: smallest contact force of the retraction {r.margin / 1e3:+.1f} kN {_where(r)}{_beyond(a, r)}"]
+    lines.append(start_sequence(a.thresholds))
     e = env.worst.get("extend")
     if e is not None:
         lines.append(
             f"extension: smallest contact force {e.margin / 1e3:+.1f} kN {_where(e)}"
             + ("" if e.margin > 0 else ": the stages may extend out of sequence")
+            + _beyond(a, e)
         )
     return lines
+
+
+def start_sequence(thresholds: tuple[float, ...]) -> str:
+    """Which stage starts the retraction at the top, and at what cap pressure each would start, in words:
+    a pressure below vacuum cannot occur, so such a stage never starts first (Eqs. 1-2 with the stages
+    inside it seated; :func:`dathc.model.envelope.start_thresholds`)."""
+    from dathc.simulation.plausibility import STANDARD_ATMOSPHERE
+
+    n = len(thresholds)
+    order = sorted(range(n), key=lambda k: -thresholds[k])
+    first = order[0] + 1
+    if thresholds[first - 1] < -STANDARD_ATMOSPHERE:
+        return "retraction: no stage can start while the others are held (each would need a cap pressure below vacuum)"
+    seq = "the innermost, as intended" if first == n else "an outer stage: the stages inside it ride out on their extended seats"
+    text = f"retraction starts with stage {first} ({seq}) once the cap pressure falls below {thresholds[first - 1] / 1e6:.2f} MPa"
+    for k in order[1:]:
+        if thresholds[k] < -STANDARD_ATMOSPHERE:
+            text += f"; stage {k + 1} never starts first (it would need a cap pressure below vacuum)"
+        else:
+            text += f"; stage {k + 1} would start only below {thresholds[k] / 1e6:.2f} MPa"
+    return text
 
 
 def simulation_line(a: Assessment) -> str:
@@ -67,11 +112,24 @@ def simulation_line(a: Assessment) -> str:
     peak, steady = s.peak_retraction_speed, s.steady_retraction_speed
     parts.append(f"peak retraction {peak * 1e3:.0f} mm/s, steady {steady * 1e3:.1f} mm/s")
     dist = s.reversal_distances
-    if dist:
+    if dist and max(dist) > 0.0:
+        from dathc.simulation.detect import DetectorSettings
+
         k = max(range(len(dist)), key=lambda i: dist[i])
-        stage = s.reversal_stage
-        who = f"stage {stage}" if stage else f"stage {k + 1} (within tolerance)"
-        parts.append(f"{who} moved {max(dist) * 1e3:.1f} mm against the command")
+        stage, moved = s.reversal_stage, max(dist) * 1e3
+        rule = DetectorSettings()
+        if stage:
+            parts.append(f"stage {stage} moved {moved:.1f} mm outward against the retract command")
+        elif moved <= rule.reversal_distance * 1e3:
+            parts.append(
+                f"stage {k + 1} crept {moved:.1f} mm outward against the retract command, less than the "
+                f"{rule.reversal_distance * 1e3:g} mm that count as a reversal"
+            )
+        else:
+            parts.append(
+                f"stage {k + 1} crept {moved:.1f} mm outward against the retract command, but never for "
+                f"{rule.min_duration:g} s while the load was descending, so it does not count as a reversal"
+            )
     return "; ".join(parts)
 
 
@@ -107,6 +165,8 @@ def evidence(a: Assessment) -> list[tuple[str, str]]:
     mc = monte_carlo_line(a)
     if mc is not None:
         out.append(("monte carlo", mc))
+    out.append(("rests on", "; ".join(a.rests_on)))
+    out.append(("loads", LOAD_SIGNS))
     return out
 
 

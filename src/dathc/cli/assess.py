@@ -7,20 +7,37 @@ import json
 from pathlib import Path
 from typing import Any
 
+from dathc.cli import exitcodes
+
 EXAMPLE = """examples:
-  dathc assess rig.toml                      the verdict, the evidence and a 64-run Monte Carlo
+  dathc assess rig.toml                      the verdict, the evidence and an 80-run Monte Carlo
   dathc assess rig.toml --samples 0          no Monte Carlo: constraint, envelope and the nominal run
   dathc assess --case 6 --load F3            one of the paper's designs under one of its loads
+  dathc assess rig.toml --threshold 1        safe for this rig only with a 95 % upper bound below 1 %
   dathc init --uncertainty u.toml --rig rig.toml   write the default uncertainty ranges to edit
   dathc assess rig.toml --uncertainty u.toml --samples 400 --json
+"""
 
-levels (the first that applies):
-  runs away          the nominal simulation shows an overspeed descent
-  at risk            the Monte Carlo finds runs that run away, or nothing proves the rig safe
-  safe by design     the constraint holds (lambda < -1; C1 < ... < CN for N stages)
-  safe for this rig  the constraint fails, the envelope's margin is positive over the whole
-                     retraction and the nominal simulation confirms it
-Exit status: 0 safe (either level), 1 at risk or runs away, 2 bad input."""
+
+def _epilog() -> str:
+    """The examples, every level in the order its rule is tried, and the exit statuses."""
+    from dathc.assess.levels import MEANING, SAFE_LEVELS
+
+    order = ("runs away", "at risk", "cannot judge", "does not erect", "safe by design", "safe for this rig")
+    import textwrap
+
+    rows = [
+        textwrap.fill(MEANING[name], 100, initial_indent=f"  {name:<18} ", subsequent_indent=" " * 21)
+        for name in (*order, "not confirmed")
+    ]
+    findings = ", ".join(n for n in MEANING if n not in SAFE_LEVELS)
+    return (
+        EXAMPLE
+        + "\nlevels (the first that applies, in this order):\n"
+        + "\n".join(rows)
+        + "\n"
+        + exitcodes.for_command(f"{' or '.join(SAFE_LEVELS)}", findings)
+    )
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -32,14 +49,21 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         "weights and valve pressures at every angle, docs/constraint.md section 11), the nominal simulation, "
         "and a Monte Carlo over what you do not know (--uncertainty; default ranges in docs/assess.md). "
         "Prints one level and the evidence in words with numbers.",
-        epilog=EXAMPLE,
+        epilog=_epilog(),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("system", type=Path, nargs="?", default=None, metavar="SYSTEM.toml", help="system file of the rig")
     p.add_argument("--case", type=int, default=None, help="Table 3 case, 1-12 (instead of a system file)")
     p.add_argument("--load", default=None, help="Table 4 load: F1, F2, F3 or F4 (with --case)")
     p.add_argument("--uncertainty", type=Path, default=None, metavar="U.toml", help="uncertainty file")
-    p.add_argument("--samples", type=int, default=None, help="Monte Carlo runs (default: the file's, or 64; 0: none)")
+    p.add_argument("--samples", type=int, default=None, help="Monte Carlo runs (default: the file's, or 80; 0: none)")
+    p.add_argument(
+        "--threshold",
+        type=float,
+        default=None,
+        metavar="PERCENT",
+        help="largest 95 %% upper bound of the runaway probability that is safe for this rig (default: 5)",
+    )
     p.add_argument("--jobs", type=int, default=None, help="local processes for the Monte Carlo (default: all cores)")
     p.add_argument("--json", action="store_true", help="print everything as one JSON object (SI units)")
     g = p.add_argument_group("the envelope's proof at scale (docs/constraint.md section 11.6)")
@@ -104,17 +128,31 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"--jobs: {args.jobs} must be at least 1")
     if args.proof is not None:
         return _proof(args)
+    threshold = _threshold(args)
     raw, name, loaded = _rig(args)
     table = read_uncertainty(args.uncertainty, loaded, args.samples, system=raw)  # checked before any run
     s = loaded.settings
     res = simulate(loaded.system, rtol=s.rtol, dt_out=s.dt_out, t_end=s.t_end)
     mc = monte_carlo(raw, table, jobs=args.jobs) if table["samples"] > 0 else None
-    a = assess(loaded.system, res.summary, mc)
+    a = assess(loaded.system, res.summary, mc, threshold=threshold)
     if args.json:
         print(json.dumps({"system": name, **to_dict(a)}, indent=2, default=_jsonable))
     else:
         print(_text(name, a))
-    return 0 if a.safe else 1
+    return exitcodes.OK if a.safe else exitcodes.FINDING
+
+
+def _threshold(args: argparse.Namespace) -> float:
+    """--threshold as a probability [-] (the option is in per cent)."""
+    import math
+
+    from dathc.assess.verdict import DEFAULT_THRESHOLD
+
+    if args.threshold is None:
+        return DEFAULT_THRESHOLD
+    if not (math.isfinite(args.threshold) and 0.0 < args.threshold < 100.0):
+        raise ValueError(f"--threshold: {args.threshold:g} % must lie strictly between 0 and 100")
+    return args.threshold / 100.0
 
 
 def _rig(args: argparse.Namespace) -> tuple[dict[str, Any], str, Any]:

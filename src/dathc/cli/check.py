@@ -9,6 +9,8 @@ import argparse
 import json
 from typing import TYPE_CHECKING, Any
 
+from dathc.cli import exitcodes
+
 if TYPE_CHECKING:  # the model (numpy) loads when a check runs, not for `dathc --help`
     from dathc.model.constraint import CheckResult
     from dathc.model.nstage import NStageResult
@@ -21,8 +23,8 @@ EXAMPLE = """examples:
   dathc check --paper                  the twelve designs of the paper's Table 3
   dathc check --rig rig.toml           the rig's diameters, and the envelope criterion on that rig
   dathc check 200 180 125 90 --rig rig.toml   these diameters in that rig
-Exit status: 0 the constraint holds, 1 it fails (also with --rig: the envelope is evidence,
-`dathc assess` gives the verdict for a rig), 2 bad input; --paper always 0."""
+--rig adds the envelope as evidence; `dathc assess` gives the verdict for a rig; --paper always answers 0.
+""" + exitcodes.for_command("the constraint holds", "it fails")
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]

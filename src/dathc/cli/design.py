@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from dathc.cli import exitcodes
 from dathc.units import parse_length
 
 
@@ -48,7 +49,9 @@ examples:
   dathc design req3.toml --why 250 220 200 160 140 63   a 3-stage design (stages = 3)
   (write req.toml with: dathc init --design req.toml)
 
-exit status: 0 feasible designs found, 1 no feasible design (with --why: the design fails a check), 2 bad input."""
+""" + exitcodes.for_command(
+    "feasible designs found", "no feasible design (with --why: the design fails a check)"
+)
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]

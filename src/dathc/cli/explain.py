@@ -5,9 +5,12 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from dathc.cli import exitcodes
+
 EXAMPLE = """examples:
   dathc explain run               a run directory of `dathc simulate --out run`
-  dathc explain study/3-F1        one run of a study directory of `dathc reproduce`"""
+  dathc explain study/3-F1        one run of a study directory of `dathc reproduce`
+""" + exitcodes.for_command("done (the run's verdict is in the words)")
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]

@@ -5,13 +5,16 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from dathc.cli import exitcodes
+
 EXAMPLE = """examples:
   dathc init rig.toml             then edit it and run `dathc simulate rig.toml --out run`
   dathc init --stages 3 r3.toml   the three-stage verification rig (a cylinder of 3 stages)
   dathc init --design req.toml    then `dathc design req.toml`
   dathc init --design req3.toml --stages 3   requirements for a three-stage cylinder
   dathc init --sweep sweep.toml   then `dathc sweep sweep.toml --out store`
-  dathc init --uncertainty u.toml --rig rig.toml   the default uncertainty of a rig for `dathc assess`"""
+  dathc init --uncertainty u.toml --rig rig.toml   the default uncertainty of a rig for `dathc assess`
+""" + exitcodes.for_command("file written")
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]

@@ -1,6 +1,7 @@
 """Design checks and simulation of hydraulic erecting systems with a double-acting telescopic cylinder.
 
-Every handled error prints one line ``dathc: error: ...`` on stderr and exits 2.
+Every handled error prints one line ``dathc: error: ...`` on stderr: exit 2 for bad input, 3 for a
+computation that failed (:mod:`dathc.cli.exitcodes`, the one convention of every command).
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ import sys
 from collections.abc import Sequence
 from typing import Any
 
+from dathc.cli import exitcodes
 from dathc.errors import ConfigError, DesignError, SimulationError
 
 DESCRIPTION = (
@@ -26,8 +28,9 @@ EPILOG = """start here:
   dathc reproduce --out study        the paper's 48 runs with a report
   dathc design req.toml              standard-diameter designs that meet requirements
   dathc serve                        the web checker: check and simulate in a browser (port 8000)
-Exit status: 0 done, 1 at risk (assess) or no feasible design (design), 2 bad input or a failed run,
-130 interrupted (Ctrl-C), 143 terminated (SIGTERM). `dathc COMMAND --help` shows each command."""
+`dathc COMMAND --help` shows each command and what it answers 0 and 1 for.
+
+""" + exitcodes.table()
 
 
 class UsageError(Exception):
@@ -68,7 +71,8 @@ def run() -> None:
 
 
 def main(argv: Sequence[str] | None = None, *, exiting: bool = False) -> int:
-    """Run the CLI; returns the exit status (0 done, 1 check failed, 2 bad input or failed run)."""
+    """Run the CLI; returns the exit status (:mod:`dathc.cli.exitcodes`: 0 done and safe, 1 a finding,
+    2 bad input, 3 the computation failed, 130/143 interrupted)."""
     from dathc.cli.progress import Terminated, install_signal_handlers, restore_signal_handlers
 
     args_list = list(sys.argv[1:] if argv is None else argv)
@@ -84,7 +88,7 @@ def main(argv: Sequence[str] | None = None, *, exiting: bool = False) -> int:
             return 0
         if args.command is None:
             parser.print_help()
-            return 2
+            return exitcodes.BAD_INPUT
         status = int(args.func(args) or 0)
         sys.stdout.flush()
         return status
@@ -92,19 +96,28 @@ def main(argv: Sequence[str] | None = None, *, exiting: bool = False) -> int:
         # the reader went away (`dathc ... | head`): end quietly, as a Unix tool does
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
-        return 0
-    except (UsageError, DesignError, ConfigError, SimulationError, ValueError, OSError) as exc:
+        return exitcodes.OK
+    except SimulationError as exc:  # before ValueError: the run failed, the input was fine
         print(f"dathc: error: {_one_line(exc)}", file=sys.stderr)
-        return 2
+        return exitcodes.FAILED
+    except (UsageError, DesignError, ConfigError, ValueError, OSError) as exc:
+        print(f"dathc: error: {_one_line(exc)}", file=sys.stderr)
+        return exitcodes.BAD_INPUT
     except RecursionError:
         print("dathc: error: the input is nested too deeply", file=sys.stderr)
-        return 2
+        return exitcodes.BAD_INPUT
     except Terminated:
         print("dathc: terminated", file=sys.stderr)
-        return 143
+        return exitcodes.TERMINATED
     except KeyboardInterrupt:
         print("dathc: interrupted", file=sys.stderr)
-        return 130
+        return exitcodes.INTERRUPTED
+    except Exception as exc:  # a fault of dathc itself: its traceback for the bug report, and status 3
+        import traceback
+
+        traceback.print_exc()
+        print(f"dathc: error: the computation failed: {type(exc).__name__}: {_one_line(exc)}", file=sys.stderr)
+        return exitcodes.FAILED
     finally:
         if exiting:
             import signal

@@ -5,10 +5,13 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from dathc.cli import exitcodes
+
 EXAMPLE = """examples:
   dathc plot run                  run/plot.png
   dathc plot run --out run.svg    SVG (or .pdf, .png) wherever you like
-  dathc plot study/3-F1           one run of a study directory: study/3-F1.png"""
+  dathc plot study/3-F1           one run of a study directory: study/3-F1.png
+""" + exitcodes.for_command("figure written")
 
 SUFFIXES = (".png", ".svg", ".pdf")
 

@@ -10,13 +10,15 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from dathc.cli import exitcodes
 from dathc.cli.progress import interrupted_status, make_progress
 
 EXAMPLE = """examples:
   dathc reproduce --out study                      all 48 runs, report in study/report.html
   dathc reproduce --out short --cases 3,8 --loads F1 --t-end 70
   dathc reproduce --out study                      again: resumes, runs only what is missing
-  dathc reproduce --out study --t-end 60 --force   replace the study by one with other settings"""
+  dathc reproduce --out study --t-end 60 --force   replace the study by one with other settings
+""" + exitcodes.for_command("done (the runs' verdicts are in the table and the report)") + "; 3: runs failed"
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -240,7 +242,7 @@ def _tell(
             f"dathc: interrupted: {what} {len(study.runs)} finished runs in {args.out}; run again to resume",
             file=sys.stderr,
         )
-        return 130 if interrupted_status() == signal.SIGINT else 143
+        return exitcodes.INTERRUPTED if interrupted_status() == signal.SIGINT else exitcodes.TERMINATED
     if idle and not args.quiet:
         print(f"nothing to run: all {len(study.wanted)} runs had finished in {args.out}")
     print(f"{len(study.runs)} runs in {args.out}")
@@ -254,8 +256,8 @@ def _tell(
             f"see {Path(args.out) / 'failures.txt'}{kept_note}",
             file=sys.stderr,
         )
-        return 2
-    return 0
+        return exitcodes.FAILED
+    return exitcodes.OK
 
 
 def _report(

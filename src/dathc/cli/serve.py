@@ -7,12 +7,15 @@ import ipaddress
 import socket
 import sys
 
+from dathc.cli import exitcodes
+
 EXAMPLE = """examples:
   dathc serve                        http://127.0.0.1:8000/ on this machine only
   dathc serve --port 8080 --workers 4
   dathc serve --host 0.0.0.0 --allow-remote --allow-host rig-pc.example.org
                                      every address of this machine: the office network can reach it
-  dathc serve --port 0               a free port, printed"""
+  dathc serve --port 0               a free port, printed
+""" + exitcodes.for_command("the server stopped cleanly")
 
 FD_RESERVE = 128
 """File descriptors kept for the server itself beyond its connections (workers, pipes, files)."""

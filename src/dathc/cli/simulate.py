@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from collections.abc import Mapping
 from pathlib import Path
+
+from dathc.cli import exitcodes
 from typing import Any
 
 EXAMPLE = """examples:
@@ -12,7 +14,10 @@ EXAMPLE = """examples:
   dathc simulate --case 3 --load F1 --out run3 --format parquet
   dathc simulate run/system.toml --out run2     the resolved file re-runs the same simulation
   dathc simulate rig.toml --out run --force     replace the earlier run in run/
-  dathc simulate rig.toml --json                the machine summary (SI) on stdout, no files"""
+  dathc simulate rig.toml --json                the machine summary (SI) on stdout, no files
+""" + exitcodes.for_command(
+    "no overspeed descent", "OVERSPEED DESCENT, not erected, or a run outside its validity (its warnings)"
+)
 
 
 DEFAULT_MAX_TIME = 600.0
@@ -119,14 +124,21 @@ def run(args: argparse.Namespace) -> int:
     s = res.summary
     if args.json:
         print(to_json({k: v for k, v in s.items() if k != "intervals"}))
-        return 0
+        return status(s)
     print(_words(s))
     if args.out is not None:
         print(
             f"wrote {args.out}/: timeseries.{args.format}, summary.json, system.toml; "
             f"`dathc explain {args.out}` tells the sequence of events"
         )
-    return 0
+    return status(s)
+
+
+def status(summary: Mapping[str, Any]) -> int:
+    """The exit status of a finished run (:mod:`dathc.cli.exitcodes`): 1 for an overspeed descent, a beam
+    that never erected, or a run that failed its own plausibility checks (its warnings); else 0."""
+    finding = summary.get("overspeed_descent") or not summary.get("erected") or summary.get("plausible") is False
+    return exitcodes.FINDING if finding else exitcodes.OK
 
 
 class _RunProgress:

@@ -10,6 +10,7 @@ import time
 from collections.abc import Iterator
 from typing import Any
 
+from dathc.cli import exitcodes
 from dathc.cli.progress import interrupted_status, make_progress
 
 EXAMPLE = """examples:
@@ -19,7 +20,8 @@ EXAMPLE = """examples:
   dathc sweep sweep.toml --out store --scheduler tcp://head:8786   a running Dask cluster
   dathc sweep summarize store                          fault probability, what matters most
   dathc sweep summarize store --by beam.G --bins 5 --report summary   by factor, and summary/report.html
-then: python -c "import pandas; print(pandas.read_parquet('store/results'))\""""
+then: python -c "import pandas; print(pandas.read_parquet('store/results'))\"
+""" + exitcodes.for_command("done (faults are counted, not a finding)") + "; 3: batches given up"
 USAGE = """dathc sweep SWEEP.toml --out STORE [--scheduler WHERE] [--jobs N] [--batch N] [--quiet] [--allow-large]
        dathc sweep summarize STORE [--by KEY] [--bins N] [--report DIR [--force]]"""
 SUMMARIZE = "summarize"
@@ -169,7 +171,7 @@ def run(args: argparse.Namespace) -> int:
             "run the same command again to finish the sweep",
             file=sys.stderr,
         )
-        return 130 if interrupted_status() == signal.SIGINT else 143
+        return exitcodes.INTERRUPTED if interrupted_status() == signal.SIGINT else exitcodes.TERMINATED
     finally:
         bar.stop()
     return _tell(args.out, state, time.monotonic() - bar.start)
@@ -199,7 +201,7 @@ def _dask_logs_quiet(on: bool) -> Iterator[None]:
 
 
 def _tell(out: str, state: Any, elapsed: float) -> int:
-    """Print what the store holds; the exit status (2 when batches were given up)."""
+    """Print what the store holds; the exit status (3 when batches were given up)."""
     from dathc.sweep.store import read_results
 
     frame = read_results(out)  # each run once; a repeating part was said when the sweep began
@@ -221,8 +223,8 @@ def _tell(out: str, state: Any, elapsed: float) -> int:
             "run the same command again to finish them",
             file=sys.stderr,
         )
-        return 2
-    return 0
+        return exitcodes.FAILED
+    return exitcodes.OK
 
 
 def _factor_key(key: str, keys: list[str]) -> str:

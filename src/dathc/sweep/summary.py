@@ -45,7 +45,8 @@ class Estimate:
 
 
 def wilson(k: int, n: int, z: float = Z95) -> tuple[float, float]:
-    """Wilson's score interval for a binomial proportion ``k / n``.
+    """Wilson's score interval for a binomial proportion ``k / n`` (SciPy's
+    ``binomtest(k, n).proportion_ci(method="wilson")``).
 
     Parameters
     ----------
@@ -59,15 +60,15 @@ def wilson(k: int, n: int, z: float = Z95) -> tuple[float, float]:
     (float, float)
         The lower and upper bound; ``(nan, nan)`` for ``n == 0``.
     """
+    from scipy.stats import binomtest, norm
+
     if not 0 <= k <= n:
         raise ValueError(f"wilson: need 0 <= k <= n, got k={k}, n={n}")
     if n == 0:
         return math.nan, math.nan
-    p = k / n
-    z2 = z * z
-    centre = (p + z2 / (2 * n)) / (1 + z2 / n)
-    half = z / (1 + z2 / n) * math.sqrt(p * (1 - p) / n + z2 / (4 * n * n))
-    return max(0.0, centre - half), min(1.0, centre + half)
+    level = float(2.0 * norm.cdf(z) - 1.0)
+    ci = binomtest(k, n).proportion_ci(confidence_level=level, method="wilson")
+    return max(0.0, float(ci.low)), min(1.0, float(ci.high))
 
 
 def at_risk(frame: Any) -> Any:
