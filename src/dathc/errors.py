@@ -17,8 +17,16 @@ class ConfigError(ValueError):
     """A malformed or invalid input file (system or requirements file)."""
 
 
-class SimulationError(RuntimeError):
+class ComputationError(RuntimeError):
+    """A computation that failed after its input was accepted (the CLI's exit status 3)."""
+
+
+class SimulationError(ComputationError):
     """The integrator failed; the message names the time and the state."""
+
+
+class LostWorkers(ComputationError, OSError):
+    """The machines of a computation went away mid-way (a Dask scheduler killed, its network gone)."""
 
 
 class OutputError(ValueError):

@@ -48,7 +48,7 @@ def test_round_trip(tmp_path: Path) -> None:
 
 def test_parquet_and_explain_of_a_failing_case(tmp_path: Path) -> None:
     r = _run("simulate", "--case", "3", "--load", "F1", "--out", tmp_path / "r", "--format", "parquet")
-    assert r.returncode == 0, r.stderr
+    assert r.returncode == 1, r.stderr  # OVERSPEED DESCENT: a finding
     assert (tmp_path / "r" / "timeseries.parquet").stat().st_size > 0
     assert not (tmp_path / "r" / "timeseries.csv").exists()
     r = _run("explain", tmp_path / "r")

@@ -24,7 +24,7 @@ _run = run_cli  # the one CLI runner (tests/clitools.py)
 
 def test_simulate_prints_the_verdict_in_words_and_json_on_request(tmp_path: Path) -> None:
     r = _run("simulate", "--case", "3", "--load", "f1")
-    assert r.returncode == 0, r.stderr
+    assert r.returncode == 1, r.stderr  # an overspeed descent is a finding (dathc.cli.exitcodes)
     first = r.stdout.splitlines()[0]
     assert first.startswith("Case 3 under load F1: OVERSPEED DESCENT at 6") and "{" not in r.stdout
     assert "violates the constraint" in r.stdout and "warning: p1 peaked" in r.stdout
@@ -36,9 +36,10 @@ def test_simulate_prints_the_verdict_in_words_and_json_on_request(tmp_path: Path
 
 
 def test_a_case_run_resimulated_from_its_system_file_keeps_case_and_load(tmp_path: Path) -> None:
-    assert _run("simulate", "--case", "8", "--load", "F3", "--t-end", "5", "--out", tmp_path / "a").returncode == 0
+    # stopped at 5 s the beam is not up: a run that does not erect answers 1
+    assert _run("simulate", "--case", "8", "--load", "F3", "--t-end", "5", "--out", tmp_path / "a").returncode == 1
     r = _run("simulate", tmp_path / "a" / "system.toml", "--out", tmp_path / "b")
-    assert r.returncode == 0, r.stderr
+    assert r.returncode == 1, r.stderr
     s = json.loads((tmp_path / "b" / "summary.json").read_text())
     assert (s["case"], s["load"]) == (8, "F3")
     assert (tmp_path / "a" / "timeseries.csv").read_bytes() == (tmp_path / "b" / "timeseries.csv").read_bytes()
@@ -47,7 +48,7 @@ def test_a_case_run_resimulated_from_its_system_file_keeps_case_and_load(tmp_pat
 def test_csv_reads_with_pandas_without_options(tmp_path: Path) -> None:
     import pandas as pd
 
-    assert _run("simulate", "--case", "8", "--load", "F1", "--t-end", "2", "--out", tmp_path / "r").returncode == 0
+    assert _run("simulate", "--case", "8", "--load", "F1", "--t-end", "2", "--out", tmp_path / "r").returncode == 1
     df = pd.read_csv(tmp_path / "r" / "timeseries.csv")
     assert list(df.columns[:3]) == ["t", "x1", "x2"] and len(df) == 201
     units = json.loads((tmp_path / "r" / "summary.json").read_text())["units"]
@@ -80,7 +81,7 @@ def _stiff(tmp_path: Path) -> Path:
 
 def test_a_long_run_shows_progress_and_stops_at_its_budget(tmp_path: Path) -> None:
     r = _run("simulate", _stiff(tmp_path), "--max-time", "3", "--out", tmp_path / "run")
-    assert r.returncode == 2
+    assert r.returncode == 3  # the computation failed (dathc.cli.exitcodes)
     last = r.stderr.strip().splitlines()[-1]
     assert last.startswith("dathc: error: run stopped after 3") and "pdcv.p_tr" in last
     assert "simulating" in r.stderr  # the progress bar

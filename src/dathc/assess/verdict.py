@@ -159,7 +159,8 @@ def _confirmed(mc: MonteCarlo | None, threshold: float) -> tuple[bool, str]:
     left = mc.erected - mc.plausible
     outside = f" ({left} erected runs left the simulation's validity and do not count)" if left else ""
     bound = f"a 95 % upper bound of {100 * high:.1f} %" if runs else "no bound"
-    return False, f"none of {runs} counted Monte Carlo runs ran away{outside}, but that gives {bound}: {more}"
+    counted = f"{runs} Monte Carlo runs" if runs == mc.samples else f"{runs} counted Monte Carlo runs of {mc.samples}"
+    return False, f"none of {counted} ran away{outside}, but that gives {bound}: {more}"
 
 
 def level_of(
@@ -186,12 +187,15 @@ def level_of(
     if not nominal.get("erected"):
         reason = nominal.get("not_erected_reason")
         return "does not erect", (
-            "the rig does not do its job: the nominal run never erected the beam"
-            + (f": {reason}" if reason else "")
-            + "; its descent from the top was not tested"
+            "the rig does not do its job: in the nominal run the beam never reached the upright stop"
+            + (f" ({reason})" if reason else "")
+            + ", so its descent from the top was not tested"
         )
     if meets:
-        return "safe by design", "the constraint holds: no floating state can carry the load, and the nominal run agrees"
+        return "safe by design", (
+            "the constraint holds: rod-side pressure cannot move an outer stage against the retract command "
+            "under any load, and the nominal run agrees"
+        )
     if not envelope.cannot_float:
         return "at risk", (
             "the constraint fails and the envelope finds a seat that can open during the retraction "

@@ -170,6 +170,33 @@ def evidence(a: Assessment) -> list[tuple[str, str]]:
     return out
 
 
+def level_words(a: Assessment) -> dict[str, object]:
+    """The level and its words, the one source of the CLI's text and the web page's level (JSON-ready):
+    ``level``, ``safe``, ``headline`` (``LEVEL: why``), ``why``, ``meaning`` (the level's rule),
+    ``rests_on`` and ``evidence`` (``{"label", "line"}`` in the CLI's order; a continued block has an
+    empty label)."""
+    from dathc.assess.levels import MEANING
+
+    return {
+        "level": a.level,
+        "safe": a.safe,
+        "headline": f"{a.level.upper()}: {a.why}",
+        "why": a.why,
+        "meaning": MEANING[a.level],
+        "rests_on": "; ".join(a.rests_on),
+        "evidence": [{"label": label, "line": line} for label, line in evidence(a)],
+    }
+
+
+def text(name: str, a: Assessment) -> str:
+    """The assessment as ``dathc assess`` prints it: ``NAME: LEVEL``, the reason, then the evidence."""
+    lines = [f"{name}: {a.level.upper()}", f"  {a.why}"]
+    pairs = evidence(a)
+    width = max(len(label) for label, _ in pairs)
+    lines += [f"  {label:<{width}}  {line}" for label, line in pairs]
+    return "\n".join(lines)
+
+
 def disagreement(a: Assessment) -> str | None:
     """Why the constraint and the simulation disagree on a run, in one sentence; None when they agree
     (or the run never erected, so it has no descent to judge)."""

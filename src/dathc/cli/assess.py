@@ -36,7 +36,7 @@ def _epilog() -> str:
         + "\nlevels (the first that applies, in this order):\n"
         + "\n".join(rows)
         + "\n"
-        + exitcodes.for_command(f"{' or '.join(SAFE_LEVELS)}", findings)
+        + exitcodes.for_command(f"{' or '.join(SAFE_LEVELS)}", f"any other level ({findings})")
     )
 
 
@@ -183,10 +183,6 @@ def _jsonable(x: Any) -> Any:
 
 
 def _text(path: str, a: Any) -> str:
-    from dathc.assess.words import evidence
+    from dathc.assess.words import text
 
-    lines = [f"{path}: {a.level.upper()}", f"  {a.why}"]
-    width = max(len(label) for label, _ in evidence(a))
-    for label, line in evidence(a):
-        lines.append(f"  {label:<{width}}  {line}")
-    return "\n".join(lines)
+    return text(path, a)

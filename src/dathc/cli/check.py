@@ -169,11 +169,12 @@ def _format_stages(r: NStageResult) -> str:
         )
     for t in r.terms:
         k, j = t.outer, t.inner
+        seat = f"rod-side pressure can move stage {k} outward against the retract command"
         state = {
             None: "meets",
-            "compression": "FAILS under compression: a floating state carries F > 0",
-            "tension": "FAILS under tension: a floating state carries F < 0",
-        }.get(t.fails_under, "FAILS: a neutral floating state (F = 0)")
+            "compression": f"FAILS under compression (a load pushing the cylinder in): {seat}",
+            "tension": f"FAILS under tension (a load pulling the cylinder out): {seat}",
+        }.get(t.fails_under, f"FAILS at zero load: {seat}")
         lines.append(
             f"term {t.label}: C{j} - C{k} = {t.margin * 1e4:+8.2f} cm^2, lambda_{k}{j} = {t.lam:5.2f} "
             f"(Eq. 9 on d{2 * k - 1}-d{2 * k + 2})  {state}"

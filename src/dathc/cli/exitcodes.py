@@ -48,7 +48,7 @@ def for_command(ok: str = "done", finding: str | None = None) -> str:
     (None: the command has no verdict, so it never answers 1)."""
     import textwrap
 
-    one = f"; 1 {finding}" if finding else ""
+    one = f", 1 {finding}" if finding else ""
     return textwrap.fill(
         f"exit status: 0 {ok}{one}; 2 bad input; 3 the computation failed; 130 interrupted; 143 terminated "
         "(one convention for every command: `dathc --help`)",

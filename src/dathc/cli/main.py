@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from dathc.cli import exitcodes
-from dathc.errors import ConfigError, DesignError, SimulationError
+from dathc.errors import ComputationError, ConfigError, DesignError
 
 DESCRIPTION = (
     "Check a telescopic cylinder's diameters against the overspeed-descent constraint lambda < -1, "
@@ -97,7 +97,7 @@ def main(argv: Sequence[str] | None = None, *, exiting: bool = False) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return exitcodes.OK
-    except SimulationError as exc:  # before ValueError: the run failed, the input was fine
+    except ComputationError as exc:  # before OSError: the input was fine, the computation failed
         print(f"dathc: error: {_one_line(exc)}", file=sys.stderr)
         return exitcodes.FAILED
     except (UsageError, DesignError, ConfigError, ValueError, OSError) as exc:

@@ -105,7 +105,8 @@ def series_warnings(diameters: Sequence[float]) -> list[str]:
 
 def _stages(first: int, last: int, verb: str) -> str:
     """``"stage 3 carries"`` or ``"stages 2-3 carry"``."""
-    return f"stage {first} {verb}s" if first == last else f"stages {first}-{last} {verb}"
+    one = verb[:-1] + "ies" if verb.endswith("y") else verb + "s"
+    return f"stage {first} {one}" if first == last else f"stages {first}-{last} {verb}"
 
 
 @dataclass(frozen=True)

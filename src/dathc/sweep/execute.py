@@ -263,8 +263,11 @@ def _line(exc: BaseException) -> str:
 
 
 def lost_scheduler(scheduler: str, exc: BaseException) -> OSError:
-    """The one line for a scheduler lost mid-sweep (killed, or its network gone)."""
-    return OSError(
+    """The one line for a scheduler lost mid-sweep (killed, or its network gone): an OSError that is a
+    failed computation (:class:`dathc.errors.LostWorkers`), not bad input."""
+    from dathc.errors import LostWorkers
+
+    return LostWorkers(
         f"--scheduler {scheduler}: lost the Dask scheduler mid-sweep ({type(exc).__name__}); the batches that "
         "finished are in the store: start the scheduler and its workers again and run the same command to finish"
     )

@@ -159,7 +159,7 @@ def run_simulation(
 def _answer(res: Any, system: SystemParameters, points: int) -> dict[str, Any]:
     """The page's answer for a run: verdict, events, the series decimated to about ``points`` samples."""
     from dathc.assess.verdict import assess
-    from dathc.assess.words import evidence
+    from dathc.assess.words import level_words
     from dathc.io.rundir import run_summary, to_json
     from dathc.report.explain import explain_result
     from dathc.simulation.result import columns
@@ -173,7 +173,7 @@ def _answer(res: Any, system: SystemParameters, points: int) -> dict[str, Any]:
     a = assess(system, res.summary)
     return {
         "headline": headline(res.summary),
-        "level": {"level": a.level, "safe": a.safe, "why": a.why, "evidence": [line for _, line in evidence(a)]},
+        "level": level_words(a),  # the CLI's words for the level (dathc.assess.words, the one source)
         "explain": explain_result(res),
         "summary": summary,
         "events": summary.pop("events"),

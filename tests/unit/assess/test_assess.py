@@ -26,20 +26,25 @@ def study() -> list:  # type: ignore[type-arg]
 
 
 def test_levels_agree_with_the_simulation_in_every_erected_paper_run(study) -> None:  # type: ignore[no-untyped-def]
-    """Done-when of issue 12: cases 1-12 x F1-F4, no Monte Carlo; every erected run's level is safe exactly
-    when the simulation finds no overspeed descent, and case 6 is the one "safe for this rig"."""
+    """Done-when of issues 12 and 21: cases 1-12 x F1-F4, no Monte Carlo; every erected run runs away exactly
+    when the simulation finds an overspeed descent, the rest are safe by design except case 6, which the
+    envelope and the nominal run find safe but no Monte Carlo confirmed ("not confirmed", nominal only);
+    a run that never erected "does not erect"."""
     seen: dict[str, int] = dict.fromkeys(LEVELS, 0)
     for res in study:
         s = res.summary
         a = assess(paper.system(s["case"], s["load"]), s)
         seen[a.level] += 1
         if s["erected"]:
-            assert a.safe == (not s["overspeed_descent"]), (s["case"], s["load"], a.level)
+            assert (a.level == "runs away") == bool(s["overspeed_descent"]), (s["case"], s["load"], a.level)
             if s["case"] == 6:
-                assert a.level == "safe for this rig"
+                assert a.level == "not confirmed" and "nominal only" in a.why
+            elif not s["overspeed_descent"]:
+                assert a.level == "safe by design", (s["case"], s["load"], a.level)
         else:
-            assert a.level == "at risk" and "never erected" in a.why
-    assert seen["runs away"] == 19 and seen["safe by design"] == 23 and seen["safe for this rig"] == 3
+            assert a.level == "does not erect" and "never reached the upright stop" in a.why
+    assert seen["runs away"] == 19 and seen["safe by design"] == 23 and seen["not confirmed"] == 3
+    assert seen["does not erect"] == 3 and seen["safe for this rig"] == 0
 
 
 def test_level_rules_in_order() -> None:
@@ -48,9 +53,9 @@ def test_level_rules_in_order() -> None:
     fault = {"erected": True, "overspeed_descent": True, "onset_time": 61.0}
     assert level_of(True, env_safe, fault, None)[0] == "runs away"  # the simulation overrides the constraint
     assert level_of(True, env_safe, ok, None)[0] == "safe by design"
-    assert level_of(False, env_safe, ok, None)[0] == "safe for this rig"
+    assert level_of(False, env_safe, ok, None)[0] == "not confirmed"  # nominal only: no Monte Carlo
     assert level_of(False, env_unsafe, ok, None)[0] == "at risk"
-    assert level_of(True, env_safe, {"erected": False}, None)[0] == "at risk"
+    assert level_of(True, env_safe, {"erected": False}, None)[0] == "does not erect"
 
 
 def test_case_system_is_the_papers_rig() -> None:
@@ -96,16 +101,19 @@ def test_the_issue_rig(tmp_path: Path) -> None:
     rig.write_text(text)
     r = _run("check", "--rig", "rig.toml", cwd=tmp_path)
     assert r.returncode == 1 and "VIOLATES" in r.stdout and "envelope on rig.toml: cannot float" in r.stdout
-    r = _run("assess", "rig.toml", "--samples", "12", "--json", cwd=tmp_path)
+    # 0 of 12 bounds the runaway probability below 24.3 % (95 %): safe for this rig at a 30 % threshold
+    r = _run("assess", "rig.toml", "--samples", "12", "--threshold", "30", "--json", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
     assert out["level"] == "safe for this rig" and out["constraint"]["lambda"] == pytest.approx(-0.9936, abs=1e-4)
     assert out["envelope"]["margin"] > 20e3 and out["envelope"]["retract"]["seat"] == "retracted"
     assert out["nominal"]["overspeed_descent"] is False and out["monte_carlo"]["samples"] == 12
     assert out["monte_carlo"]["faults"] == 0 and out["monte_carlo"]["high"] < 0.3
-    text_out = _run("assess", "rig.toml", "--samples", "0", cwd=tmp_path).stdout
-    assert text_out.startswith("rig.toml: SAFE FOR THIS RIG") and re.search(r"envelope +cannot float: .* kN", text_out)
-    assert "monte carlo" not in text_out
+    assert out["threshold"] == pytest.approx(0.30) and "the Monte Carlo (0 of 12" in " ".join(out["rests_on"])
+    nominal = _run("assess", "rig.toml", "--samples", "0", cwd=tmp_path)
+    text_out = nominal.stdout
+    assert nominal.returncode == 1 and text_out.startswith("rig.toml: NOT CONFIRMED") and "nominal only" in text_out
+    assert re.search(r"envelope +cannot float: .* kN", text_out) and "monte carlo " not in text_out
 
 
 def test_runs_away_exits_1() -> None:

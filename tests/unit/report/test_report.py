@@ -69,7 +69,7 @@ def test_not_erected_runs_are_headlined_and_have_no_peak_speed(report: dict) -> 
     html_row = next(r for r in page.split("<tr>") if r.startswith("<td>3</td><td>F2</td>"))
     tds = re.findall(r"<td[^>]*>(.*?)</td>", html_row)
     assert tds[8].startswith("not erected: stage 2 stalled") and tds[12] == ""
-    assert row["level"] == "at risk"  # never erected: its descent was not tested
+    assert row["level"] == "does not erect"  # never erected: its descent was not tested
     assert '<td class="fail">not erected: ' in html_row
 
 
@@ -83,7 +83,8 @@ def test_levels_and_the_disagreements_are_named(tmp_path: Path) -> None:
     lines = [line for line in table.splitlines() if line.startswith("| ") and not line.startswith("| case |")]
     rows = [dict(zip(head, _cells(line), strict=True)) for line in lines]
     levels = {(r["case"], r["load"]): r["level"] for r in rows}
-    assert levels[("6", "F1")] == "safe for this rig" and levels[("8", "F1")] == "safe by design"
+    # the report has no Monte Carlo: case 6 is safe on the nominal run only (issue 21)
+    assert levels[("6", "F1")] == "not confirmed" and levels[("8", "F1")] == "safe by design"
     assert levels[("3", "F1")] == "runs away"
     section = md.split("## Where the constraint and the simulation disagree", 1)[1].split("\n## ", 1)[0]
     named = re.findall(r"- case (\d+), load (F\d)", section)

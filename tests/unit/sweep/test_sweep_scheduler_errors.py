@@ -297,7 +297,7 @@ def test_a_scheduler_killed_mid_sweep_is_one_line_and_the_store_resumes(
     procs[0].wait(timeout=10)
     out, err = sweep.communicate(timeout=120)
     lines = err.decode().strip().splitlines()
-    assert sweep.returncode == 2, err.decode()
+    assert sweep.returncode == 3, err.decode()  # the computation failed (dathc.cli.exitcodes)
     assert len(lines) == 1 and lines[0].startswith(f"dathc: error: --scheduler {address}: lost the Dask scheduler")
     assert "run the same command" in lines[0]
     kept = len(pd.read_parquet(store / "results"))

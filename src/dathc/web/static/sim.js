@@ -155,8 +155,19 @@
     headline.textContent = r.headline;
     const level = $("level");
     level.className = `level ${r.level.safe ? "good" : "bad"}`;
-    level.textContent = `${r.level.level.toUpperCase()}: ${r.level.why}`;
-    level.title = r.level.evidence.join("\n");
+    level.textContent = r.level.headline; // the words of `dathc assess` (dathc.assess.words)
+    level.title = r.level.meaning;
+    $("level-evidence").replaceChildren(
+      ...r.level.evidence.map((e) => {
+        const row = document.createElement("tr");
+        const label = document.createElement("th");
+        label.textContent = e.label;
+        const line = document.createElement("td");
+        line.textContent = e.line;
+        row.append(label, line);
+        return row;
+      }),
+    );
     $("events").replaceChildren(
       ...r.events.map((e) => {
         const li = document.createElement("li");
