@@ -148,6 +148,17 @@ def test_a_simulation_is_the_clis_run_with_its_files(client: TestClient) -> None
     text = client.get(files["system.toml"]).text
     loaded = system_file_from_dict(tomllib.loads(text))
     assert loaded.system.cylinder.diameters == (0.22, 0.18, 0.14, 0.125) and loaded.origin == {"case": 1, "load": "F1"}
+    # the page's level is the CLI's, word for word (issue 21: dathc.assess.words, the one source)
+    from clitools import run_cli
+    from dathc.assess.verdict import assess
+    from dathc.assess.words import level_words
+
+    assert res["level"] == level_words(assess(loaded.system, expected.summary))
+    cli = run_cli("assess", "--case", "1", "--load", "F1", "--samples", "0").stdout.splitlines()
+    assert cli[0].endswith(": " + res["level"]["level"].upper()) and cli[1] == "  " + res["level"]["why"]
+    lines = res["level"]["evidence"]
+    assert len(lines) == len(cli) - 2
+    assert all(c.endswith(e["line"]) and c.strip().startswith(e["label"]) for c, e in zip(cli[2:], lines, strict=True))
     rows = list(csv.reader(io.StringIO(client.get(files["timeseries.csv"]).text)))
     assert rows[0][:3] == ["t", "x1", "x2"] and len(rows) == res["samples"] + 1
     png = client.get(files["figure.png"])

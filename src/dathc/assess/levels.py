@@ -22,8 +22,7 @@ MEANING: dict[str, str] = {
     "cannot judge": "the nominal simulation failed its own plausibility checks: it is outside its validity",
     "does not erect": "the nominal run never reached the upright stop (stalled, relief-limited or too slow): "
     "the rig does not do its job and its descent was not tested",
-    "safe by design": "the constraint holds (lambda < -1; C1 < ... < CN for N stages) and the nominal run "
-    "confirms it",
+    "safe by design": "the constraint holds (lambda < -1; C1 < ... < CN for N stages) and the nominal run confirms it",
     "safe for this rig": "the constraint fails, the envelope's margin is positive over the whole retraction, "
     "the nominal run confirms it and the Monte Carlo's 95 % upper bound is below the threshold",
     "not confirmed": "as safe for this rig, but with no Monte Carlo (nominal only) or one too small to bring "

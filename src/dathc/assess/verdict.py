@@ -30,11 +30,10 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from dathc.assess.levels import DEFAULT_THRESHOLD, LEVELS, MEANING, SAFE_LEVELS
 from dathc.assess.uncertainty import MAX_SAMPLES, MonteCarlo
 from dathc.model.envelope import Envelope, start_thresholds
 from dathc.model.system import SystemParameters
-
-from dathc.assess.levels import DEFAULT_THRESHOLD, LEVELS, MEANING, SAFE_LEVELS
 
 __all__ = ["DEFAULT_THRESHOLD", "LEVELS", "MEANING", "SAFE_LEVELS", "Assessment", "assess", "level_of", "to_dict"]
 

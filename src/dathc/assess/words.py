@@ -93,8 +93,13 @@ def start_sequence(thresholds: tuple[float, ...]) -> str:
     first = order[0] + 1
     if thresholds[first - 1] < -STANDARD_ATMOSPHERE:
         return "retraction: no stage can start while the others are held (each would need a cap pressure below vacuum)"
-    seq = "the innermost, as intended" if first == n else "an outer stage: the stages inside it ride out on their extended seats"
-    text = f"retraction starts with stage {first} ({seq}) once the cap pressure falls below {thresholds[first - 1] / 1e6:.2f} MPa"
+    seq = (
+        "the innermost, as intended"
+        if first == n
+        else "an outer stage: the stages inside it ride out on their extended seats"
+    )
+    below = thresholds[first - 1] / 1e6
+    text = f"retraction starts with stage {first} ({seq}) once the cap pressure falls below {below:.2f} MPa"
     for k in order[1:]:
         if thresholds[k] < -STANDARD_ATMOSPHERE:
             text += f"; stage {k + 1} never starts first (it would need a cap pressure below vacuum)"

@@ -49,9 +49,7 @@ examples:
   dathc design req3.toml --why 250 220 200 160 140 63   a 3-stage design (stages = 3)
   (write req.toml with: dathc init --design req.toml)
 
-""" + exitcodes.for_command(
-    "feasible designs found", "no feasible design (with --why: the design fails a check)"
-)
+""" + exitcodes.for_command("feasible designs found", "no feasible design (with --why: the design fails a check)")
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]

@@ -25,8 +25,11 @@ TERMINATED = 143
 
 STATUSES: tuple[tuple[int, str], ...] = (
     (OK, "done: safe, or nothing to find"),
-    (FINDING, "done, with a safety finding (runs away, at risk, does not erect, cannot judge, not confirmed, "
-     "constraint violated, no feasible design)"),  # fmt: skip
+    (
+        FINDING,
+        "done, with a safety finding (runs away, at risk, does not erect, cannot judge, not confirmed, "
+        "constraint violated, no feasible design)",
+    ),  # fmt: skip
     (BAD_INPUT, "bad input: one line naming the field and the rule"),
     (FAILED, "the computation failed (integrator, time budget, runs or batches given up)"),
     (INTERRUPTED, "interrupted (Ctrl-C)"),

@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 from dathc.cli import exitcodes
-from typing import Any
 
 EXAMPLE = """examples:
   dathc simulate rig.toml --out run             then `dathc explain run` and `dathc plot run`

@@ -56,7 +56,7 @@ def test_item2_a_run_outside_its_validity_is_never_safe(tmp_path: Path) -> None:
     summary = json.loads(sim.stdout)
     assert summary["plausible"] is False and summary["warnings"]
     assert sim.returncode == exitcodes.FINDING  # a run outside its validity is a finding
-    r = run_cli("assess", rig, "--samples", "0", cwd=tmp_path)
+    r = run_cli("assess", "rig.toml", "--samples", "0", cwd=tmp_path)
     assert r.returncode == exitcodes.FINDING, r.stderr
     assert r.stdout.startswith("rig.toml: CANNOT JUDGE")
     assert "cannot judge: the simulation is outside its validity: " + summary["warnings"][0] in r.stdout
