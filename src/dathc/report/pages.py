@@ -158,6 +158,10 @@ def markdown(page: Page) -> str:
         cells[8] = f"**{cells[8]}**" if cells[8].startswith(("OVERSPEED", "run failed", "not erected")) else cells[8]
         md.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
     md.append("")
+    legend = _levels(page.rows)
+    if legend:
+        md += ["Levels (`dathc assess` without its Monte Carlo; docs/assess.md):", ""]
+        md += [f"- **{name}**: {meaning}" for name, meaning in legend] + [""]
     if page.warned:
         md += ["## Warnings", "", "The simulation's plausibility checks flagged these runs:", ""]
         for r in page.warned:
@@ -225,7 +229,19 @@ def _html_verdicts(rows: list[dict[str, Any]]) -> list[str]:
             tds.append(f'<td class="{cls}">{h(c)}</td>' if cls else f"<td>{h(c)}</td>")
         body.append("<tr>" + "".join(tds) + "</tr>")
     body.append("</table>")
+    legend = _levels(rows)
+    if legend:
+        items = "".join(f"<li><b>{h(name)}</b>: {h(meaning)}</li>" for name, meaning in legend)
+        body.append(f"<p>Levels (<code>dathc assess</code> without its Monte Carlo):</p><ul>{items}</ul>")
     return body
+
+
+def _levels(rows: Any) -> list[tuple[str, str]]:
+    """The levels the table shows, each with its meaning (:data:`dathc.assess.levels.MEANING`)."""
+    from dathc.assess.levels import MEANING
+
+    shown = {a.level for r in rows if (a := r.get("assessment")) is not None}
+    return [(name, MEANING[name]) for name in MEANING if name in shown]
 
 
 def html(page: Page) -> str:
