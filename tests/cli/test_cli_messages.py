@@ -36,10 +36,9 @@ def test_simulate_prints_the_verdict_in_words_and_json_on_request(tmp_path: Path
 
 
 def test_a_case_run_resimulated_from_its_system_file_keeps_case_and_load(tmp_path: Path) -> None:
-    # stopped at 5 s the beam is not up: a run that does not erect answers 1
-    assert _run("simulate", "--case", "8", "--load", "F3", "--t-end", "5", "--out", tmp_path / "a").returncode == 1
+    assert _run("simulate", "--case", "8", "--load", "F3", "--t-end", "5", "--out", tmp_path / "a").returncode == 0
     r = _run("simulate", tmp_path / "a" / "system.toml", "--out", tmp_path / "b")
-    assert r.returncode == 1, r.stderr
+    assert r.returncode == 0, r.stderr
     s = json.loads((tmp_path / "b" / "summary.json").read_text())
     assert (s["case"], s["load"]) == (8, "F3")
     assert (tmp_path / "a" / "timeseries.csv").read_bytes() == (tmp_path / "b" / "timeseries.csv").read_bytes()
@@ -48,7 +47,7 @@ def test_a_case_run_resimulated_from_its_system_file_keeps_case_and_load(tmp_pat
 def test_csv_reads_with_pandas_without_options(tmp_path: Path) -> None:
     import pandas as pd
 
-    assert _run("simulate", "--case", "8", "--load", "F1", "--t-end", "2", "--out", tmp_path / "r").returncode == 1
+    assert _run("simulate", "--case", "8", "--load", "F1", "--t-end", "2", "--out", tmp_path / "r").returncode == 0
     df = pd.read_csv(tmp_path / "r" / "timeseries.csv")
     assert list(df.columns[:3]) == ["t", "x1", "x2"] and len(df) == 201
     units = json.loads((tmp_path / "r" / "summary.json").read_text())["units"]

@@ -27,7 +27,7 @@ def _init(tmp_path: Path) -> Path:
 
 def _simulate_run(tmp_path: Path) -> Path:
     r = run_cli("simulate", _init(tmp_path), "--out", tmp_path / "run", "--t-end", "20")
-    assert r.returncode == exitcodes.FINDING, r.stderr  # stopped at 20 s: the beam is not up yet
+    assert r.returncode == exitcodes.OK, r.stderr  # cut short before the retract command: no finding
     return tmp_path / "run"
 
 
@@ -40,6 +40,8 @@ CASES: dict[str, list[tuple[Callable[[Path], list[str]], int]]] = {
     ],
     "simulate": [
         (lambda p: ["--case", "3", "--load", "F1"], exitcodes.FINDING),  # OVERSPEED DESCENT (item 6)
+        (lambda p: ["--case", "3", "--load", "F2"], exitcodes.FINDING),  # stalled at the relief setting
+        (lambda p: ["--case", "8", "--load", "F1", "--t-end", "5"], exitcodes.OK),  # cut short: not up yet
         (lambda p: ["--case", "8", "--load", "F1", "--max-time", "0.001"], exitcodes.FAILED),
         (lambda p: ["--case", "8", "--load", "F9"], exitcodes.BAD_INPUT),
     ],

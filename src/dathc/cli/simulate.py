@@ -16,7 +16,8 @@ EXAMPLE = """examples:
   dathc simulate rig.toml --out run --force     replace the earlier run in run/
   dathc simulate rig.toml --json                the machine summary (SI) on stdout, no files
 """ + exitcodes.for_command(
-    "no overspeed descent", "OVERSPEED DESCENT, not erected, or a run outside its validity (its warnings)"
+    "no overspeed descent",
+    "OVERSPEED DESCENT, a run outside its validity (its warnings), or a beam not erected when the retract command came",
 )
 
 
@@ -135,9 +136,12 @@ def run(args: argparse.Namespace) -> int:
 
 
 def status(summary: Mapping[str, Any]) -> int:
-    """The exit status of a finished run (:mod:`dathc.cli.exitcodes`): 1 for an overspeed descent, a beam
-    that never erected, or a run that failed its own plausibility checks (its warnings); else 0."""
-    finding = summary.get("overspeed_descent") or not summary.get("erected") or summary.get("plausible") is False
+    """The exit status of a finished run (:mod:`dathc.cli.exitcodes`): 1 for an overspeed descent, a run
+    that failed its own plausibility checks (its warnings), or a beam that never erected although the
+    run reached the retract command (stalled, relief-limited or too slow); else 0. A run stopped before
+    the retract command (``--t-end``) that has not erected yet is no finding: it was cut short."""
+    stalled = not summary.get("erected") and summary.get("retract_start") is not None
+    finding = summary.get("overspeed_descent") or stalled or summary.get("plausible") is False
     return exitcodes.FINDING if finding else exitcodes.OK
 
 

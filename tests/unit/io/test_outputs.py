@@ -186,7 +186,7 @@ def test_missing_parents_are_created_and_removed_again_on_failure(
         raise SimulationError("integrator failed at t = 1 s")
 
     monkeypatch.setattr(dathc.simulation, "simulate", fail)
-    assert main(["simulate", *SHORT, "--out", str(tmp_path / "x" / "y" / "run")]) == 2
+    assert main(["simulate", *SHORT, "--out", str(tmp_path / "x" / "y" / "run")]) == 3  # the computation failed
     assert not (tmp_path / "x").exists()
 
 
@@ -206,7 +206,7 @@ def test_a_previous_run_is_replaced_only_with_force_and_only_by_a_complete_run(
     def interrupt(*a: object, **k: object) -> None:
         raise KeyboardInterrupt
 
-    for bad, status in ((fail, 2), (interrupt, 130)):
+    for bad, status in ((fail, 3), (interrupt, 130)):
         monkeypatch.setattr(dathc.simulation, "simulate", bad)
         assert main(["simulate", *SHORT, "--out", str(run), "--force"]) == status
         assert _tree(run) == before

@@ -144,8 +144,8 @@ def test_a_bad_rerun_never_loses_a_finished_study(
     def fail(case_number: int, load: str, **kw):  # type: ignore[no-untyped-def]
         raise RuntimeError("integrator failed at t = 1 s")
 
-    monkeypatch.setattr(dathc.paper, "run", fail)
-    assert main(["reproduce", "--out", str(out), *SMALL[:-1], "6", "--quiet", "--force", "--jobs", "1"]) == 2
+    monkeypatch.setattr(dathc.paper, "run", fail)  # failed runs: the computation failed (exit status 3)
+    assert main(["reproduce", "--out", str(out), *SMALL[:-1], "6", "--quiet", "--force", "--jobs", "1"]) == 3
     assert "previous study is unchanged" in capsys.readouterr().err
 
     def interrupt(case_number: int, load: str, **kw):  # type: ignore[no-untyped-def]
