@@ -285,10 +285,10 @@ def _samples(data: dict[str, Any], method: str, factors: tuple[Factor, ...]) -> 
 def _list_rows(n: Any, factors: tuple[Factor, ...]) -> int:
     """The runs of a ``list`` sweep: the rows of the factors' value lists, all of one length."""
     if n is not None:
-        raise ConfigError("samples: a list sweep runs the rows of the factors' values; leave samples out")
+        raise ConfigError('samples: a list sweep runs the rows of the factors\' values; leave samples out')
     for f in factors:
         if f.kind != "values":
-            raise ConfigError(f"factors.{show(f.key)}: a list sweep takes values = [...] for every factor, one per run")
+            raise ConfigError(f'factors.{show(f.key)}: a list sweep takes values = [...] for every factor, one per run')
     first = factors[0]
     for f in factors[1:]:
         if len(f.values) != len(first.values):
