@@ -173,6 +173,12 @@ def test_a_simulation_shows_curves_events_and_the_moving_rig(page: Page, server:
     assert {"x1", "x2", "v1", "v2", "p1", "p2", "phi", "margin4", "events"} <= set(plot["traces"])
     assert page.inner_text("#headline").startswith("OVERSPEED DESCENT")
     assert page.inner_text("#level").startswith("RUNS AWAY: the nominal simulation shows an overspeed descent")
+    # the evidence under the level: the CLI's labels and lines (dathc.assess.words.level_words)
+    shown = page.evaluate(
+        "() => [...document.querySelectorAll('#level-evidence tr')].map(r => [...r.cells].map(c => c.textContent))"
+    )
+    words = _last_job(page, server)["result"]["level"]
+    assert shown == [[e["label"], e["line"]] for e in words["evidence"]] and shown[0][0] == "constraint"
     events = page.locator("#events li").all_inner_texts()
     job = _last_job(page, server)
     assert events == [f"at {e['t']:.2f} s: {e['text']}" for e in job["result"]["events"]]
