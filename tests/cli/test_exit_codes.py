@@ -90,7 +90,7 @@ def test_each_command_help_states_the_convention(command: str) -> None:
     r = run_cli(command, "--help")
     text = " ".join(r.stdout.split())
     assert r.returncode == 0 and "exit status: 0 " in text, text[-400:]
-    assert "2 bad input; 3 the computation failed; 130 interrupted; 143 terminated" in text
+    assert "2 bad input; 3 the computation failed" in text and "; 130 interrupted; 143 terminated" in text
 
 
 def test_a_fault_of_dathc_itself_is_status_3(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -46,14 +46,15 @@ def table(width: int = 100) -> str:
     return "exit status:\n" + "\n".join(rows)
 
 
-def for_command(ok: str = "done", finding: str | None = None) -> str:
+def for_command(ok: str = "done", finding: str | None = None, failed: str = "") -> str:
     """One command's exit statuses for its help: ``ok`` says what answers 0, ``finding`` what answers 1
-    (None: the command has no verdict, so it never answers 1)."""
+    (None: the command has no verdict, so it never answers 1), ``failed`` what fails with 3 (in brackets)."""
     import textwrap
 
     one = f", 1 {finding}" if finding else ""
     return textwrap.fill(
-        f"exit status: 0 {ok}{one}; 2 bad input; 3 the computation failed; 130 interrupted; 143 terminated "
+        f"exit status: 0 {ok}{one}; 2 bad input; 3 the computation failed{f' ({failed})' if failed else ''}; "
+        "130 interrupted; 143 terminated "
         "(one convention for every command: `dathc --help`)",
         100,
     )

@@ -13,16 +13,12 @@ from typing import Any
 from dathc.cli import exitcodes
 from dathc.cli.progress import interrupted_status, make_progress
 
-EXAMPLE = (
-    """examples:
+EXAMPLE = """examples:
   dathc reproduce --out study                      all 48 runs, report in study/report.html
   dathc reproduce --out short --cases 3,8 --loads F1 --t-end 70
   dathc reproduce --out study                      again: resumes, runs only what is missing
   dathc reproduce --out study --t-end 60 --force   replace the study by one with other settings
-"""
-    + exitcodes.for_command("done (the runs' verdicts are in the table and the report)")
-    + "; 3: runs failed"
-)
+""" + exitcodes.for_command("done (the runs' verdicts are in the table and the report)", failed="runs failed")
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]

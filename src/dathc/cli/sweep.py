@@ -13,8 +13,7 @@ from typing import Any
 from dathc.cli import exitcodes
 from dathc.cli.progress import interrupted_status, make_progress
 
-EXAMPLE = (
-    """examples:
+EXAMPLE = """examples:
   dathc sweep sweep.toml --out store                      all local cores
   dathc sweep sweep.toml --out store                      again: resumes, runs only what is missing
   dathc sweep sweep.toml --out store --scheduler local:4  a Dask LocalCluster of 4 workers
@@ -22,10 +21,7 @@ EXAMPLE = (
   dathc sweep summarize store                          fault probability, what matters most
   dathc sweep summarize store --by beam.G --bins 5 --report summary   by factor, and summary/report.html
 then: python -c "import pandas; print(pandas.read_parquet('store/results'))\"
-"""
-    + exitcodes.for_command("done (faults are counted, not a finding)")
-    + "; 3: batches given up"
-)
+""" + exitcodes.for_command("done (faults are counted, not a finding)", failed="batches given up")
 USAGE = """dathc sweep SWEEP.toml --out STORE [--scheduler WHERE] [--jobs N] [--batch N] [--quiet] [--allow-large]
        dathc sweep summarize STORE [--by KEY] [--bins N] [--report DIR [--force]]"""
 SUMMARIZE = "summarize"
