@@ -24,7 +24,7 @@ _run = run_cli  # the one CLI runner (tests/clitools.py)
 
 def test_simulate_prints_the_verdict_in_words_and_json_on_request(tmp_path: Path) -> None:
     r = _run("simulate", "--case", "3", "--load", "f1")
-    assert r.returncode == 0, r.stderr
+    assert r.returncode == 1, r.stderr  # an overspeed descent is a finding (dathc.cli.exitcodes)
     first = r.stdout.splitlines()[0]
     assert first.startswith("Case 3 under load F1: OVERSPEED DESCENT at 6") and "{" not in r.stdout
     assert "violates the constraint" in r.stdout and "warning: p1 peaked" in r.stdout
@@ -81,7 +81,7 @@ def _stiff(tmp_path: Path) -> Path:
 
 def test_a_long_run_shows_progress_and_stops_at_its_budget(tmp_path: Path) -> None:
     r = _run("simulate", _stiff(tmp_path), "--max-time", "3", "--out", tmp_path / "run")
-    assert r.returncode == 2
+    assert r.returncode == 3  # the computation failed (dathc.cli.exitcodes)
     last = r.stderr.strip().splitlines()[-1]
     assert last.startswith("dathc: error: run stopped after 3") and "pdcv.p_tr" in last
     assert "simulating" in r.stderr  # the progress bar

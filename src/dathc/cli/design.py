@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from dathc.cli import exitcodes
 from dathc.units import parse_length
 
 
@@ -56,8 +57,11 @@ examples:
   dathc design req3.toml --why 250 220 200 160 140 63   a 3-stage design (stages = 3)
   (write req.toml with: dathc init --design req.toml)
 
-exit status: 0 feasible designs found, 1 no feasible design (with --why: the design fails a check),
-or --verify shows a listed design failing its simulation (a warning line names it), 2 bad input."""
+""" + exitcodes.for_command(
+    "feasible designs found",
+    "no feasible design (with --why: the design fails a check), or --verify shows a listed design failing "
+    "its simulation (a warning line names it)",
+)
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]

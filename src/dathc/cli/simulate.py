@@ -7,12 +7,18 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from dathc.cli import exitcodes
+
 EXAMPLE = """examples:
   dathc simulate rig.toml --out run             then `dathc explain run` and `dathc plot run`
   dathc simulate --case 3 --load F1 --out run3 --format parquet
   dathc simulate run/system.toml --out run2     the resolved file re-runs the same simulation
   dathc simulate rig.toml --out run --force     replace the earlier run in run/
-  dathc simulate rig.toml --json                the machine summary (SI) on stdout, no files"""
+  dathc simulate rig.toml --json                the machine summary (SI) on stdout, no files
+""" + exitcodes.for_command(
+    "no overspeed descent",
+    "OVERSPEED DESCENT, a run outside its validity (its warnings), or a beam not erected when the retract command came",
+)
 
 
 DEFAULT_MAX_TIME = 600.0
@@ -119,14 +125,24 @@ def run(args: argparse.Namespace) -> int:
     s = res.summary
     if args.json:
         print(to_json({k: v for k, v in s.items() if k != "intervals"}))
-        return 0
+        return status(s)
     print(_words(s))
     if args.out is not None:
         print(
             f"wrote {args.out}/: timeseries.{args.format}, summary.json, system.toml; "
             f"`dathc explain {args.out}` tells the sequence of events"
         )
-    return 0
+    return status(s)
+
+
+def status(summary: Mapping[str, Any]) -> int:
+    """The exit status of a finished run (:mod:`dathc.cli.exitcodes`): 1 for an overspeed descent, a run
+    that failed its own plausibility checks (its warnings), or a beam that never erected although the
+    run reached the retract command (stalled, relief-limited or too slow); else 0. A run stopped before
+    the retract command (``--t-end``) that has not erected yet is no finding: it was cut short."""
+    stalled = not summary.get("erected") and summary.get("retract_start") is not None
+    finding = summary.get("overspeed_descent") or stalled or summary.get("plausible") is False
+    return exitcodes.FINDING if finding else exitcodes.OK
 
 
 class _RunProgress:
