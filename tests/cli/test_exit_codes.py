@@ -57,6 +57,10 @@ CASES: dict[str, list[tuple[Callable[[Path], list[str]], int]]] = {
     "reproduce": [(lambda p: ["--out", str(p / "s"), "--cases", "13"], exitcodes.BAD_INPUT)],
     "sweep": [(lambda p: [str(p / "missing.toml"), "--out", str(p / "store")], exitcodes.BAD_INPUT)],
     "serve": [(lambda p: ["--port", "-1"], exitcodes.BAD_INPUT)],
+    "fit": [
+        (lambda p: [str(_init(p)), str(p / "none.csv"), "--fit", "beam.G", "--out", str(p / "f")], exitcodes.BAD_INPUT)
+    ],
+    "export-fmu": [(lambda p: [str(p / "missing.toml"), "--out", str(p / "r.fmu")], exitcodes.BAD_INPUT)],
 }
 
 

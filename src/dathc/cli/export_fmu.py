@@ -5,10 +5,14 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from dathc.cli import exitcodes
+
 EXAMPLE = """examples:
   dathc export-fmu rig.toml --out rig.fmu        then import rig.fmu in FMPy or another FMI 2.0 master
   dathc export-fmu run/system.toml --out run.fmu the resolved file of a run (e.g. dathc simulate --case 3 --load F1)
-  dathc export-fmu rig.toml --out rig.fmu --force   replace an FMU that dathc wrote"""
+  dathc export-fmu rig.toml --out rig.fmu --force   replace an FMU that dathc wrote
+
+""" + exitcodes.for_command("the FMU written", None, "the FMU could not be built")
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from dathc.cli import exitcodes
+
 EXAMPLE = """examples:
   dathc fit rig.toml measured.csv --fit cylinder.coulomb_friction --out fit
   dathc fit rig.toml measured.csv --fit "cylinder.coulomb_friction=200 N..5 kN" \\
@@ -13,8 +15,12 @@ MEASURED is a CSV file: first column t [s], then any channels of a run with thei
 e.g. x1 [mm], v1 [mm/s], p1 [MPa], p2 [MPa], p_pump [bar], phi [deg]; an empty cell is a time the
 channel was not sampled. Writes FIT/fit.json (values, 95 % intervals, correlations, noise),
 FIT/residuals.png and the fitted system file beside the input (rig.fitted.toml).
-Exit status: 0 fitted, 1 fitted but a parameter cannot be told apart from another or ended on a
-bound (see the warnings), 2 bad input or a model that cannot be simulated."""
+
+""" + exitcodes.for_command(
+    "fitted",
+    "fitted, but a parameter cannot be told apart from another or ended on a bound (the warnings say which)",
+    "the model could not be simulated at a guess",
+)
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
