@@ -33,6 +33,7 @@ from typing import Any
 from dathc.assess.levels import DEFAULT_THRESHOLD, LEVELS, MEANING, SAFE_LEVELS
 from dathc.assess.uncertainty import MAX_SAMPLES, MonteCarlo
 from dathc.model.envelope import Envelope, start_thresholds
+from dathc.model.envelope_band import MARGIN_BAND
 from dathc.model.system import SystemParameters
 
 __all__ = ["DEFAULT_THRESHOLD", "LEVELS", "MEANING", "SAFE_LEVELS", "Assessment", "assess", "level_of", "to_dict"]
@@ -209,16 +210,29 @@ def level_of(
 
 
 def rests_on(
-    con: Constraint, envelope: Envelope, nominal: Mapping[str, Any], mc: MonteCarlo | None, threshold: float
+    con: Constraint,
+    envelope: Envelope,
+    nominal: Mapping[str, Any],
+    mc: MonteCarlo | None,
+    threshold: float,
+    band: tuple[str, float] | None = None,
 ) -> tuple[str, ...]:
-    """What a level rests on: the constraint, the envelope and its margin, the nominal run, the Monte
-    Carlo with its count and 95 % interval (the threshold it is held to)."""
+    """What a level rests on: the constraint, the envelope with its margin and its margin band
+    (``band``: the call of :func:`dathc.model.envelope_band.classify` and the pressure margin [Pa]), the
+    nominal run, the Monte Carlo with its count and 95 % interval (the threshold it is held to)."""
     lam = f", lambda = {con.lam:.2f}" if con.lam is not None else ""
     out = [f"the constraint ({'holds' if con.meets else 'fails'}{lam})"]
     if envelope.worst.get("retract") is None:
         out.append("the envelope (no seated stage to judge)")
     else:
         state = "cannot float" if envelope.cannot_float else "can float"
+        if band is not None and band[0] == "marginal":
+            state = (
+                f"marginal: {band[1] / 1e6:.2f} MPa on the seat, within its {MARGIN_BAND / 1e6:g} MPa band, "
+                "so the simulation decides"
+            )
+        elif band is not None and band[0] == "cannot float":
+            state = f"cannot float: {band[1] / 1e6:.2f} MPa on the seat, above its {MARGIN_BAND / 1e6:g} MPa band"
         out.append(f"the envelope ({state}, margin {envelope.margin / 1e3:+.1f} kN)")
     if nominal.get("overspeed_descent"):
         run = "runs away"
@@ -254,6 +268,7 @@ def assess(
     this rig [-], strictly between 0 and 1.
     """
     from dathc.model.envelope import envelope as compute
+    from dathc.model.envelope_band import classify, pressure_margin
     from dathc.simulation.plausibility import limits
 
     if not 0.0 < threshold < 1.0:
@@ -262,7 +277,8 @@ def assess(
     con = constraint_of(sp)
     level, why = level_of(con.meets, env, nominal, mc, threshold)
     thr = tuple(float(x) for x in start_thresholds(sp))
-    basis = rests_on(con, env, nominal, mc, threshold)
+    pm = pressure_margin(env, sp)
+    basis = rests_on(con, env, nominal, mc, threshold, (classify(pm), pm))
     setting = limits(sp).valve_setting
     return Assessment(level, why, con, env, thr, dict(nominal), mc, threshold, basis, setting)
 
