@@ -129,9 +129,58 @@ def explain_summary(summary: Mapping[str, Any]) -> str:
             f"{summary.get('peak_retraction_speed', 0.0) * 1e3:.0f} mm/s, steady "
             f"{summary.get('steady_retraction_speed', 0.0) * 1e3:.0f} mm/s."
         )
+    lines += [f"Stability: {line}." for line in stability_lines(summary)]
     for w in summary.get("warnings") or []:
         lines.append(f"Warning: {w}")
     return "\n".join(lines)
+
+
+def stability_lines(summary: Mapping[str, Any]) -> list[str]:
+    """The run's stability in words, one line per phase (the summary's ``oscillations`` and
+    ``stability``, :mod:`dathc.simulation.stability`, :mod:`dathc.simulation.oscillation`).
+
+    A phase with a sustained oscillation: ``raising self-excited at 4.8 Hz, +-49 mm/s, between 17 and
+    46 deg (12.5-31.5 s): the rod-side counterbalance valve meters a resistive load`` ("self-excited"
+    when the linearisation has a negative damping ratio over those angles, else "oscillating");
+    otherwise ``raising stable: least damping ratio 0.0011 (3.9 Hz at 39 deg)``, or, with a
+    negative damping ratio the run shows no sustained oscillation of, that it grows there. Empty for a
+    summary without the stability fields (an older dathc's).
+    """
+    lines: list[str] = []
+    points = list(summary.get("stability") or [])
+    oscillations = list(summary.get("oscillations") or [])
+    for phase in ("raising", "lowering"):
+        mine = [p for p in points if p.get("phase") == phase]
+        found = [o for o in oscillations if o.get("phase") == phase]
+        for o in found:
+            lo, hi = sorted((math.degrees(o["phi_start"]), math.degrees(o["phi_end"])))
+            inside = [
+                p
+                for p in mine
+                if min(o["phi_start"], o["phi_end"]) - 0.03 <= p["phi"] <= max(o["phi_start"], o["phi_end"]) + 0.03
+            ]
+            excited = any(p["damping"] < 0.0 for p in inside)
+            text = (
+                f"{phase} {'self-excited' if excited else 'oscillating'} at {o['frequency']:.1f} Hz, "
+                f"+-{o['amplitude'] * 1e3:.0f} mm/s, between {lo:.0f} and {hi:.0f} deg "
+                f"({o['t_start']:.1f}-{o['t_end']:.1f} s)"
+            )
+            if inside:
+                worst = min(inside, key=lambda p: p["damping"])
+                text += f", damping ratio down to {worst['damping']:+.3f}"
+            lines.append(text + (f": {o['cause']}" if o.get("cause") else ""))
+        if found or not mine:
+            continue
+        worst = min(mine, key=lambda p: p["damping"])
+        where = f"{worst['frequency']:.1f} Hz at {math.degrees(worst['phi']):.0f} deg"
+        if worst["damping"] >= 0.0:
+            lines.append(f"{phase} stable: least damping ratio {worst['damping']:.3f} ({where})")
+        else:
+            lines.append(
+                f"{phase}: a mode grows (damping ratio {worst['damping']:+.3f}, {where}), "
+                "but the run shows no sustained oscillation"
+            )
+    return lines
 
 
 def explain_result(res: SimulationResult) -> str:

@@ -75,7 +75,6 @@ def simulate(
     sin_psi = np.ascontiguousarray(D[:, sp.layout.output("sin_psi")])
     if cy.n_stages == 2:  # inequality (4), with friction, gravity and inertia, is the paper's: two stages only
         data["margin4"] = _margin4(data, sp, sin_psi)
-    del Y, D
     summary = detect(data, cy.stage_areas.annulus, sp.beam.phi_max, detector)
     cond = check_stages(cy.diameters)  # the constraint's terms, for every N
     terms = {"meets_condition": cond.meets_constraint, "pair_terms": [p.to_dict() for p in cond.terms]}
@@ -87,6 +86,8 @@ def simulate(
     summary["relief_pressure"] = sp.supply.p_k3
     summary["peak_pressures"] = plausibility.peak_pressures(data)
     summary["rebound"] = plausibility.rebound(data, cy.n_stages)
+    summary.update(stability_summary(sp, t, Y, data))
+    del Y, D
     found = plausibility.check(data, plausibility.limits(sp))
     summary["warnings"] = found
     summary["plausible"] = not found
@@ -104,6 +105,36 @@ def simulate(
     }
     info.update(meta or {})
     return SimulationResult(data=data, summary=result, events=events, meta=info)
+
+
+def stability_summary(
+    sp: SystemParameters, t: np.ndarray, Y: np.ndarray, data: dict[str, np.ndarray]
+) -> dict[str, Any]:
+    """The run's stability fields of :class:`RunSummary`: the least-damped mode along the raising and
+    the lowering (:func:`dathc.simulation.stability.stability_curve`) and the intervals of sustained
+    oscillation of the innermost stage's speed (:func:`dathc.simulation.oscillation.detect_oscillation`),
+    each with what meters the motion (:func:`dathc.simulation.oscillation.cause`)."""
+    from dathc.simulation.oscillation import cause, detect_oscillation
+    from dathc.simulation.stability import least_damping, stability_curve
+
+    n = sp.cylinder.n_stages
+    points = stability_curve(sp.compiled(), t, Y, data["phi"], data["u"])
+    found = detect_oscillation(t, data[f"v{n}"], data["phi"], data["u"])
+    valve = "counterbalance valve" if sp.holding == "counterbalance" else "pilot-operated check valve"
+    oscillations = []
+    for o in found:
+        m = (t >= o.t_start) & (t <= o.t_end)
+        mean = {k: float(np.mean(data[k][m])) for k in ("F", "p1", "p2", "p_A", "p_B")}
+        why = cause(o.phase, mean["F"], mean["p2"] - mean["p_B"], mean["p1"] - mean["p_A"], valve)
+        oscillations.append({**o.to_dict(), "cause": why})
+    least = {ph: least_damping(points, ph) for ph in ("raising", "lowering")}
+    return {
+        "stability": [p.to_dict() for p in points],
+        "least_damping_raising": None if least["raising"] is None else least["raising"].damping,
+        "least_damping_lowering": None if least["lowering"] is None else least["lowering"].damping,
+        "oscillations": oscillations,
+        "oscillation_amplitude": max((o.amplitude for o in found), default=0.0),
+    }
 
 
 def _series(t: np.ndarray, Y: np.ndarray, D: np.ndarray, sp: SystemParameters) -> dict[str, np.ndarray]:

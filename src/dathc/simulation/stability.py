@@ -183,7 +183,9 @@ _RESIDUAL = 1e-3
 
 def linearise(model: CompiledSystem, t: float, y: NDArray[np.float64]) -> NDArray[np.float64]:
     """The compiled Jacobian ``d(dy/dt)/dy`` at ``(t, y)`` [n x n], the one the solvers use."""
-    return np.asarray(model.jacobian(t, np.ascontiguousarray(y, dtype=np.float64), model.p, model.tc, model.uc, model.scale))
+    return np.asarray(
+        model.jacobian(t, np.ascontiguousarray(y, dtype=np.float64), model.p, model.tc, model.uc, model.scale)
+    )
 
 
 def phase_samples(

@@ -120,6 +120,29 @@ class RunSummary(Mapping[str, Any]):
         "Pa", "largest p1, p2, p_supply, p_A, p_B", store=("p1", "p2", "p_supply"), factory=dict
     )
     rebound: float | None = _f("m", "the run's end-stop rebound", omit=True, default=None)
+    # -- stability (issue 20): the linearisation along the phases (simulation/stability.py) and the
+    # -- oscillation detector (simulation/oscillation.py)
+    stability: tuple[dict[str, Any], ...] = _f(
+        "-",
+        "least-damped mode (0.3-50 Hz) at quasi-static points along the raising and lowering: phase, t [s], "
+        "phi [rad], frequency [Hz], damping [-], growth [1/s]",
+        factory=tuple,
+    )
+    least_damping_raising: float | None = _f(
+        "-", "smallest damping ratio of the raising's linearisation, null if none", store=True, default=None
+    )
+    least_damping_lowering: float | None = _f(
+        "-", "smallest damping ratio of the lowering's linearisation, null if none", store=True, default=None
+    )
+    oscillations: tuple[dict[str, Any], ...] = _f(
+        "-",
+        "intervals of sustained oscillation of the stage speed: phase, t_start, t_end [s], phi_start, phi_end "
+        "[rad], amplitude [m/s], frequency [Hz], cause",
+        factory=tuple,
+    )
+    oscillation_amplitude: float = _f(
+        "m/s", "largest amplitude (half peak-to-peak) of a sustained oscillation, 0 if none", store=True, default=0.0
+    )
     warnings: tuple[str, ...] = _f("-", "one line per implausible finding", factory=tuple)
     plausible: bool = _f("-", "the run's self-check found nothing implausible", store=True, default=True)
 
