@@ -1,0 +1,48 @@
+"""``dathc simulate`` and ``dathc explain`` say how stable the raising and the lowering are, with numbers."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+from clitools import run_cli
+
+
+def _short_lag_rig(tmp_path: Path) -> Path:
+    """``dathc init``'s rig (the paper's, case 8 under F1) with a 0.05 s main-stage lag: its raising oscillates."""
+    path = tmp_path / "rig.toml"
+    assert run_cli("init", path).returncode == 0
+    text = path.read_text(encoding="utf-8")
+    assert 'tau_m = "1 s"' in text
+    path.write_text(text.replace('tau_m = "1 s"', 'tau_m = "0.05 s"', 1), encoding="utf-8")
+    return path
+
+
+def test_simulate_and_explain_tell_a_self_excited_raising_and_its_cause(tmp_path: Path) -> None:
+    rig = _short_lag_rig(tmp_path)
+    out = tmp_path / "run"
+    r = run_cli("simulate", rig, "--out", out)
+    assert r.returncode == 0, r.stderr
+    line = next(x for x in r.stdout.splitlines() if "raising" in x)
+    m = re.search(r"raising self-excited at ([\d.]+) Hz, \+-(\d+) mm/s, between (\d+) and (\d+) deg", line)
+    assert m, line
+    assert 4.0 < float(m[1]) < 8.0 and int(m[2]) > 20 and int(m[3]) < 10 < 40 < int(m[4])
+    assert line.endswith(": the rod-side counterbalance valve meters a resistive load")
+    assert re.search(r"lowering stable: least damping ratio 0\.\d{3}", r.stdout)
+    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    assert summary["least_damping_raising"] < 0.0 < summary["least_damping_lowering"]
+    e = run_cli("explain", out)
+    assert e.returncode == 0, e.stderr
+    assert "Stability: raising self-excited at " in e.stdout
+    assert "Stability: lowering stable: least damping ratio " in e.stdout
+
+
+def test_the_default_rig_reports_both_phases(tmp_path: Path) -> None:
+    r = run_cli("simulate", "--case", "8", "--load", "F1", "--json")
+    assert r.returncode == 0, r.stderr
+    s = json.loads(r.stdout)
+    assert {p["phase"] for p in s["stability"]} == {"raising", "lowering"}
+    assert isinstance(s["least_damping_raising"], float) and isinstance(s["least_damping_lowering"], float)
+    words = run_cli("simulate", "--case", "8", "--load", "F1").stdout
+    assert re.search(r"^  raising[ :]", words, re.M) and re.search(r"^  lowering[ :]", words, re.M)

@@ -1,0 +1,94 @@
+"""The linearisation (simulation/stability.py) against the nonlinear model it linearises.
+
+The paper's rig under F1 (case 8) with a short main-stage lag (``counterbalance.tau_m = 0.05 s``):
+with the default 1 s lag the raising's beam mode is damped (the lag cancels the valve's effect, issue
+20), with 0.05 s it grows, as a valve without the lag's regularisation does. At a quasi-static point
+of the raising, the least-damped mode's eigenvalue ``sigma + i omega`` must match a perturbation of
+that point integrated by the nonlinear model: the difference between a run from the point and a run
+from the point nudged along the mode's eigenvector, whose successive maxima give the frequency and
+the growth rate. Tolerances: frequency 3 %, growth rate 10 % (measured: 9.16 Hz against 9.02 Hz, 9.50/s against 9.71/s) (the beam angle changes by 1 deg over
+the 0.6 s compared, so the mode itself drifts by about that much).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from scipy import signal
+
+from dathc.paper import system
+from dathc.simulation import stability
+from dathc.solvers.driver import backend, default_method, integrate, model_problem
+
+TAU = 0.05
+"""The short main-stage lag [s] under which the raising oscillates."""
+
+
+@pytest.fixture(scope="module")
+def rig():  # type: ignore[no-untyped-def]
+    sp = system(8, "F1")
+    return replace(sp, counterbalance=replace(sp.counterbalance, tau_m=TAU))
+
+
+def _run_from(model, y0, t_stop, n):  # type: ignore[no-untyped-def]
+    m = replace(model, y0=np.asarray(y0, dtype=float), c_data=model.c_data.copy())
+    problem = model_problem(m, rtol=1e-10, t_stop=t_stop, n_samples=n)
+    t, Y, _ = backend(default_method()).integrate(problem)
+    return t, Y
+
+
+def test_growth_and_frequency_of_the_raising_mode_match_the_nonlinear_run(rig) -> None:  # type: ignore[no-untyped-def]
+    model = rig.compiled()
+    t, Y, D = integrate(rig, t_end=5.0)
+    i = int(np.searchsorted(t, 4.5))
+    start = Y[i - 50 : i + 51].mean(axis=0)
+    y = stability.quasi_static(model, float(t[i]), start)
+    assert y is not None
+    J = stability.linearise(model, float(t[i]), y)
+    mode = stability.least_damped(J)
+    assert mode is not None and mode.damping < 0.0  # the raising's mode grows under the short lag
+    ev, V = np.linalg.eig(J)
+    k = int(np.argmin(np.abs(ev - mode.eigenvalue)))
+    _, vs = stability.stage_slots(model.state_names)
+    vec = np.real(V[:, k] / V[vs[-1], k])  # unit speed of the innermost stage
+    span, n = 0.6, 6001
+    tb, Yb = _run_from(model, y, span, n)
+    _, Yp = _run_from(model, y + 1e-6 * vec, span, n)  # 1 um/s: linear over the span
+    d = Yp[:, vs[-1]] - Yb[:, vs[-1]]
+    peaks, _ = signal.find_peaks(d)
+    assert peaks.size >= 4
+    tp, hp = tb[peaks], d[peaks]
+    f_run = 1.0 / float(np.mean(np.diff(tp)))
+    growth_run = float(np.polyfit(tp, np.log(hp), 1)[0])
+    assert f_run == pytest.approx(mode.frequency, rel=0.03)
+    assert growth_run == pytest.approx(mode.growth, rel=0.10)
+
+
+def test_the_curve_spans_both_phases_and_finds_the_raising_unstable(rig) -> None:  # type: ignore[no-untyped-def]
+    from dathc.simulation.run import simulate
+
+    res = simulate(rig)
+    s = res.summary
+    raising = [p for p in s["stability"] if p["phase"] == "raising"]
+    lowering = [p for p in s["stability"] if p["phase"] == "lowering"]
+    assert len(raising) >= 15 and len(lowering) >= 15
+    assert s["least_damping_raising"] < -0.1 < 0.0 < s["least_damping_lowering"]
+    assert all(stability.BAND[0] <= p["frequency"] <= stability.BAND[1] for p in s["stability"])
+    (osc,) = [o for o in s["oscillations"] if o["phase"] == "raising"]
+    assert 4.0 < osc["frequency"] < 8.0 and osc["amplitude"] > 0.02
+    assert osc["cause"] == "the rod-side counterbalance valve meters a resistive load"
+    assert math.degrees(osc["phi_start"]) < 10.0 < 40.0 < math.degrees(osc["phi_end"])
+
+
+def test_modes_reads_frequency_and_damping_off_a_known_oscillator() -> None:
+    wn, zeta = 2 * math.pi * 5.0, -0.05  # a growing 5 Hz oscillator and a fast real pole
+    J = np.array([[0.0, 1.0, 0.0], [-(wn**2), -2 * zeta * wn, 0.0], [0.0, 0.0, -1e4]])
+    (m,) = stability.modes(J)
+    assert m.damping == pytest.approx(zeta, rel=1e-9)
+    assert m.frequency == pytest.approx(5.0 * math.sqrt(1 - zeta**2), rel=1e-9)
+    assert m.growth == pytest.approx(-zeta * wn, rel=1e-9)
+    fast = np.array([[0.0, 1.0], [-((2 * math.pi * 200.0) ** 2), 0.0]])
+    assert stability.least_damped(fast) is None  # 200 Hz: outside the band
