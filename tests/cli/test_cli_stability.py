@@ -6,6 +6,7 @@ import json
 import re
 from pathlib import Path
 
+import pytest
 from clitools import run_cli
 
 
@@ -19,6 +20,7 @@ def _short_lag_rig(tmp_path: Path) -> Path:
     return path
 
 
+@pytest.mark.slow  # init, simulate and explain (with its assessment) of a rig that oscillates
 def test_simulate_and_explain_tell_a_self_excited_raising_and_its_cause(tmp_path: Path) -> None:
     rig = _short_lag_rig(tmp_path)
     out = tmp_path / "run"
@@ -36,6 +38,14 @@ def test_simulate_and_explain_tell_a_self_excited_raising_and_its_cause(tmp_path
     assert e.returncode == 0, e.stderr
     assert "Stability: raising self-excited at " in e.stdout
     assert "Stability: lowering stable: least damping ratio " in e.stdout
+
+
+@pytest.mark.slow  # four runs
+def test_suggest_fix_names_the_changes_its_runs_verified(tmp_path: Path) -> None:
+    r = run_cli("simulate", _short_lag_rig(tmp_path), "--suggest-fix", "--json")
+    assert r.returncode == 0, r.stderr
+    fixes = json.loads(r.stdout)["fixes"]
+    assert any(f["suggested"] and f["change"].startswith("counterbalance.kappa = 8") for f in fixes)
 
 
 def test_the_default_rig_reports_both_phases(tmp_path: Path) -> None:

@@ -54,6 +54,13 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
         help=f"stop a run that computes longer than this (default: {DEFAULT_MAX_TIME:g} s)",
     )
     p.add_argument("--json", action="store_true", help="print the run's summary as JSON (SI) instead of words")
+    p.add_argument(
+        "--suggest-fix",
+        action="store_true",
+        help="when the raising oscillates, try changes on the counterbalance valves (pilot ratio 8 and 10, "
+        "setting at 1.3 x the rod-side tension pressure), one run each, and suggest those that remove the "
+        "oscillation and keep the lowering verdict",
+    )
     p.set_defaults(func=run)
 
 
@@ -106,6 +113,8 @@ def run(args: argparse.Namespace) -> int:
                 progress=progress,
                 max_wall_time=args.max_time,
             )
+        if args.suggest_fix:
+            res = _with_fixes(sp, res, settings, args.max_time)
         if out is not None:
             source = str(args.system) if args.system else f"case {args.case}, load {origin.get('load')}"
             text = resolved_toml(sp, settings, source=source, origin=origin or None)
@@ -127,6 +136,23 @@ def run(args: argparse.Namespace) -> int:
             f"`dathc explain {args.out}` tells the sequence of events"
         )
     return 0
+
+
+def _with_fixes(sp: Any, res: Any, settings: Any, max_time: float) -> Any:
+    """``res`` with its summary's ``fixes``: :func:`dathc.simulation.stability_fix.verify_fixes`, each
+    candidate run with the rig's solver settings."""
+    import dataclasses
+
+    from dathc.simulation import simulate
+    from dathc.simulation.stability_fix import verify_fixes
+
+    def run(changed: Any) -> Any:
+        return simulate(
+            changed, rtol=settings.rtol, dt_out=settings.dt_out, t_end=settings.t_end, max_wall_time=max_time
+        )
+
+    fixes = tuple(f.to_dict() for f in verify_fixes(sp, res, run))
+    return dataclasses.replace(res, summary=dataclasses.replace(res.summary, fixes=fixes))
 
 
 class _RunProgress:

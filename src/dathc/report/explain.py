@@ -169,6 +169,8 @@ def stability_lines(summary: Mapping[str, Any]) -> list[str]:
                 worst = min(inside, key=lambda p: p["damping"])
                 text += f", damping ratio down to {worst['damping']:+.3f}"
             lines.append(text + (f": {o['cause']}" if o.get("cause") else ""))
+        if found and phase == "raising":
+            lines += _fix_lines(summary)
         if found or not mine:
             continue
         worst = min(mine, key=lambda p: p["damping"])
@@ -181,6 +183,28 @@ def stability_lines(summary: Mapping[str, Any]) -> list[str]:
                 "but the run shows no sustained oscillation"
             )
     return lines
+
+
+def _fix_lines(summary: Mapping[str, Any]) -> list[str]:
+    """The changes ``dathc simulate --suggest-fix`` tried (the summary's ``fixes``), in words."""
+    fixes = list(summary.get("fixes") or [])
+    if not fixes:
+        return []
+    same = "overspeed descent" if summary.get("overspeed_descent") else "no overspeed descent"
+    out = []
+    for f in fixes:
+        if f["suggested"]:
+            out.append(
+                f"fix, verified by a run: {f['change']}: no raising oscillation, lowering verdict unchanged ({same})"
+            )
+        elif f["amplitude"] > 0.0:
+            out.append(
+                f"tried, not suggested: {f['change']}: the raising still oscillates, +-{f['amplitude'] * 1e3:.0f} mm/s"
+            )
+        else:
+            out.append(f"tried, not suggested: {f['change']}: it changes the lowering verdict")
+    out.append("a load-side restrictor is not in the model: no run can verify it, so it is not suggested")
+    return out
 
 
 def explain_result(res: SimulationResult) -> str:

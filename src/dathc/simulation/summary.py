@@ -140,6 +140,12 @@ class RunSummary(Mapping[str, Any]):
         "[rad], amplitude [m/s], frequency [Hz], cause",
         factory=tuple,
     )
+    fixes: tuple[dict[str, Any], ...] = _f(
+        "-",
+        "changes tried against a self-excited raising, each verified by a run (dathc simulate --suggest-fix): "
+        "change, amplitude [m/s], overspeed_descent, suggested",
+        factory=tuple,
+    )
     oscillation_amplitude: float = _f(
         "m/s", "largest amplitude (half peak-to-peak) of a sustained oscillation, 0 if none", store=True, default=0.0
     )

@@ -92,3 +92,31 @@ def test_modes_reads_frequency_and_damping_off_a_known_oscillator() -> None:
     assert m.growth == pytest.approx(-zeta * wn, rel=1e-9)
     fast = np.array([[0.0, 1.0], [-((2 * math.pi * 200.0) ** 2), 0.0]])
     assert stability.least_damped(fast) is None  # 200 Hz: outside the band
+
+
+@pytest.mark.slow  # four runs
+def test_the_suggested_fix_removes_the_raising_oscillation_and_keeps_the_lowering_verdict(rig) -> None:  # type: ignore[no-untyped-def]
+    from dathc.simulation.run import simulate
+    from dathc.simulation.stability_fix import verify_fixes
+
+    base = simulate(rig)
+    assert base.summary["oscillation_amplitude"] > 0.02
+    fixes = verify_fixes(rig, base, simulate)
+    assert [f.change.split(" ")[0] for f in fixes][:2] == ["counterbalance.kappa", "counterbalance.kappa"]
+    suggested = [f for f in fixes if f.suggested]
+    assert suggested, fixes
+    for f in suggested:  # each was run: no raising oscillation, the same lowering verdict
+        assert f.amplitude == 0.0 and f.overspeed_descent == base.summary["overspeed_descent"]
+    assert all(
+        f.amplitude > 0.0 or f.overspeed_descent != base.summary["overspeed_descent"] for f in fixes if not f.suggested
+    )
+
+
+def test_nothing_to_fix_on_a_raising_without_sustained_oscillation() -> None:
+    from dathc.simulation.run import simulate
+    from dathc.simulation.stability_fix import verify_fixes
+
+    sp = system(8, "F1")  # the default 1 s lag: the raising does not oscillate
+    res = simulate(sp)
+    assert not [o for o in res.summary["oscillations"] if o["phase"] == "raising"]
+    assert verify_fixes(sp, res, simulate) == []
