@@ -48,11 +48,18 @@ def test_suggest_fix_names_the_changes_its_runs_verified(tmp_path: Path) -> None
     assert any(f["suggested"] and f["change"].startswith("counterbalance.kappa = 8") for f in fixes)
 
 
-def test_the_default_rig_reports_both_phases(tmp_path: Path) -> None:
-    r = run_cli("simulate", "--case", "8", "--load", "F1", "--json")
+def test_the_default_rig_reports_both_phases_and_plots_them(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    r = run_cli("simulate", "--case", "8", "--load", "F1", "--out", out)
     assert r.returncode == 0, r.stderr
-    s = json.loads(r.stdout)
+    s = json.loads((out / "summary.json").read_text(encoding="utf-8"))
     assert {p["phase"] for p in s["stability"]} == {"raising", "lowering"}
     assert isinstance(s["least_damping_raising"], float) and isinstance(s["least_damping_lowering"], float)
-    words = run_cli("simulate", "--case", "8", "--load", "F1").stdout
-    assert re.search(r"^  raising[ :]", words, re.M) and re.search(r"^  lowering[ :]", words, re.M)
+    assert re.search(r"^  raising[ :]", r.stdout, re.M) and re.search(r"^  lowering[ :]", r.stdout, re.M)
+    zeta = f"{s['least_damping_lowering']:.3f}"
+    assert f"lowering stable: least damping ratio {zeta}" in r.stdout
+    p = run_cli("plot", out, "--stability")
+    assert p.returncode == 0, p.stderr
+    assert (out / "stability.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    again = run_cli("simulate", "--case", "8", "--load", "F1", "--out", out, "--force", "--t-end", "1")
+    assert again.returncode == 0, again.stderr  # the figure is dathc's: the run directory stays replaceable

@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Any
 
 EXAMPLE = """examples:
   dathc plot run                  run/plot.png
   dathc plot run --out run.svg    SVG (or .pdf, .png) wherever you like
-  dathc plot study/3-F1           one run of a study directory: study/3-F1.png"""
+  dathc plot study/3-F1           one run of a study directory: study/3-F1.png
+  dathc plot run --stability      run/stability.png: damping ratio against beam angle"""
 
 SUFFIXES = (".png", ".svg", ".pdf")
 
@@ -26,11 +28,18 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("run_dir", type=Path, metavar="RUN", help="run directory, or STUDY/<case>-<load>")
     p.add_argument("--out", type=str, default=None, help="figure to write: .png, .svg or .pdf (default: RUN/plot.png)")
     p.add_argument("--force", action="store_true", help="replace an --out file that dathc wrote")
+    p.add_argument(
+        "--stability",
+        action="store_true",
+        help="plot the least-damped mode's damping ratio and frequency against the beam angle, raising and "
+        "lowering, instead (default: RUN/stability.png)",
+    )
     p.set_defaults(func=run)
 
 
-def default_path(run: Path) -> Path:
-    """``RUN/plot.png`` for a run directory, ``STUDY/3-F1.png`` for a run of a study.
+def default_path(run: Path, stability: bool = False) -> Path:
+    """``RUN/plot.png`` for a run directory, ``STUDY/3-F1.png`` for a run of a study (``stability``:
+    ``RUN/stability.png``, ``STUDY/3-F1-stability.png``).
 
     Raises
     ------
@@ -41,7 +50,11 @@ def default_path(run: Path) -> Path:
     from dathc.errors import OutputError
     from dathc.io.outputs import inspect
 
-    directory, path = (run, run / "plot.png") if run.is_dir() else (run.parent, run.with_name(run.stem + ".png"))
+    tail = "-stability" if stability else ""
+    if run.is_dir():
+        directory, path = run, run / ("stability.png" if stability else "plot.png")
+    else:
+        directory, path = run.parent, run.with_name(run.stem + tail + ".png")
     if inspect(directory.resolve()).state not in ("run", "study"):
         raise OutputError(
             f"{directory}: holds files dathc did not write, so the figure is not written there; give --out FILE"
@@ -52,17 +65,22 @@ def default_path(run: Path) -> Path:
 def run(args: argparse.Namespace) -> int:
     from dathc.io.outputs import check_file, write_file
     from dathc.io.rundir import load_run
-    from dathc.report.plotting import plot_run
+    from dathc.report.plotting import plot_run, plot_stability
     from dathc.simulation.plot_common import _DPI  # save_figure's resolution
+
+    def figure(frame: object, summary: dict[str, object], path: Path | None = None) -> object:
+        if args.stability:
+            return plot_stability(summary, path, title=f"{args.run_dir}: least-damped mode, 0.3-50 Hz")
+        return plot_run(frame, summary, path=path)
 
     if args.out is None:
         frame, summary = load_run(args.run_dir)
-        out = default_path(args.run_dir)  # dathc's own file name inside its own directory: replaced
-        plot_run(frame, summary, path=out)
+        out = default_path(args.run_dir, args.stability)  # dathc's own file name inside its own directory: replaced
+        figure(frame, summary, out)
     else:  # checked before any work; --force replaces only a figure dathc wrote (its mark)
         out = check_file(args.out, force=args.force, suffixes=SUFFIXES)
         frame, summary = load_run(args.run_dir)
-        fig = plot_run(frame, summary)
+        fig: Any = figure(frame, summary)
         fmt = out.suffix.lower().lstrip(".")
         write_file(out, lambda tmp: fig.savefig(tmp, format=fmt, dpi=_DPI), force=args.force)
     print(f"wrote {out}")

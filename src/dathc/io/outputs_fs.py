@@ -40,10 +40,10 @@ RUN_KEY = re.compile(r"^(\d{1,2})-(F\d)$")
 
 _STAGING_TAG = ".dathc-staging"
 _RUN_FILES = frozenset(
-    {"timeseries.csv", "timeseries.parquet", "summary.json", "system.toml", "plot.png", "plot.svg", "plot.pdf"}
+    {"timeseries.csv", "timeseries.parquet", "summary.json", "system.toml", "plot.png", "plot.svg", "plot.pdf", "stability.png"}
 )
 _STUDY_FILES = frozenset({"summary.json", "failures.txt", "INTERRUPTED", "report.html", "report.md", JOURNAL})
-_STUDY_RUN = re.compile(r"^\d{1,2}-F\d\.(csv|parquet|png|svg|pdf)$")
+_STUDY_RUN = re.compile(r"^\d{1,2}-F\d(\.(csv|parquet|png|svg|pdf)|-stability\.png)$")
 _FIGURE = re.compile(r"^fig\d\d_[A-Za-z0-9_\-]+\.png$")
 _TEMP = re.compile(r"^\..+\.tmp-[0-9a-f]{8}$")
 

@@ -13,11 +13,13 @@ Every function takes a frame in either shape: time as a column ``"t"``, or time 
 This module is the public face of the figures; they are drawn in three modules by concern:
 :mod:`dathc.simulation.plot_common` (figure creation, files, time, shared decorations),
 :mod:`dathc.simulation.plot_run` (one run's figure) and :mod:`dathc.report.plot_study` (families of runs, stage
-against stage, load against angle).
+against stage, load against angle); :mod:`dathc.report.plot_stability` draws a run's damping ratio against
+the beam angle.
 """
 
 from __future__ import annotations
 
+from dathc.report.plot_stability import plot_stability
 from dathc.report.plot_study import plot_family, plot_load_angle, plot_stages
 from dathc.simulation.plot_common import FORMATS, NotebookFigure, frame_time, robust_limits, save_figure
 from dathc.simulation.plot_run import PANELS, plot_run
@@ -30,6 +32,7 @@ __all__ = [
     "plot_family",
     "plot_load_angle",
     "plot_run",
+    "plot_stability",
     "plot_stages",
     "robust_limits",
     "save_figure",
