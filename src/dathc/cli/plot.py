@@ -68,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
     from dathc.report.plotting import plot_run, plot_stability
     from dathc.simulation.plot_common import _DPI  # save_figure's resolution
 
-    def figure(frame: object, summary: dict[str, object], path: Path | None = None) -> object:
+    def figure(frame: Any, summary: dict[str, Any], path: Path | None = None) -> Any:
         if args.stability:
             return plot_stability(summary, path, title=f"{args.run_dir}: least-damped mode, 0.3-50 Hz")
         return plot_run(frame, summary, path=path)

@@ -40,7 +40,16 @@ RUN_KEY = re.compile(r"^(\d{1,2})-(F\d)$")
 
 _STAGING_TAG = ".dathc-staging"
 _RUN_FILES = frozenset(
-    {"timeseries.csv", "timeseries.parquet", "summary.json", "system.toml", "plot.png", "plot.svg", "plot.pdf", "stability.png"}
+    {
+        "timeseries.csv",
+        "timeseries.parquet",
+        "summary.json",
+        "system.toml",
+        "plot.png",
+        "plot.svg",
+        "plot.pdf",
+        "stability.png",
+    }  # fmt: skip
 )
 _STUDY_FILES = frozenset({"summary.json", "failures.txt", "INTERRUPTED", "report.html", "report.md", JOURNAL})
 _STUDY_RUN = re.compile(r"^\d{1,2}-F\d(\.(csv|parquet|png|svg|pdf)|-stability\.png)$")

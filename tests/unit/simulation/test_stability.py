@@ -6,8 +6,9 @@ with the default 1 s lag the raising's beam mode is damped (the lag cancels the 
 of the raising, the least-damped mode's eigenvalue ``sigma + i omega`` must match a perturbation of
 that point integrated by the nonlinear model: the difference between a run from the point and a run
 from the point nudged along the mode's eigenvector, whose successive maxima give the frequency and
-the growth rate. Tolerances: frequency 3 %, growth rate 10 % (measured: 9.16 Hz against 9.02 Hz, 9.50/s against 9.71/s) (the beam angle changes by 1 deg over
-the 0.6 s compared, so the mode itself drifts by about that much).
+the growth rate. Tolerances: frequency 3 %, growth rate 10 % (the beam angle changes by 1 deg over
+the 0.6 s compared, so the mode itself drifts by about that much); measured at 6 deg: 9.16 Hz
+against 9.02 Hz, 9.50/s against 9.71/s.
 """
 
 from __future__ import annotations
