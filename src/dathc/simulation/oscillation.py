@@ -103,20 +103,31 @@ class Oscillation:
         }
 
 
-def window_features(x: NDArray[np.float64], fs: float, settings: OscillationSettings) -> tuple[float, float, float]:
-    """Half peak-to-peak [unit of ``x``], dominant frequency [Hz] and the share of the power near it
-    [-] of one window of a high-passed signal sampled at ``fs`` [Hz]."""
-    from scipy import signal
+def window_features(
+    windows: NDArray[np.float64], fs: float, settings: OscillationSettings
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Features of windows of a high-passed signal sampled at ``fs`` [Hz], one window a row: half
+    peak-to-peak [unit of the signal], dominant frequency [Hz] (Hann-windowed periodogram between the
+    high-pass and 50 Hz), the share of that band's power within 20 % of it [-] and the ratio of the
+    second half's peak-to-peak to the first half's [-]."""
+    from scipy.signal import get_window
 
-    amp = 0.5 * float(np.ptp(x))
-    f, P = signal.periodogram(x, fs=fs, window="hann", nfft=max(4096, x.size), detrend="constant")
+    n = windows.shape[1]
+    amp = 0.5 * np.ptp(windows, axis=1)
+    half = n // 2
+    first, second = np.ptp(windows[:, :half], axis=1), np.ptp(windows[:, half:], axis=1)
+    lasting = np.divide(second, first, out=np.zeros_like(first), where=first > 0.0)
+    nfft = max(4096, n)
+    centred = windows - windows.mean(axis=1, keepdims=True)
+    P = np.abs(np.fft.rfft(centred * get_window("hann", n), n=nfft, axis=1)) ** 2
+    f = np.fft.rfftfreq(nfft, 1.0 / fs)
     band = (f >= settings.highpass) & (f <= min(50.0, fs / 2))
-    if not band.any() or float(P[band].sum()) <= 0.0:
-        return amp, 0.0, 0.0
-    fb, Pb = f[band], P[band]
-    peak = float(fb[int(np.argmax(Pb))])
-    near = np.abs(fb - peak) <= 0.2 * peak
-    return amp, peak, float(Pb[near].sum() / Pb.sum())
+    fb, Pb = f[band], P[:, band]
+    peak = fb[np.argmax(Pb, axis=1)] if fb.size else np.zeros(len(windows))
+    near = np.abs(fb[None, :] - peak[:, None]) <= 0.2 * peak[:, None]
+    total = Pb.sum(axis=1)
+    share = np.divide((Pb * near).sum(axis=1), total, out=np.zeros_like(total), where=total > 0.0)
+    return amp, peak, share, lasting
 
 
 def detect_oscillation(
@@ -141,29 +152,36 @@ def detect_oscillation(
     list of Oscillation
         In time order.
     """
+    from numpy.lib.stride_tricks import sliding_window_view
     from scipy import signal
 
     st = settings or OscillationSettings()
-    if t.size < 8:
+    if t.size < 16:
         return []
     dt = float(t[1] - t[0])
     fs = 1.0 / dt
     n_win, n_step = max(8, int(round(st.window / dt))), max(1, int(round(st.step / dt)))
-    if t.size < n_win:
+    if t.size < max(n_win, 16):
         return []
     sos = signal.butter(2, st.highpass, btype="highpass", fs=fs, output="sos")
     hp = signal.sosfiltfilt(sos, speed)
-    flagged: list[tuple[int, int, str, float, float]] = []
-    for a in range(0, t.size - n_win + 1, n_step):
-        b = a + n_win
-        sign = np.sign(u[a:b])
-        if sign[0] == 0.0 or not np.all(sign == sign[0]):
-            continue  # a window never straddles a command step, nor a stop at rest
-        amp, f, share = window_features(hp[a:b], fs, st)
-        m = (a + b) // 2
-        lasting = np.ptp(hp[m:b]) >= st.persistence * np.ptp(hp[a:m])
-        if amp >= st.amplitude and share >= st.concentration and f * st.window >= st.cycles and lasting:
-            flagged.append((a, b, "raising" if sign[0] > 0 else "lowering", amp, f))
+    starts = np.arange(0, t.size - n_win + 1, n_step)
+    sign = sliding_window_view(np.sign(u), n_win)[starts]
+    # a window never straddles a command step, nor a stop at rest
+    one_phase = (sign[:, 0] != 0.0) & np.all(sign == sign[:, :1], axis=1)
+    amp, freq, share, lasting = window_features(sliding_window_view(hp, n_win)[starts], fs, st)
+    ok = (
+        one_phase
+        & (amp >= st.amplitude)
+        & (share >= st.concentration)
+        & (freq * st.window >= st.cycles)
+        & (lasting >= st.persistence)
+    )
+    flagged = [
+        (int(a), int(a) + n_win, "raising" if sign[k, 0] > 0 else "lowering", float(amp[k]), float(freq[k]))
+        for k, a in enumerate(starts)
+        if ok[k]
+    ]
     return _intervals(flagged, t, phi, st)
 
 

@@ -26,6 +26,7 @@ def simulate(
     meta: dict[str, Any] | None = None,
     progress: ProgressCallback | None = None,
     max_wall_time: float | None = None,
+    stability: bool = True,
 ) -> SimulationResult:
     """Simulate the erecting system from rest through the command profile.
 
@@ -48,6 +49,10 @@ def simulate(
         runs and once at its end (see :func:`dathc.solvers.driver.integrate`).
     max_wall_time : float, optional
         Wall-time budget of the integration [s]; ``None`` (default): no limit.
+    stability : bool
+        Linearise along the raising and the lowering and look for sustained oscillation
+        (:func:`stability_summary`, about as much CPU time again as the integration of the paper's
+        run); False leaves the summary's stability fields empty.
 
     Returns
     -------
@@ -58,8 +63,8 @@ def simulate(
         (only when the beam was not erected: what limited the run), ``relief_pressure`` [Pa] (the
         run's ``supply.p_k3``), ``peak_pressures`` (``{"p1", "p2", "p_supply", "p_A", "p_B"}`` maxima
         [Pa]), ``rebound`` [m] (:func:`dathc.simulation.plausibility.rebound`),
-        ``warnings`` (one line per implausible finding, :func:`dathc.simulation.plausibility.check`) and
-        ``plausible`` (no warning).
+        ``warnings`` (one line per implausible finding, :func:`dathc.simulation.plausibility.check`),
+        ``plausible`` (no warning) and the stability fields (:func:`stability_summary`).
 
     Raises
     ------
@@ -86,7 +91,8 @@ def simulate(
     summary["relief_pressure"] = sp.supply.p_k3
     summary["peak_pressures"] = plausibility.peak_pressures(data)
     summary["rebound"] = plausibility.rebound(data, cy.n_stages)
-    summary.update(stability_summary(sp, t, Y, data))
+    if stability:
+        summary.update(stability_summary(sp, t, Y, data))
     del Y, D
     found = plausibility.check(data, plausibility.limits(sp))
     summary["warnings"] = found

@@ -22,9 +22,11 @@ Modes outside :data:`BAND` (0.3-50 Hz) are left out: slower ones are the slow dr
 point, faster ones the oil columns of a few millilitres and the spool, well damped or numerical.
 A negative ``zeta`` is a self-excited mode growing as ``exp(sigma t)``.
 
-A point whose equations do not solve from that start is tried again from the previous point's
-solution with this point's positions (continuation); one that still does not solve (the valve at a
-kink of its characteristic, a stage at a stop) is left out of the curve. All values SI.
+A point whose equations do not solve from the average is tried again from the previous point's
+solution with this point's positions (continuation; the average goes first, as the start nearest the
+run's own branch where the stops and the check stages allow more than one). A point that still does
+not solve (the valve at a kink of its characteristic, a stage at a stop) is left out of the curve.
+All values SI.
 """
 
 from __future__ import annotations
@@ -200,12 +202,9 @@ def phase_samples(
         idx = np.flatnonzero((np.sign(u) == sign) & (sign * v_ext > MOVING_SPEED))
         if idx.size == 0:
             continue
-        seen: set[int] = set()
-        for i in idx:
-            level = round(float(phi[i]) / step)
-            if level not in seen:
-                seen.add(level)
-                out.append((phase, int(i)))
+        levels = np.round(phi[idx] / step)
+        _, first = np.unique(levels, return_index=True)
+        out += [(phase, int(i)) for i in idx[np.sort(first)]]
     return out
 
 
@@ -244,11 +243,12 @@ def stability_curve(
         lo, hi = max(0, i - half), min(t.size, i + half + 1)
         same = np.sign(u[lo:hi]) == np.sign(u[i])  # never average across a command step
         start = Y[lo:hi][same, : len(model.state_names)].mean(axis=0)
-        y = quasi_static(model, float(t[i]), start)
-        if y is None and phase in last:  # continuation: the previous point's circuit, these positions
+        starts = [start]
+        if phase in last:  # continuation, tried second: the previous point's circuit, these positions
             seed = last[phase].copy()
             seed[xs] = start[xs]
-            y = quasi_static(model, float(t[i]), seed)
+            starts.append(seed)
+        y = next((q for q in (quasi_static(model, float(t[i]), s0) for s0 in starts) if q is not None), None)
         if y is None:
             continue
         last[phase] = y
