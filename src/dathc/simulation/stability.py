@@ -113,7 +113,10 @@ class StabilityPoint:
 
 
 def modes(J: NDArray[np.float64], band: tuple[float, float] = BAND) -> list[Mode]:
-    """The oscillatory modes of the Jacobian ``J`` with a frequency in ``band`` [Hz], least damped first."""
+    """The oscillatory modes of the Jacobian ``J`` with a frequency in ``band`` [Hz], least damped first
+    (none when an entry of ``J`` is not finite)."""
+    if not np.all(np.isfinite(J)):
+        return []
     ev = np.linalg.eigvals(J)
     out = []
     for lam in ev[ev.imag > 0.0]:

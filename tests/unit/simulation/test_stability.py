@@ -93,6 +93,7 @@ def test_modes_reads_frequency_and_damping_off_a_known_oscillator() -> None:
     assert m.growth == pytest.approx(-zeta * wn, rel=1e-9)
     fast = np.array([[0.0, 1.0], [-((2 * math.pi * 200.0) ** 2), 0.0]])
     assert stability.least_damped(fast) is None  # 200 Hz: outside the band
+    assert stability.modes(np.full((2, 2), np.nan)) == []  # a Jacobian that is not finite has no modes
 
 
 @pytest.mark.slow  # four runs
