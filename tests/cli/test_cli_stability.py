@@ -32,13 +32,13 @@ def test_simulate_and_explain_tell_a_self_excited_raising_and_its_cause(tmp_path
     assert m, line
     assert 4.0 < float(m[1]) < 8.0 and int(m[2]) > 20 and int(m[3]) < 10 < 40 < int(m[4])
     assert line.endswith(": the rod-side counterbalance valve meters a resistive load")
-    assert re.search(r"lowering stable: least damping ratio 0\.\d{3}", r.stdout)
+    assert re.search(r"lowering stable against oscillation: least damping ratio 0\.\d{3}", r.stdout)
     summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
     assert summary["least_damping_raising"] < 0.0 < summary["least_damping_lowering"]
     e = run_cli("explain", out)
     assert e.returncode == 0, e.stderr
     assert "Stability: raising self-excited at " in e.stdout
-    assert "Stability: lowering stable: least damping ratio " in e.stdout
+    assert "Stability: lowering stable against oscillation: least damping ratio " in e.stdout
 
 
 @pytest.mark.slow  # four runs
@@ -58,7 +58,7 @@ def test_the_default_rig_reports_both_phases_and_plots_them(tmp_path: Path) -> N
     assert isinstance(s["least_damping_raising"], float) and isinstance(s["least_damping_lowering"], float)
     assert re.search(r"^  raising[ :]", r.stdout, re.M) and re.search(r"^  lowering[ :]", r.stdout, re.M)
     zeta = f"{s['least_damping_lowering']:.3f}"
-    assert f"lowering stable: least damping ratio {zeta}" in r.stdout
+    assert f"lowering stable against oscillation: least damping ratio {zeta}" in r.stdout
     p = run_cli("plot", out, "--stability")
     assert p.returncode == 0, p.stderr
     assert (out / "stability.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

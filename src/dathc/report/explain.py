@@ -142,9 +142,10 @@ def stability_lines(summary: Mapping[str, Any]) -> list[str]:
     A phase with a sustained oscillation: ``raising self-excited at 4.8 Hz, +-49 mm/s, between 17 and
     46 deg (12.5-31.5 s): the rod-side counterbalance valve meters a resistive load`` ("self-excited"
     when the linearisation has a negative damping ratio over those angles, else "oscillating");
-    otherwise ``raising stable: least damping ratio 0.0011 (3.9 Hz at 39 deg)``, or, with a
-    negative damping ratio the run shows no sustained oscillation of, that it grows there. Empty for a
-    summary without the stability fields (an older dathc's).
+    otherwise ``raising stable against oscillation: least damping ratio 0.011 (3.9 Hz at 39 deg)``
+    (oscillation only: a runaway lowering is the overspeed verdict's), or, with a negative damping
+    ratio the run shows no sustained oscillation of, that a mode grows there. Empty for a summary
+    without the stability fields (an older dathc's).
     """
     lines: list[str] = []
     points = list(summary.get("stability") or [])
@@ -176,7 +177,7 @@ def stability_lines(summary: Mapping[str, Any]) -> list[str]:
         worst = min(mine, key=lambda p: p["damping"])
         where = f"{worst['frequency']:.1f} Hz at {math.degrees(worst['phi']):.0f} deg"
         if worst["damping"] >= 0.0:
-            lines.append(f"{phase} stable: least damping ratio {worst['damping']:.3f} ({where})")
+            lines.append(f"{phase} stable against oscillation: least damping ratio {worst['damping']:.3f} ({where})")
         else:
             lines.append(
                 f"{phase}: a mode grows (damping ratio {worst['damping']:+.3f}, {where}), "

@@ -26,7 +26,7 @@ def test_a_self_excited_raising_with_its_cause_and_a_stable_lowering() -> None:
         "raising self-excited at 4.7 Hz, +-33 mm/s, between 3 and 41 deg (2.0-30.0 s), damping ratio down to "
         "-0.120: the rod-side counterbalance valve meters a resistive load"
     )
-    assert lowering == "lowering stable: least damping ratio 0.061 (4.9 Hz at 30 deg)"
+    assert lowering == "lowering stable against oscillation: least damping ratio 0.061 (4.9 Hz at 30 deg)"
 
 
 def test_a_growing_mode_without_sustained_oscillation_and_an_old_summary() -> None:
