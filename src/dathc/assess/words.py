@@ -7,6 +7,7 @@ import re
 
 from dathc.assess.verdict import Assessment
 from dathc.model.envelope import Margin
+from dathc.simulation.stability_words import stability_lines
 from dathc.simulation.summary import RunSummary
 
 
@@ -104,6 +105,7 @@ def evidence(a: Assessment) -> list[tuple[str, str]]:
     out = [("constraint", constraint_line(a))]
     out += [("envelope" if i == 0 else "", line) for i, line in enumerate(envelope_lines(a))]
     out.append(("simulation", simulation_line(a)))
+    out += [("stability" if i == 0 else "", line) for i, line in enumerate(stability_lines(a.nominal))]
     mc = monte_carlo_line(a)
     if mc is not None:
         out.append(("monte carlo", mc))

@@ -225,7 +225,7 @@ def _words(summary: Mapping[str, Any]) -> str:
         )
     else:
         lines.append(f"  the beam rose to {math.degrees(s.max_angle):.1f} deg")
-    from dathc.report.explain import stability_lines
+    from dathc.simulation.stability_words import stability_lines
 
     lines += [f"  {line}" for line in stability_lines(summary)]
     lines += [f"  warning: {w}" for w in s.warnings]

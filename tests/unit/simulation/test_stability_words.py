@@ -1,10 +1,11 @@
-"""The stability of a run in words (report/explain.py stability_lines), from a summary's fields."""
+"""The stability of a run in words (simulation/stability_words.py), and in explain, from a summary's fields."""
 
 from __future__ import annotations
 
 import math
 
-from dathc.report.explain import explain_summary, stability_lines
+from dathc.report.explain import explain_summary
+from dathc.simulation.stability_words import stability_lines
 
 
 def _point(phase: str, deg: float, zeta: float, f: float = 5.0) -> dict[str, object]:
