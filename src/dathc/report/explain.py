@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from dathc.model.constraint import meets_constraint
+from dathc.simulation.stability_words import stability_lines
 from dathc.simulation.summary import upgrade
 from dathc.simulation.verdict import headline
 
@@ -129,6 +130,7 @@ def explain_summary(summary: Mapping[str, Any]) -> str:
             f"{summary.get('peak_retraction_speed', 0.0) * 1e3:.0f} mm/s, steady "
             f"{summary.get('steady_retraction_speed', 0.0) * 1e3:.0f} mm/s."
         )
+    lines += [f"Stability: {line}." for line in stability_lines(summary)]
     for w in summary.get("warnings") or []:
         lines.append(f"Warning: {w}")
     return "\n".join(lines)
