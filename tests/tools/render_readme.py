@@ -21,8 +21,9 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT / "tests" / "integration"))
 
-from clitools import run_cli  # noqa: E402
 from test_readme import README, _matches  # noqa: E402
+
+from clitools import run_cli  # noqa: E402
 
 
 def main() -> int:
