@@ -1,7 +1,11 @@
 from __future__ import annotations
 
 import csv
+import os
+import pickle
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -12,3 +16,33 @@ DATA = Path(__file__).parent / "data"
 def table3() -> list[dict[str, float]]:
     with open(DATA / "table3.csv", newline="") as fh:
         return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(fh)]
+
+
+def _shared_across_workers(tmp_path_factory: pytest.TempPathFactory, name: str, make: Callable[[], object]) -> bytes:
+    """``make()`` pickled, made once per test session: under pytest-xdist the first worker to finish it
+    leaves it in the session's shared temporary folder for the others (two workers may both make it when
+    they ask at once; each result is the same)."""
+    base = tmp_path_factory.getbasetemp()
+    shared = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+    path = shared / f"{name}.pickle"
+    if path.exists():
+        return path.read_bytes()
+    data = pickle.dumps(make())
+    tmp = path.with_name(f".{path.name}.{os.getpid()}")
+    tmp.write_bytes(data)
+    os.replace(tmp, path)
+    return data
+
+
+@pytest.fixture(scope="session")
+def _paper_study_pickle(tmp_path_factory: pytest.TempPathFactory) -> bytes:
+    from dathc import paper
+
+    return _shared_across_workers(tmp_path_factory, "paper-study", paper.study)
+
+
+@pytest.fixture(scope="module")
+def paper_study(_paper_study_pickle: bytes) -> list[Any]:
+    """The paper's 48 runs (``dathc.paper.study()``), simulated once per test session; each module gets
+    its own copy, so no test sees another's changes."""
+    return list(pickle.loads(_paper_study_pickle))

@@ -1,18 +1,35 @@
-"""Convergence over the whole study: rtol ten times tighter moves no x2(t) by 0.1 mm (about 7 s)."""
+"""Convergence over the whole study: rtol ten times tighter moves no x2(t) by 0.1 mm.
+
+By default four runs, one of each kind the study holds: a runaway (3/F1), a stall that never erects (3/F2),
+the design the envelope calls safe for this rig only (6/F3) and one safe by design (12/F4); the other 44 of the
+96 simulations run with ``-m slow`` (``make test-slow``, ``.ci/run``), so the two together cover all 48 runs.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
+from dathc.model.tables import LOAD_NAMES
 from dathc.paper import run
 from dathc.solvers.driver import DEFAULT_RTOL
 
+FAST = {(3, "F1"), (3, "F2"), (6, "F3"), (12, "F4")}
+RUNS = [
+    pytest.param(case, load, id=f"{case}-{load}", marks=() if (case, load) in FAST else pytest.mark.slow)
+    for case in range(1, 13)
+    for load in LOAD_NAMES
+]
 
-@pytest.mark.parametrize("case_number", range(1, 13))
-def test_every_run_converges(case_number: int) -> None:
-    for load in ("F1", "F2", "F3", "F4"):
-        a = run(case_number, load)
-        b = run(case_number, load, rtol=DEFAULT_RTOL / 10)
-        assert np.max(np.abs(a.data["x2"] - b.data["x2"])) < 1e-4, (case_number, load)
-        assert a.summary["overspeed_descent"] == b.summary["overspeed_descent"]
+
+@pytest.mark.parametrize(("case_number", "load"), RUNS)
+def test_every_run_converges(case_number: int, load: str) -> None:
+    a = run(case_number, load)
+    b = run(case_number, load, rtol=DEFAULT_RTOL / 10)
+    assert np.max(np.abs(a.data["x2"] - b.data["x2"])) < 1e-4, (case_number, load)
+    assert a.summary["overspeed_descent"] == b.summary["overspeed_descent"]
+
+
+def test_the_fast_runs_are_of_every_kind() -> None:
+    """The default four stay one of each kind (the slow ones cover the rest)."""
+    assert len(RUNS) == 48 and FAST <= {(p.values[0], p.values[1]) for p in RUNS}

@@ -15,15 +15,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dathc import paper
-
 REFERENCE = Path(__file__).resolve().parents[1] / "data" / "paper_runs_x.npz"
 TOLERANCE = 1e-5  # [m], the 0.01 mm
 
 
 @pytest.fixture(scope="module")
-def runs() -> dict[str, object]:
-    return {f"c{r.meta['case']}_{r.meta['load']}": r for r in paper.study()}
+def runs(paper_study: list[object]) -> dict[str, object]:  # paper.study(), simulated once per session (conftest)
+    return {f"c{r.meta['case']}_{r.meta['load']}": r for r in paper_study}  # type: ignore[attr-defined]
 
 
 def test_reference_covers_the_48_runs(runs: dict[str, object]) -> None:

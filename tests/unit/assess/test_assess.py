@@ -21,8 +21,8 @@ _run = run_cli  # the one CLI runner (tests/clitools.py)
 
 
 @pytest.fixture(scope="module")
-def study() -> list:  # type: ignore[type-arg]
-    return paper.study()
+def study(paper_study: list) -> list:  # type: ignore[type-arg]
+    return paper_study  # paper.study(), simulated once per session (tests/conftest.py)
 
 
 def test_levels_agree_with_the_simulation_in_every_erected_paper_run(study) -> None:  # type: ignore[no-untyped-def]

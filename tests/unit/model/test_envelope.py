@@ -61,8 +61,8 @@ def test_frictionless_weightless_margin_is_D9(d: list[float], F: float, p2: floa
 
 
 @pytest.fixture(scope="module")
-def study() -> list:  # type: ignore[type-arg]
-    return paper.study()
+def study(paper_study: list) -> list:  # type: ignore[type-arg]
+    return paper_study  # paper.study(), simulated once per session (tests/conftest.py)
 
 
 def test_envelope_agrees_with_every_erected_paper_run(study) -> None:  # type: ignore[no-untyped-def]

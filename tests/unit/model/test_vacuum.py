@@ -5,15 +5,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from dathc import paper
 from dathc.model.components.fluid import ATMOSPHERE
+from dathc.simulation.result import SimulationResult
 
 PRESSURES = ("p_pump", "p_supply", "p_A", "p_B", "p1", "p2")
 
 
-def test_no_chamber_below_vacuum_in_the_48_runs() -> None:
+def test_no_chamber_below_vacuum_in_the_48_runs(paper_study: list[SimulationResult]) -> None:
+    """``paper_study``: paper.study(), simulated once per session (tests/conftest.py)."""
     lowest = {}
-    for res in paper.study():
+    for res in paper_study:
         key = f"{res.meta['case']}-{res.meta['load']}"
         lowest[key] = min(float(np.min(res.data[n])) for n in PRESSURES)
         assert not any("below vacuum" in w for w in res.summary["warnings"]), key

@@ -11,13 +11,13 @@ from hypothesis import strategies as st
 from dathc.model.components.beam import BeamParameters
 from dathc.model.constraint import structural_parameter
 from dathc.model.tables import load_geometry
-from dathc.paper import simulate_design, study, summary_row
+from dathc.paper import simulate_design, summary_row
 from dathc.simulation.result import SimulationResult
 
 
 @pytest.fixture(scope="module")
-def all48() -> list[SimulationResult]:
-    return study(jobs=2)
+def all48(paper_study: list[SimulationResult]) -> list[SimulationResult]:
+    return paper_study  # study() over all cores, simulated once per session (tests/conftest.py)
 
 
 def test_48_runs(all48: list[SimulationResult]) -> None:
