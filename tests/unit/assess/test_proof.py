@@ -4,13 +4,12 @@ docs/constraint.md section 11.6."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from clitools import run_cli
 from dathc.assess.proof import (
     LAMBDA_BIN,
     LAMBDA_RANGE,
@@ -78,11 +77,9 @@ def test_confusion_counts() -> None:
 def test_short_proof_end_to_end(tmp_path: Path) -> None:
     """Six designs under four loads and a held-out pair, through `dathc assess --proof`: the envelope
     calls at most as many safe runs unsafe as lambda < -1, the report names both samples."""
-    r = subprocess.run(
-        [sys.executable, "-m", "dathc", "assess", "--proof", str(tmp_path / "p"), "--designs", "6",
-         "--holdout-designs", "2", "--three-designs", "2", "--three-holdout-designs", "0", "--jobs", "2"],
-        capture_output=True, text=True, timeout=600,
-    )  # fmt: skip
+    argv = ["assess", "--proof", tmp_path / "p", "--designs", "6", "--holdout-designs", "2", "--three-designs", "2",
+            "--three-holdout-designs", "0"]  # fmt: skip
+    r = run_cli(*argv, "--jobs", "2")  # in process; its runs go to two worker processes
     assert r.returncode == 0, r.stderr
     from dathc.sweep import load
 
@@ -96,11 +93,7 @@ def test_short_proof_end_to_end(tmp_path: Path) -> None:
     three = load(tmp_path / "p" / "three" / "store")
     assert len(three) == 8 and three["lambda"].isna().all() and three["envelope_margin"].notna().all()
     assert (tmp_path / "p" / "safety-map.png").stat().st_size > 10_000
-    again = subprocess.run(
-        [sys.executable, "-m", "dathc", "assess", "--proof", str(tmp_path / "p"), "--designs", "6",
-         "--holdout-designs", "2", "--three-designs", "2", "--three-holdout-designs", "0"],
-        capture_output=True, text=True, timeout=600,
-    )  # fmt: skip
+    again = run_cli(*argv)
     assert again.returncode == 0 and len(load(tmp_path / "p" / "main" / "store")) == 24  # resumed, nothing doubled
 
 
