@@ -26,7 +26,11 @@ def _balance(sp: SystemParameters, t_end: float) -> tuple[np.ndarray, dict[str, 
     return t, A, residual, moved
 
 
-@pytest.mark.parametrize(("case_number", "load", "t_end"), [(3, "F1", 66.0), (8, "F1", 100.0)])
+# the runaway's impact by default; the whole erect-hold-retract cycle of a safe design with -m slow (the audited
+# integration at 1 ms output takes several seconds a run)
+@pytest.mark.parametrize(
+    ("case_number", "load", "t_end"), [(3, "F1", 66.0), pytest.param(8, "F1", 100.0, marks=pytest.mark.slow)]
+)
 def test_energy_balances_through_the_impact(case_number: int, load: str, t_end: float) -> None:
     t, A, residual, moved = _balance(paper.system(case_number, load), t_end)
     assert moved > 1e5  # the beam is lifted by about a metre: 1e5 J moved, the check is not vacuous

@@ -20,6 +20,8 @@ from clitools import run_cli
 
 README = Path(__file__).resolve().parents[2] / "README.md"
 BLOCK = re.compile(r"^```(console|pycon)\n(.*?)^```", re.S | re.M)
+# simulate's progress bar: shown once a run has taken a second, so on a busy machine only; never in the README
+PROGRESS = re.compile(r"^simulating .* t = [0-9.]+ of [0-9.]+ s\b")
 
 
 def _blocks(kind: str) -> list[str]:
@@ -62,7 +64,8 @@ def test_console_examples_are_real_output(tmp_path: Path, monkeypatch: pytest.Mo
             argv = shlex.split(cmd)
             assert argv[0] == "dathc", cmd
             r = run_cli(*argv[1:], cwd=tmp_path)  # in process: the same main() as the installed command
-            actual = [line.rstrip() for line in (r.stdout + r.stderr).splitlines()]
+            lines = (line.rstrip() for line in (r.stdout + r.stderr).splitlines())
+            actual = [line for line in lines if not PROGRESS.match(line)]
             wants_error = any(line.startswith("dathc: error:") for line in expected)
             want = status if status is not None else (2 if wants_error else 0)
             assert r.returncode == want, f"{cmd}\n{r.stdout}{r.stderr}"

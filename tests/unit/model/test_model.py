@@ -42,7 +42,8 @@ def test_frame_has_the_documented_columns(case8: SimulationResult) -> None:
     assert np.isfinite(df.to_numpy()).all()
 
 
-@pytest.mark.parametrize(("case_number", "load"), [(1, "F1"), (8, "F3")])
+# a runaway by default; a safe design's cycle with -m slow (the audited run at 1 ms output takes seconds)
+@pytest.mark.parametrize(("case_number", "load"), [(1, "F1"), pytest.param(8, "F3", marks=pytest.mark.slow)])
 def test_oil_volume_balance(case_number: int, load: str) -> None:
     """Per chamber group: integrated port flow = volume change + compression.
 
