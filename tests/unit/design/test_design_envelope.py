@@ -3,13 +3,12 @@ designs the constraint rejects, keeps every design the constraint admits, and sa
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from clitools import run_cli
 from dathc.design import example_requirements_text, load_requirements, screen, why
 from dathc.errors import DesignError
 
@@ -55,12 +54,7 @@ def test_envelope_rule_takes_two_stages(tmp_path: Path) -> None:
 
 
 def test_cli_legend_and_verify(tmp_path: Path) -> None:
-    r = subprocess.run(
-        [sys.executable, "-m", "dathc", "design", str(_req(tmp_path, True)), "--top", "2", "--verify", "2"],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    r = run_cli("design", _req(tmp_path, True), "--top", "2", "--verify", "2")  # in process; the runs in workers
     assert r.returncode == 0, r.stderr
     assert "shown only: the envelope rule decides" in " ".join(r.stdout.split())
     assert "160/125/110/63 │ feasible │     no │        ok" in r.stdout  # admitted, lambda -0.80, simulated safe
