@@ -4,14 +4,13 @@ of shape gives `plot` and `explain` one line naming the file and the key, never 
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
+from clitools import run_cli
 from dathc.cli.main import main
 from dathc.errors import ConfigError
 from dathc.io.rundir import load_run, save_run
@@ -110,29 +109,8 @@ def test_csv_of_dathc_0_1_still_reads(saved: Path, tmp_path: Path) -> None:
 
 def test_reproduce_in_parquet(tmp_path: Path) -> None:
     out = tmp_path / "st"
-    r = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "dathc",
-            "reproduce",
-            "--out",
-            str(out),
-            "--cases",
-            "8",
-            "--loads",
-            "F1",
-            "--t-end",
-            "3",
-            "--format",
-            "parquet",
-            "--quiet",
-            "--no-report",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    argv = ["reproduce", "--out", out, "--cases", "8", "--loads", "F1", "--t-end", "3", "--format", "parquet"]
+    r = run_cli(*argv, "--quiet", "--no-report")
     assert r.returncode == 0, r.stderr
     assert (out / "8-F1.parquet").is_file() and not (out / "8-F1.csv").exists()
     frame = pd.read_parquet(out / "8-F1.parquet")
