@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 import csv
+import fcntl
 import os
 import pickle
 from collections.abc import Callable
@@ -19,19 +20,19 @@ def table3() -> list[dict[str, float]]:
 
 
 def _shared_across_workers(tmp_path_factory: pytest.TempPathFactory, name: str, make: Callable[[], object]) -> bytes:
-    """``make()`` pickled, made once per test session: under pytest-xdist the first worker to finish it
-    leaves it in the session's shared temporary folder for the others (two workers may both make it when
-    they ask at once; each result is the same)."""
+    """``make()`` pickled, made once per test session: under pytest-xdist the first worker to ask makes it
+    (holding a lock, so the others wait instead of making it again) and leaves it in the session's shared
+    temporary folder for them."""
     base = tmp_path_factory.getbasetemp()
     shared = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
     path = shared / f"{name}.pickle"
-    if path.exists():
+    with open(shared / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes
+        if not path.exists():
+            tmp = path.with_name(f".{path.name}.{os.getpid()}")
+            tmp.write_bytes(pickle.dumps(make()))
+            os.replace(tmp, path)
         return path.read_bytes()
-    data = pickle.dumps(make())
-    tmp = path.with_name(f".{path.name}.{os.getpid()}")
-    tmp.write_bytes(data)
-    os.replace(tmp, path)
-    return data
 
 
 @pytest.fixture(scope="session")
