@@ -87,7 +87,7 @@ def test_design_force_replaces_only_its_own_table_and_never_its_input(
     for extra in ([], ["--force"]):
         _refused(["design", str(csv_req), "--out", str(csv_req), *extra], capsys, "is the input file")
     assert csv_req.read_bytes() == req.read_bytes()
-    table = tmp_path / "all.csv"
+    table = tmp_path / "all.parquet"  # every candidate: written far faster than as CSV (the rules are the same)
     assert main(["design", str(req), "--out", str(table), "--top", "1"]) == 0 and owned(table)
     capsys.readouterr()
     _refused(["design", str(table), "--out", str(table), "--force"], capsys, "is the input file")  # dathc's, but read
@@ -96,7 +96,7 @@ def test_design_force_replaces_only_its_own_table_and_never_its_input(
     assert main(["design", str(req), "--out", str(table), "--top", "1", "--force"]) == 0  # its own: replaced
     assert owned(table) and table.stat().st_mtime_ns >= before
     names = sorted(p.name for p in tmp_path.iterdir())
-    assert names == [REGISTRY, "all.csv", "mine.csv", "req.csv", "req.toml"]
+    assert names == [REGISTRY, "all.parquet", "mine.csv", "req.csv", "req.toml"]
 
 
 def test_summarize_report_folder_is_dathcs_or_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
