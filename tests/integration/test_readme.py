@@ -21,6 +21,7 @@ from clitools import run_cli
 
 README = Path(__file__).resolve().parents[2] / "README.md"
 BLOCK = re.compile(r"^```(console|pycon)\n(.*?)^```", re.S | re.M)
+# simulate's progress bar: shown once a run has taken a second, so on a busy machine only; never in the README
 
 
 def _blocks(kind: str) -> list[str]:

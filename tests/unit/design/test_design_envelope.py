@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from clitools import run_cli
 from dathc.design import example_requirements_text, load_requirements, screen, why
 from dathc.errors import DesignError
 
@@ -77,10 +78,8 @@ def test_envelope_rule_takes_two_stages(tmp_path: Path) -> None:
 
 
 def test_cli_legend_and_verify(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    from clitools import run_cli
-
     _no_marginal_runs(monkeypatch)  # the two lightest are above the band: --verify simulates them
-    r = run_cli("design", str(_req(tmp_path, True)), "--top", "2", "--verify", "2")
+    r = run_cli("design", _req(tmp_path, True), "--top", "2", "--verify", "2")  # in process; the runs in workers
     assert r.returncode == 0, r.stderr
     assert "shown only: the envelope rule decides" in " ".join(r.stdout.split())
     assert "160/125/110/63 │ feasible │     no │        ok" in r.stdout  # admitted, lambda -0.80, simulated safe
