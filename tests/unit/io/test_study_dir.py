@@ -166,21 +166,14 @@ def test_a_finished_study_reruns_as_nothing_to_do(tmp_path: Path, capsys: pytest
 
 
 def test_plot_and_explain_read_one_run_of_a_study(reference: Path, tmp_path: Path) -> None:
-    r = subprocess.run(
-        [sys.executable, "-m", "dathc", "explain", str(reference / "8-F1")], capture_output=True, text=True, timeout=120
-    )
+    from clitools import run_cli
+
+    r = run_cli("explain", reference / "8-F1")
     assert r.returncode == 0 and "Case 8 under load F1" in r.stdout, r.stderr
-    r = subprocess.run(
-        [sys.executable, "-m", "dathc", "plot", str(reference / "1-F2.csv"), "--out", str(tmp_path / "f.svg")],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    r = run_cli("plot", reference / "1-F2.csv", "--out", tmp_path / "f.svg")
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "f.svg").read_text().lstrip().startswith("<?xml")
-    r = subprocess.run(
-        [sys.executable, "-m", "dathc", "explain", str(reference)], capture_output=True, text=True, timeout=120
-    )
+    r = run_cli("explain", reference)
     assert r.returncode == 2 and "is a study directory; name one of its runs" in r.stderr
 
 
