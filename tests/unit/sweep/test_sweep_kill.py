@@ -73,9 +73,10 @@ def test_kill_9_twice_then_resume_equals_an_uninterrupted_sweep(tmp_path: Path) 
         proc.wait(timeout=10)
         kept.append(len(pd.read_parquet(store / "results")))
     assert 0 < kept[0] <= kept[1] < 64, kept
-    resumed = _start(f, store)
-    _, err = resumed.communicate(timeout=60)
-    assert resumed.returncode == 0, err.decode()
+    from clitools import run_cli  # the resume needs no real process: only the kills do
+
+    resumed = run_cli("sweep", f, "--out", store, "--jobs", "2", "--batch", "3", "--quiet")
+    assert resumed.returncode == 0, resumed.stderr
     got = _rows(store)
     assert len(got) == 64 and got["sample"].is_unique and list(got["sample"]) == list(range(64))
     reference = run(f, tmp_path / "reference", jobs=2)
