@@ -33,13 +33,14 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser(
         "sweep",
         help="run a parameter study or Monte Carlo sweep into a resumable store",
-        description="Run every run a sweep file plans (docs/sweep.md: a base system, grid/random/lhs/sobol, "
-        "the factors) and write STORE/results/ (a Parquet dataset, one row per run, SI), STORE/sweep.toml "
+        description="Run every run a sweep file plans (docs/sweep.md: a base system, "
+        "grid/random/lhs/sobol/saltelli/list, the factors) and write STORE/results/ (a Parquet dataset, one row "
+        "per run, SI), STORE/sweep.toml "
         "(the resolved sweep). The same command again resumes: finished runs are kept, the rest are run. "
         "Ctrl-C (or SIGTERM) stops and keeps what finished. STORE must be new, empty or a store of the same sweep. "
         "`dathc sweep summarize STORE` prints the fault probability (overspeed descent among erected ok runs, "
         "95 %% Wilson interval), by a factor with --by, the factors that matter most (Spearman rank correlation), "
-        "and with --report DIR writes DIR/report.html.",
+        "for a saltelli sweep the Sobol' indices (SALib), and with --report DIR writes DIR/report.html.",
         usage=USAGE,
         epilog=EXAMPLE,
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -256,9 +257,16 @@ def _report_path(report: str, store: str, force: bool) -> Any:
 
 
 def _print_summary(
-    frame: Any, store: str, by: str | None, bins: int, discrete: bool, planned: int | None = None
+    frame: Any,
+    store: str,
+    by: str | None,
+    bins: int,
+    discrete: bool,
+    planned: int | None = None,
+    resolved: dict[str, Any] | None = None,
 ) -> list[Any]:
-    """Print the overall probability, the groups of ``by`` and the factors' correlations; returns them."""
+    """Print the overall probability, the groups of ``by``, the factors' correlations and, for a
+    saltelli sweep (its ``resolved`` settings), the Sobol' indices; returns the correlations."""
     from dathc.sweep.summary import by_factor, display, estimate, influences, runs_text
 
     e = estimate(frame)
@@ -281,7 +289,33 @@ def _print_summary(
     print(f"  {'factor':<28} {'with the fault':<24} {'with peak retraction speed'}")
     for i in infl:
         print(f"  {i.key:<28} {_rho(i.rho_fault, i.p_fault):<24} {_rho(i.rho_speed, i.p_speed)}")
+    _print_sobol(frame, resolved or {})
     return infl
+
+
+_OUTCOME = {"overspeed_descent": "with the fault", "peak_retraction_speed": "with peak retraction speed"}
+
+
+def _print_sobol(frame: Any, resolved: dict[str, Any]) -> None:
+    """The Sobol' indices of a saltelli sweep, each outcome's table or why it has none."""
+    from dathc.sweep.sampling import saltelli_base
+    from dathc.sweep.sensitivity import sensitivities
+
+    found = sensitivities(frame, resolved)
+    if found is None:
+        return
+    runs, d = int(resolved["samples"]), len(resolved["factors"])
+    design = f"{saltelli_base(runs, d)} x {d + 2} = {runs} runs"
+    print(f"\nSobol' indices (SALib; Saltelli design of {design}), strongest first:")
+    print("  S1 first order (the factor alone), ST total (with its interactions), each ± its 95 % interval")
+    for s in found:
+        if s.reason:
+            print(f"  {_OUTCOME[s.outcome]}: not computed: {s.reason}")
+            continue
+        print(f"  {_OUTCOME[s.outcome]}:")
+        print(f"    {'factor':<28} {'S1':<17} {'ST'}")
+        for i in s.indices:
+            print(f"    {i.key:<28} {i.first:+.3f} ± {i.first_conf:.3f}   {i.total:+.3f} ± {i.total_conf:.3f}")
 
 
 def _pct(v: float) -> str:
@@ -328,10 +362,11 @@ def summarize(store: str, *, by: str | None, bins: int | None, report: str | Non
         raise ValueError(f"{store}: the store holds no finished run yet (run its sweep again to fill it)")
     keys = factor_keys(frame)
     key = None if by is None else _factor_key(by, keys)
-    factors = settings(store).get("factors", {})
+    resolved = settings(store)
+    factors = resolved.get("factors", {})
     discrete = key is not None and "values" in (factors.get(key) or {})
     target = _report_path(report, store, force) if report is not None else None
-    _print_summary(frame, store, key, n_bins, discrete, planned)
+    _print_summary(frame, store, key, n_bins, discrete, planned, resolved)
     if target is not None:
         from dathc.report.sweep_report import report_html, write_report
 

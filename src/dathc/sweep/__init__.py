@@ -1,7 +1,7 @@
 """Parameter studies and Monte Carlo: many runs of one system, described in a sweep file.
 
 A sweep file (docs/sweep.md) names a base system file, a sampling method (grid, random, lhs,
-sobol) and the factors that vary; :func:`run` runs it on local cores or a Dask cluster into a
+sobol, saltelli, list) and the factors that vary; :func:`run` runs it on local cores or a Dask cluster into a
 resumable store (``STORE/results/``, a Parquet dataset), and :func:`load` reads a store back.
 
 Modules: :mod:`~dathc.sweep.keys` (factor keys and how a value [SI] enters a run's system),

@@ -7,8 +7,9 @@ EXAMPLE = """\
 # Run:  dathc sweep {name} --out store
 #       then  python -c "import pandas; print(pandas.read_parquet('store/results'))"
 # base = "rig.toml"          # a system file, relative to this file; left out: the paper's rig
-method = "lhs"               # grid | random | lhs | sobol (scipy.stats.qmc for lhs and sobol)
-samples = 8                  # runs drawn (random / lhs / sobol)
+method = "lhs"               # grid | random | lhs | sobol (scipy.stats.qmc) | saltelli (SALib)
+samples = 8                  # runs drawn (random / lhs / sobol); saltelli: base points, a power of two,
+                             # runs = samples x (factors + 2), and summarize gives Sobol' indices
 seed = 7                     # the same seed draws the same runs
 
 [factors]                    # any key of a system file, in engineering units

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from dathc.sweep.factors import MAX_LEVELS, Factor
-from dathc.sweep.sampling import grid_points, unit_points
+from dathc.sweep.sampling import grid_points, saltelli_base, saltelli_points, unit_points
 from dathc.sweep.spec import Sweep
 
 
@@ -54,7 +54,10 @@ def _values(method: str, samples: int, seed: int, factors: Sequence[Factor]) -> 
         return np.column_stack([np.asarray(f.values, dtype=float) for f in factors])
     if method == "grid":
         return np.asarray(grid_points([f.grid() for f in factors]), dtype=float).reshape(samples, len(factors))
-    u = unit_points(method, samples, len(factors), seed)
+    if method == "saltelli":  # samples counts the runs: base (d + 2)
+        u = saltelli_points(saltelli_base(samples, len(factors)), len(factors), seed)
+    else:
+        u = unit_points(method, samples, len(factors), seed)
     cols = [f.at(u[:, j]) for j, f in enumerate(factors)]
     return np.column_stack(cols) if cols else np.empty((samples, 0))
 

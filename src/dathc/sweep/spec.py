@@ -2,8 +2,8 @@
 
 ```toml
 base = "rig.toml"            # a system file, relative to this file; omitted: the paper's rig
-method = "lhs"               # grid | random | lhs | sobol
-samples = 200                # random / lhs / sobol
+method = "lhs"               # grid | random | lhs | sobol | saltelli | list
+samples = 200                # random / lhs / sobol; saltelli: base points, runs = samples x (factors + 2)
 seed = 7                     # default 0
 keep = "faults"              # time series kept: "none" (default) | "faults" | "all"
 envelope = false             # skip the envelope margin (column envelope_margin empty); default true
@@ -36,7 +36,7 @@ from dathc.io.config_keys import SOLVER
 from dathc.io.tomlfile import quote_key, read_toml
 from dathc.sweep.factors import MAX_LEVELS, Factor, read_factor
 from dathc.sweep.keys import Base, parse_key, slots
-from dathc.sweep.sampling import MAX_RUNS, METHODS, RUN_BUDGET, grid_size
+from dathc.sweep.sampling import MAX_RUNS, METHODS, RUN_BUDGET, grid_size, saltelli_base, saltelli_runs
 from dathc.units import format_value, show
 
 TOP_KEYS = ("base", "method", "samples", "seed", "keep", "envelope", "factors", "scenario")
@@ -60,9 +60,10 @@ class Sweep:
     base_path : Path or None
         The base system file; None for the paper's rig.
     method : str
-        ``grid``, ``random``, ``lhs`` or ``sobol``.
+        ``grid``, ``random``, ``lhs``, ``sobol``, ``saltelli`` or ``list``.
     samples : int
-        Number of runs (for a grid, the number of combinations).
+        Number of runs (for a grid, the number of combinations; for ``saltelli``, the file's
+        ``samples`` base points times the factors plus two).
     seed : int
         Seed of the sampling design.
     factors : tuple of Factor
@@ -275,6 +276,8 @@ def _samples(data: dict[str, Any], method: str, factors: tuple[Factor, ...]) -> 
         if size > MAX_RUNS:
             raise ConfigError(f"factors: the grid has {size} combinations, at most {MAX_RUNS}; use fewer levels")
         return size
+    if method == "saltelli":
+        return _saltelli_runs(n, len(factors))
     if n is None:
         raise ConfigError(f'samples: give the number of runs for method = "{method}", e.g. samples = 200')
     if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_RUNS:
@@ -282,13 +285,26 @@ def _samples(data: dict[str, Any], method: str, factors: tuple[Factor, ...]) -> 
     return n
 
 
+def _saltelli_runs(n: Any, d: int) -> int:
+    """The runs of a ``saltelli`` sweep: ``samples`` base points (a power of two) times ``d + 2``."""
+    rule = f"a saltelli sweep takes base points, a power of two from 2 (runs = samples x (factors + 2), here x {d + 2})"
+    if n is None:
+        raise ConfigError(f"samples: give the base points, e.g. samples = 64; {rule}")
+    if isinstance(n, bool) or not isinstance(n, int) or n < 2 or n & (n - 1):
+        raise ConfigError(f"samples: {show(n)} is not a power of two from 2; {rule}")
+    runs = saltelli_runs(n, d)
+    if runs > MAX_RUNS:
+        raise ConfigError(f"samples: {n} base points make {runs} runs, at most {MAX_RUNS}; {rule}")
+    return runs
+
+
 def _list_rows(n: Any, factors: tuple[Factor, ...]) -> int:
     """The runs of a ``list`` sweep: the rows of the factors' value lists, all of one length."""
     if n is not None:
-        raise ConfigError('samples: a list sweep runs the rows of the factors\' values; leave samples out')
+        raise ConfigError("samples: a list sweep runs the rows of the factors' values; leave samples out")
     for f in factors:
         if f.kind != "values":
-            raise ConfigError(f'factors.{show(f.key)}: a list sweep takes values = [...] for every factor, one per run')
+            raise ConfigError(f"factors.{show(f.key)}: a list sweep takes values = [...] for every factor, one per run")
     first = factors[0]
     for f in factors[1:]:
         if len(f.values) != len(first.values):
@@ -325,6 +341,9 @@ def resolved_text(sweep: Sweep) -> str:
     lines.append(f"method = {_toml_inline(sweep.method)}")
     if sweep.method in ("grid", "list"):
         lines.append(f"# samples: {sweep.samples} (the {'grid' if sweep.method == 'grid' else 'rows of the lists'})")
+    elif sweep.method == "saltelli":
+        lines.append(f"samples = {saltelli_base(sweep.samples, len(sweep.factors))}")
+        lines.append(f"# runs: {sweep.samples} (samples x (factors + 2))")
     else:
         lines.append(f"samples = {sweep.samples}")
     lines.append(f"seed = {sweep.seed}")
