@@ -370,6 +370,10 @@ def summarize(store: str, *, by: str | None, bins: int | None, report: str | Non
     if target is not None:
         from dathc.report.sweep_report import report_html, write_report
 
-        write_report(target, report_html(frame, title=store, by=key, bins=n_bins, discrete=discrete), force=force)
+        write_report(
+            target,
+            report_html(frame, title=store, by=key, bins=n_bins, discrete=discrete, resolved=resolved),
+            force=force,
+        )
         print(f"\nreport: {target}")
     return 0

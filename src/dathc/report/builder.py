@@ -79,7 +79,9 @@ def _load_curves() -> dict[str, tuple[Any, Any]]:
     for ld in LOAD_NAMES:
         beam = BeamParameters(**load_geometry(ld))
         phi = np.linspace(0.0, beam.phi_max, 181)
-        curves[ld] = (phi, load_force(phi, np.zeros_like(phi), beam))
+        # the legend in words: what the loads of Table 4 differ in (the weight, the barrel-end hinge)
+        label = f"load {ld}: {beam.G / 1e3:.1f} kN, barrel-end hinge at x = {beam.x_o1 * 1e3:.0f} mm"
+        curves[label] = (phi, load_force(phi, np.zeros_like(phi), beam))
     return curves
 
 

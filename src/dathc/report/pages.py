@@ -136,9 +136,12 @@ def _cells(row: dict[str, Any]) -> tuple[list[str], str, str]:
     return cells, "ok" if meets else "bad", sim
 
 
+# the page fits a 1280 px window: the 18 columns of the verdicts take about 1200 px; a table wider
+# than the page (long warnings) scrolls in its own box, never the page
 _CSS = """
-body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}
-table{border-collapse:collapse;font-size:0.9em}td,th{border:1px solid #bbb;padding:3px 7px;text-align:right}
+body{font-family:system-ui,sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}
+table{border-collapse:collapse;font-size:0.85em}td,th{border:1px solid #bbb;padding:3px 4px;text-align:right}
+.scroll{max-width:100%;overflow-x:auto}
 th{background:#eee}.ok{background:#d9f2d9}.bad{background:#f8c9c9;font-weight:bold}.fail{background:#ffe9a8}
 img{max-width:100%;border:1px solid #ddd}pre{background:#f6f6f6;padding:0.7em;overflow-x:auto}
 """
@@ -199,10 +202,11 @@ def _three_stage_html(sec: ThreeStageSection | None) -> list[str]:
     if sec is None:
         return []
     h = _html.escape
-    body = [f"<h2>Three stages: the generalised condition, simulated</h2><p>{h(sec.intro)}</p><table><tr>"]
+    body = [f"<h2>Three stages: the generalised condition, simulated</h2><p>{h(sec.intro)}</p>"]
+    body.append('<div class="scroll"><table><tr>')
     body.append("".join(f"<th>{h(c)}</th>" for c in THREE_HEAD) + "</tr>")
     body += ["<tr>" + "".join(f"<td>{h(r[k])}</td>" for k in THREE_KEYS) + "</tr>" for r in sec.rows]
-    body.append("</table>")
+    body.append("</table></div>")
     if sec.figure is not None:
         data = base64.b64encode(sec.figure.read_bytes()).decode("ascii")
         body.append(
@@ -215,7 +219,7 @@ def _three_stage_html(sec: ThreeStageSection | None) -> list[str]:
 def _html_verdicts(rows: list[dict[str, Any]]) -> list[str]:
     """The verdict table in HTML, each cell classed by its verdict (ok / bad / fail)."""
     h = _html.escape
-    body = ["<h2>Verdicts</h2><table><tr>" + "".join(f"<th>{h(c)}</th>" for c in _HEAD) + "</tr>"]
+    body = ['<h2>Verdicts</h2><div class="scroll"><table><tr>' + "".join(f"<th>{h(c)}</th>" for c in _HEAD) + "</tr>"]
     for r in rows:
         cells, ccls, scls = _cells(r)
         tds = []
@@ -224,7 +228,7 @@ def _html_verdicts(rows: list[dict[str, Any]]) -> list[str]:
             cls = ccls if i == 7 else scls if i == 8 else ("bad" if c == "NO" else "fail" if warn and c else "")
             tds.append(f'<td class="{cls}">{h(c)}</td>' if cls else f"<td>{h(c)}</td>")
         body.append("<tr>" + "".join(tds) + "</tr>")
-    body.append("</table>")
+    body.append("</table></div>")
     return body
 
 

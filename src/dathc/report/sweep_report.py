@@ -1,9 +1,10 @@
 """The report of a sweep: ``report.html``, self-contained, its figures embedded as base64 PNG.
 
 It shows what ``dathc sweep summarize`` prints (the fault probability with its 95 % Wilson interval,
-by a factor, the factors' rank correlations) and two figures: a fault-probability map over the two
-factors with the largest |rank correlation| (a binned grid, colour = probability, each cell's faults
-and runs written in it) and the histogram of the peak retraction speed of the ok runs.
+by a factor, the factors' rank correlations, a saltelli sweep's Sobol' indices) and two figures: a
+fault-probability map over the two factors with the largest |rank correlation| (a binned grid, colour
+= probability, each cell's faults and runs written in it, the axes named in words) and the histogram
+of the peak retraction speed of the ok runs.
 
 Figures are :class:`matplotlib.figure.Figure` objects built directly (never pyplot, the backend is
 left as it is). Values are SI inside and shown in engineering units (kN, mm, mm/s).
@@ -15,6 +16,7 @@ import base64
 import html as _html
 import io
 import math
+import re
 from pathlib import Path
 from typing import Any
 
@@ -51,6 +53,19 @@ def _axis_label(key: str, edges: np.ndarray) -> list[str]:
     return [display(key, float(v), 3) for v in edges]
 
 
+def factor_words(key: str) -> str:
+    """A factor in words for an axis: its meaning and its key, ``"weight of beam plus load (beam.G)"``
+    (the key alone where its meaning is long or unknown); the ticks carry the unit."""
+    from dathc.sweep.keys import parse_key
+
+    try:
+        meaning = parse_key(key).spec.doc.split(";")[0]
+    except Exception:  # a column that is not a system-file key
+        return key
+    meaning = re.sub(r"\s*\((Eqs?\.|Table)[^)]*\)", "", meaning).strip()  # the source is for the docs
+    return f"{meaning} ({key})" if meaning and len(meaning) <= 64 else key
+
+
 def map_figure(fmap: FaultMap) -> Any:
     """The fault-probability map: a grid of ``fmap``'s bins, colour = probability, ``faults/runs`` in each cell."""
     from matplotlib.figure import Figure
@@ -67,8 +82,8 @@ def map_figure(fmap: FaultMap) -> Any:
             ax.text(j + 0.5, i + 0.5, f"{fmap.faults[i, j]}/{n}", ha="center", va="center", fontsize=8)
     ax.set_xticks(np.arange(len(fmap.x_edges)), _axis_label(fmap.x_key, fmap.x_edges), rotation=30, fontsize=8)
     ax.set_yticks(np.arange(len(fmap.y_edges)), _axis_label(fmap.y_key, fmap.y_edges), fontsize=8)
-    ax.set_xlabel(fmap.x_key)
-    ax.set_ylabel(fmap.y_key)
+    ax.set_xlabel(factor_words(fmap.x_key))
+    ax.set_ylabel(factor_words(fmap.y_key))
     ax.set_title("fault probability (faults / erected ok runs in each cell)")
     return fig
 
@@ -122,7 +137,45 @@ def _influence_html(infl: list[Influence]) -> list[str]:
     return [*rows, "</table>"]
 
 
-def report_html(frame: Any, *, title: str, by: str | None = None, bins: int = 5, discrete: bool = False) -> str:
+_OUTCOME = {"overspeed_descent": "the fault", "peak_retraction_speed": "the peak retraction speed"}
+
+
+def _sobol_html(frame: Any, resolved: dict[str, Any] | None) -> list[str]:
+    """The Sobol' indices of a saltelli sweep (:func:`dathc.sweep.sensitivity.sensitivities`); nothing for
+    another method."""
+    from dathc.sweep.sensitivity import sensitivities
+
+    found = sensitivities(frame, resolved or {})
+    if found is None:
+        return []
+    h = _html.escape
+    rows = [
+        "<h2>Sobol' sensitivity indices</h2><p>SALib, from the sweep's Saltelli design: first order S1 (the "
+        "factor alone) and total ST (with its interactions), each &plusmn; its 95 % interval, strongest ST first.</p>"
+    ]
+    for sens in found:
+        if sens.reason:
+            rows.append(f"<p>With {_OUTCOME[sens.outcome]}: not computed: {h(sens.reason)}.</p>")
+            continue
+        rows.append(f"<p>With {_OUTCOME[sens.outcome]}:</p><table><tr><th>factor</th><th>S1</th><th>ST</th></tr>")
+        for i in sens.indices:
+            rows.append(
+                f'<tr><td class="k">{h(i.key)}</td><td>{i.first:+.3f} &plusmn; {i.first_conf:.3f}</td>'
+                f"<td>{i.total:+.3f} &plusmn; {i.total_conf:.3f}</td></tr>"
+            )
+        rows.append("</table>")
+    return rows
+
+
+def report_html(
+    frame: Any,
+    *,
+    title: str,
+    by: str | None = None,
+    bins: int = 5,
+    discrete: bool = False,
+    resolved: dict[str, Any] | None = None,
+) -> str:
     """The text of a sweep's ``report.html``.
 
     Parameters
@@ -137,6 +190,9 @@ def report_html(frame: Any, *, title: str, by: str | None = None, bins: int = 5,
         Bins of a continuous factor (the table and the map).
     discrete : bool
         ``by`` is a discrete factor (grouped by its values).
+    resolved : dict, optional
+        The store's resolved sweep (:func:`dathc.sweep.store.settings`): a saltelli sweep's page
+        shows its Sobol' indices.
 
     Returns
     -------
@@ -154,6 +210,7 @@ def report_html(frame: Any, *, title: str, by: str | None = None, bins: int = 5,
     if by is not None:
         body += _groups_html(by, by_factor(frame, by, bins, discrete))
     body += _influence_html(infl)
+    body += _sobol_html(frame, resolved)
     if len(infl) >= 2:
         fmap = fault_map(frame, infl[0].key, infl[1].key, bins)
         body.append(f"<h2>Fault probability over {h(infl[0].key)} and {h(infl[1].key)}</h2>")

@@ -107,3 +107,47 @@ def test_titles_name_the_runs_drawn(report: dict) -> None:  # type: ignore[type-
     assert "## Case 8 (lambda < -1) under load F1" in md
     assert "## Case 3 under loads F1, F2:" in md and "## Case 8 under load F1:" in md
     assert "Cases 1-6" not in md and "four loads" not in md
+
+
+def test_the_page_fits_a_1280_px_window(report: dict) -> None:  # type: ignore[type-arg]
+    """In Chromium at 1280 x 900 px: the page never scrolls sideways and the verdict table fits whole."""
+    from webtools import browser_required, chromium
+
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:  # pragma: no cover - the test extras install it
+        if browser_required():
+            raise
+        pytest.skip("playwright is not installed (pip install -e '.[test]')")
+    if chromium() is None:
+        if browser_required():
+            pytest.fail("DATHC_REQUIRE_BROWSER=1 but no chromium on PATH (apt-get install chromium)", pytrace=False)
+        pytest.skip("no chromium on PATH: apt-get install chromium (CI sets DATHC_REQUIRE_BROWSER=1)")
+    with sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=chromium(), headless=True, args=["--no-sandbox"])
+        try:
+            page = b.new_page(viewport={"width": 1280, "height": 900})
+            page.route("**/*", lambda route: route.abort())  # the page is self-contained: nothing to fetch
+            page.set_content(Path(report["html"]).read_text(encoding="utf-8"))
+            width = page.evaluate("document.documentElement.scrollWidth")
+            tables = page.evaluate(
+                "[...document.querySelectorAll('table')].map(t => [t.getBoundingClientRect().right, "
+                "t.parentElement.scrollWidth, t.parentElement.clientWidth])"
+            )
+        finally:
+            b.close()
+    assert width <= 1280
+    assert tables and all(right <= 1280 and inner <= box for right, inner, box in tables), tables
+
+
+def test_the_load_angle_legend_is_in_words() -> None:
+    """Fig. 4's legend says what the loads of Table 4 differ in: the weight and the barrel-end hinge."""
+    from dathc.model.tables import LOAD_NAMES
+    from dathc.report.builder import _load_curves
+    from dathc.report.plotting import plot_load_angle
+
+    legend = plot_load_angle(_load_curves()).axes[0].get_legend()
+    texts = [t.get_text() for t in legend.get_texts()]
+    assert [t.split(":")[0] for t in texts] == [f"load {ld}" for ld in LOAD_NAMES]
+    assert all(re.fullmatch(r"load F\d: \d+\.\d kN, barrel-end hinge at x = \d+ mm", t) for t in texts), texts
+    assert len(set(texts)) == 4

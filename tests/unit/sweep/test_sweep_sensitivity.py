@@ -183,7 +183,7 @@ def test_a_real_saltelli_sweep_summarizes_its_sobol_indices(tmp_path: Path) -> N
     ran = run_cli("sweep", f, "--out", store, "--quiet", "--jobs", "1")
     assert ran.returncode == 0, ran.stderr
     assert "16 of 16 runs" in ran.stdout
-    out = run_cli("sweep", "summarize", store)
+    out = run_cli("sweep", "summarize", store, "--report", tmp_path / "summary")
     assert out.returncode == 0, out.stderr
     text = out.stdout
     assert "Sobol' indices (SALib; Saltelli design of 4 x 4 = 16 runs)" in text
@@ -192,6 +192,10 @@ def test_a_real_saltelli_sweep_summarizes_its_sobol_indices(tmp_path: Path) -> N
     assert [r[0] for r in rows] == ["beam.G", "cylinder.coulomb_friction"], text
     g, friction = ({"S1": float(r[1]), "ST": float(r[3])} for r in rows)
     assert g["ST"] > 0.5 > friction["ST"]
+    # the report shows the same indices
+    page = (tmp_path / "summary" / "report.html").read_text(encoding="utf-8")
+    assert "<h2>Sobol' sensitivity indices</h2>" in page and "With the fault: not computed: 16 of 16 runs" in page
+    assert f"<td>{rows[0][1]} &plusmn; {rows[0][2]}</td>" in page
     # docs/sweep.md shows this very output
-    block = text[text.index("Sobol' indices") :]
+    block = text[text.index("Sobol' indices") : text.index("\nreport: ")]
     assert block in (Path(__file__).resolve().parents[3] / "docs" / "sweep.md").read_text(encoding="utf-8")

@@ -173,3 +173,15 @@ def test_summarize_errors_are_one_line(
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and fragment in err, err
+
+
+def test_the_map_names_its_axes_in_words() -> None:
+    """The map's axes say what the factor is, with its key (the ticks carry the unit); a column that is
+    no system-file key keeps its name."""
+    from dathc.report.sweep_report import factor_words, map_figure
+
+    ax = map_figure(fault_map(_frame(), "beam.G", "cylinder.d2")).axes[0]
+    assert ax.get_xlabel() == "weight of beam plus load (beam.G)"
+    assert ax.get_ylabel() == "rod-1 (tube) outer diameter (cylinder.d2)"
+    assert factor_words("cylinder.coulomb_friction").startswith("Coulomb friction of each stage's seals")
+    assert "Eqs." not in factor_words("cylinder.coulomb_friction") and factor_words("not_a_key") == "not_a_key"
