@@ -1,15 +1,17 @@
 """Parameter studies and Monte Carlo: many runs of one system, described in a sweep file.
 
 A sweep file (docs/sweep.md) names a base system file, a sampling method (grid, random, lhs,
-sobol, saltelli, list) and the factors that vary; :func:`run` runs it on local cores or a Dask cluster into a
-resumable store (``STORE/results/``, a Parquet dataset), and :func:`load` reads a store back.
+sobol, saltelli, list) and the factors that vary; :func:`run` runs it on local cores or a Dask
+cluster into a resumable store (``STORE/results/``, a Parquet dataset), and :func:`load` reads a
+store back.
 
 Modules: :mod:`~dathc.sweep.keys` (factor keys and how a value [SI] enters a run's system),
 :mod:`~dathc.sweep.factors` (discrete, range, distribution, series), :mod:`~dathc.sweep.sampling`
 (the designs), :mod:`~dathc.sweep.spec` (the sweep file), :mod:`~dathc.sweep.plan` (runs and their
 ids), :mod:`~dathc.sweep.worker` (a batch on a worker), :mod:`~dathc.sweep.store` (the store),
 :mod:`~dathc.sweep.execute` (local processes through :mod:`dathc.batch`, or Dask),
-:mod:`~dathc.sweep.study` (the engine).
+:mod:`~dathc.sweep.study` (the engine), :mod:`~dathc.sweep.summary` (what the results say) and
+:mod:`~dathc.sweep.sensitivity` (a saltelli sweep's Sobol' indices, SALib).
 """
 
 from __future__ import annotations
