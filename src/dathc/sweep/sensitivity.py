@@ -174,8 +174,12 @@ def sensitivities(frame: Any, settings: dict[str, Any]) -> list[Sensitivity] | N
         if reason:
             out.append(Sensitivity(column, reason=reason))
             continue
-        values = frame[column].fillna(False) if column == FAULT else frame[column]
-        found = sobol_indices(np.asarray(values, dtype=float), keys, seed)
+        values = np.asarray(frame[column].fillna(False) if column == FAULT else frame[column], dtype=float)
+        blank = int((~np.isfinite(values)).sum())
+        if blank:
+            out.append(Sensitivity(column, reason=f"{blank} of {planned} runs hold no value of {column}"))
+            continue
+        found = sobol_indices(values, keys, seed)
         if isinstance(found, str):
             out.append(Sensitivity(column, reason=found))
         else:

@@ -166,6 +166,10 @@ def test_indices_are_left_out_with_the_reason() -> None:
     fault, _ = sensitivities(erected, resolved) or []
     assert fault.reason == "" and fault.indices[0].key == "beam.G" and fault.indices[0].total > 0.5
 
+    blank = frame.copy()
+    blank.loc[2, "peak_retraction_speed"] = np.nan
+    assert (sensitivities(blank, resolved) or [])[1].reason == "1 of 16 runs hold no value of peak_retraction_speed"
+
     lhs = dict(resolved, method="sobol")  # a plain Sobol' sequence is no Saltelli design
     assert sensitivities(frame, lhs) is None
 
