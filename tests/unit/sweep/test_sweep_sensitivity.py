@@ -187,6 +187,8 @@ def test_a_real_saltelli_sweep_summarizes_its_sobol_indices(tmp_path: Path) -> N
     ran = run_cli("sweep", f, "--out", store, "--quiet", "--jobs", "1")
     assert ran.returncode == 0, ran.stderr
     assert "16 of 16 runs" in ran.stdout
+    again = run_cli("sweep", f, "--out", store, "--quiet", "--jobs", "1")  # the store's plan is the file's
+    assert again.returncode == 0 and "nothing to run: all 16 runs had finished" in again.stdout, again.stderr
     out = run_cli("sweep", "summarize", store, "--report", tmp_path / "summary")
     assert out.returncode == 0, out.stderr
     text = out.stdout
