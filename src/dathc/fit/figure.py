@@ -15,8 +15,10 @@ def residual_figure(meas: Measured, res: FitResult) -> Any:
     measurement with the fitted model, and the residual (model - measurement), in the file's units."""
     from matplotlib.figure import Figure
 
+    from dathc.simulation.result import columns
     from dathc.units import parse_quantity
 
+    words = {name: text for name, _, text in columns(6)}  # a superset of every rig's columns
     n = len(meas.channels)
     fig = Figure(figsize=(8.0, 2.6 * n), layout="constrained")
     axes = fig.subplots(2 * n, 1, sharex=True, squeeze=False)[:, 0]
@@ -26,6 +28,7 @@ def residual_figure(meas: Measured, res: FitResult) -> Any:
         top.plot(c.t, c.y / factor, ".", ms=2, color="0.4", label="measured")
         top.plot(c.t, model / factor, "-", lw=1.2, color="C0", label="fitted model")
         top.set_ylabel(f"{c.name} [{c.unit}]")
+        top.set_title(words.get(c.name, c.name), fontsize="small", loc="left")
         top.legend(loc="best", fontsize="small")
         bottom.plot(c.t, (model - c.y) / factor, ".", ms=2, color="C3")
         bottom.axhline(0.0, color="0.6", lw=0.8)
