@@ -21,6 +21,8 @@ largest amplitude and its median frequency. All values SI.
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -103,6 +105,66 @@ class Oscillation:
         }
 
 
+def hann(n: int) -> NDArray[np.float64]:
+    """The periodic Hann window of ``n`` samples (for spectra; scipy.signal's ``get_window("hann", n)``)."""
+    return 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / n)
+
+
+def butter2_highpass(fc: float, fs: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The second-order Butterworth high-pass at ``fc`` [Hz] for samples at ``fs`` [Hz]: ``(b, a)``.
+
+    The analog prototype s^2 / (s^2 + sqrt(2) w s + w^2) through the bilinear transform, its corner
+    pre-warped (K = tan(pi fc / fs)): the coefficients scipy.signal.butter(2, fc, "highpass", fs=fs)
+    gives (equal to rounding, tests/unit/simulation/test_oscillation.py). Written out because importing
+    scipy.signal costs about half a second of every ``dathc simulate`` (issue 22).
+    """
+    k = np.tan(np.pi * fc / fs)
+    r2 = np.sqrt(2.0)
+    norm = 1.0 / (1.0 + r2 * k + k * k)
+    b = np.array([norm, -2.0 * norm, norm])
+    a = np.array([1.0, 2.0 * (k * k - 1.0) * norm, (1.0 - r2 * k + k * k) * norm])
+    return b, a
+
+
+def _biquad(
+    b: NDArray[np.float64], a: NDArray[np.float64], x: NDArray[np.float64], z0: float, z1: float
+) -> NDArray[np.float64]:
+    """One pass of a biquad (transposed direct form II) from the state ``(z0, z1)``."""
+    y = np.empty_like(x)
+    for i in range(x.size):
+        xi = x[i]
+        yi = b[0] * xi + z0
+        z0 = b[1] * xi - a[1] * yi + z1
+        z1 = b[2] * xi - a[2] * yi
+        y[i] = yi
+    return y
+
+
+def highpass(x: NDArray[np.float64], fc: float, fs: float) -> NDArray[np.float64]:
+    """``x`` high-passed at ``fc`` [Hz] without phase shift: :func:`butter2_highpass` forward and backward
+    over the signal padded at both ends by its odd extension (9 samples), each pass started from the
+    filter's steady state for the first sample, as scipy.signal.sosfiltfilt does for one section."""
+    b, a = butter2_highpass(fc, fs)
+    x = np.asarray(x, dtype=float)
+    pad = min(9, x.size - 1)
+    ext = np.concatenate([2 * x[0] - x[pad:0:-1], x, 2 * x[-1] - x[-2 : -pad - 2 : -1]])
+    # the state that a constant input keeps: (I - A) z = B for the transposed direct form II
+    m = np.array([[1.0 + a[1], -1.0], [a[2], 1.0]])
+    zi = np.linalg.solve(m, np.array([b[1] - a[1] * b[0], b[2] - a[2] * b[0]]))
+    run = _jit_biquad()
+    fwd = run(b, a, ext, zi[0] * ext[0], zi[1] * ext[0])
+    back = run(b, a, fwd[::-1].copy(), zi[0] * fwd[-1], zi[1] * fwd[-1])
+    return np.ascontiguousarray(back[::-1][pad : pad + x.size])
+
+
+@functools.cache
+def _jit_biquad() -> Callable[..., NDArray[np.float64]]:
+    """:func:`_biquad` compiled (numba, cached on disk), once, on first use."""
+    from numba import njit
+
+    return njit(cache=True)(_biquad)  # type: ignore[no-any-return]
+
+
 def window_features(
     windows: NDArray[np.float64], fs: float, settings: OscillationSettings
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
@@ -110,8 +172,6 @@ def window_features(
     peak-to-peak [unit of the signal], dominant frequency [Hz] (Hann-windowed periodogram between the
     high-pass and 50 Hz), the share of that band's power within 20 % of it [-] and the ratio of the
     second half's peak-to-peak to the first half's [-]."""
-    from scipy.signal import get_window
-
     n = windows.shape[1]
     amp = 0.5 * np.ptp(windows, axis=1)
     half = n // 2
@@ -119,7 +179,7 @@ def window_features(
     lasting = np.divide(second, first, out=np.zeros_like(first), where=first > 0.0)
     nfft = max(4096, n)
     centred = windows - windows.mean(axis=1, keepdims=True)
-    P = np.abs(np.fft.rfft(centred * get_window("hann", n), n=nfft, axis=1)) ** 2
+    P = np.abs(np.fft.rfft(centred * hann(n), n=nfft, axis=1)) ** 2
     f = np.fft.rfftfreq(nfft, 1.0 / fs)
     band = (f >= settings.highpass) & (f <= min(50.0, fs / 2))
     fb, Pb = f[band], P[:, band]
@@ -153,7 +213,6 @@ def detect_oscillation(
         In time order.
     """
     from numpy.lib.stride_tricks import sliding_window_view
-    from scipy import signal
 
     st = settings or OscillationSettings()
     if t.size < 16:
@@ -163,8 +222,7 @@ def detect_oscillation(
     n_win, n_step = max(8, int(round(st.window / dt))), max(1, int(round(st.step / dt)))
     if t.size < max(n_win, 16):
         return []
-    sos = signal.butter(2, st.highpass, btype="highpass", fs=fs, output="sos")
-    hp = signal.sosfiltfilt(sos, speed)
+    hp = highpass(speed, st.highpass, fs)
     starts = np.arange(0, t.size - n_win + 1, n_step)
     sign = sliding_window_view(np.sign(u), n_win)[starts]
     # a window never straddles a command step, nor a stop at rest

@@ -53,3 +53,19 @@ def test_the_cause_names_the_outlet_valve_and_the_load() -> None:
     assert cause("raising", 1e5, 5e6, 0.0, valve) == "the rod-side counterbalance valve meters a resistive load"
     assert cause("lowering", 1e5, 0.0, 8e6, valve) == "the cap-side counterbalance valve meters an overrunning load"
     assert cause("raising", 1e5, 0.1e6, 0.0, valve) == ""  # the outlet passes freely: nothing meters
+
+
+@pytest.mark.parametrize(("fc", "fs"), [(0.3, 100.0), (0.3, 1000.0), (2.0, 50.0)])
+def test_the_high_pass_is_scipys_butterworth_filtfilt(fc: float, fs: float) -> None:
+    from scipy import signal
+
+    from dathc.simulation.oscillation import butter2_highpass, hann, highpass
+
+    b, a = butter2_highpass(fc, fs)
+    bs, as_ = signal.butter(2, fc, btype="highpass", fs=fs)
+    np.testing.assert_allclose(b, bs, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(a, as_, rtol=0, atol=1e-14)
+    x = np.cumsum(np.random.default_rng(0).normal(size=4000)) + np.sin(np.arange(4000) * 0.3)
+    sos = signal.butter(2, fc, btype="highpass", fs=fs, output="sos")
+    np.testing.assert_allclose(highpass(x, fc, fs), signal.sosfiltfilt(sos, x), rtol=0, atol=1e-9 * np.ptp(x))
+    np.testing.assert_allclose(hann(200), signal.get_window("hann", 200), rtol=0, atol=1e-15)
