@@ -60,4 +60,8 @@ def test_a_store_of_5bab78c_is_read_and_resumed(old: Path) -> None:
     records = [json.loads(line) for line in (store / JOURNAL).read_text().splitlines()]
     assert [(x["status"], x["samples"]) for x in records] == [("ok", [1])]  # the new part alone recorded
     assert parts[0].read_bytes() == (OLD / "store" / "results" / parts[0].name).read_bytes()
-    pd.testing.assert_frame_equal(load(store).drop(columns=["wall_time"]), before)
+    after = load(store).drop(columns=["wall_time"])
+    # the kept run reads as it was; the one run again is the same planned run (its values come from this
+    # dathc's model, which may differ from 5bab78c's: the new columns and the valve as built)
+    pd.testing.assert_frame_equal(after.iloc[:1][before.columns], before.iloc[:1], check_dtype=False)
+    assert list(after["run_id"]) == list(before["run_id"]) and list(after["status"]) == ["ok", "ok"]
