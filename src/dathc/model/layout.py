@@ -56,8 +56,10 @@ CIRCUIT_STATES: tuple[Var, ...] = (
     Var("p1", "Pa", 1e5, "cap-side pressure (all cap chambers)", "p1 (Eq. 21)"),
     Var("p2", "Pa", 1e5, "rod-side pressure (all annulus chambers)", "p2 (Eq. 23)"),
     Var("x_spool", "-", 1e-3, "PDCV spool position, fraction of full opening", "x_d (Eqs. 13-14)"),
-    Var("chi1", "-", 1e-3, "cap-side load-holding valve opening", "χ_m1 (Eq. 18, lagged)"),
-    Var("chi2", "-", 1e-3, "rod-side load-holding valve opening", "χ_m2 (Eq. 18, lagged)"),
+    Var("chi1", "-", 1e-3, "cap-side load-holding valve opening (its poppet)", "χ_m1 (Eq. 18)"),
+    Var("chi2", "-", 1e-3, "rod-side load-holding valve opening (its poppet)", "χ_m2 (Eq. 18)"),
+    Var("px1", "Pa", 1e5, "cap-side valve's pilot-chamber pressure (piloted by p_B)", "p_x1 (Eq. 18's pilot)"),
+    Var("px2", "Pa", 1e5, "rod-side valve's pilot-chamber pressure (piloted by p_A)", "p_x2 (Eq. 18's pilot)"),
 )
 """The circuit's states, after the stage block."""
 

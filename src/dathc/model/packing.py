@@ -47,6 +47,7 @@ DERIVED: tuple[Scalar, ...] = (
     Scalar("c_p", "m^3/(s Pa)", lambda sp: sp.pump.c_p),
     Scalar("K_v", "m^3/(s Pa^0.5)", lambda sp: sp.pdcv.K_v),
     Scalar("holding_kind", "-", lambda sp: float(load_holding.pack(sp.load_holding_valve)[0])),
+    Scalar("holding_opening", "-", lambda sp: float(load_holding.OPENINGS.index(sp.opening))),
     Scalar("V10", "m^3", lambda sp: sp.cylinder.V10),
     Scalar("V20", "m^3", lambda sp: sp.cylinder.V20),
     Scalar("l1", "m", lambda sp: geometry(sp.beam).l1),

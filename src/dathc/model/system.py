@@ -36,7 +36,7 @@ from dathc.model.components.counterbalance import CounterbalanceParameters
 from dathc.model.components.cylinder import CylinderParameters
 from dathc.model.components.directional_valve import DirectionalValveParameters
 from dathc.model.components.fluid import FluidParameters, effective_bulk_modulus
-from dathc.model.components.load_holding import KINDS, LoadHoldingParameters
+from dathc.model.components.load_holding import KINDS, OPENINGS, LoadHoldingParameters
 from dathc.model.components.pilot_check import PilotCheckParameters
 from dathc.model.components.pump import PumpParameters
 from dathc.model.components.supply import SupplyParameters
@@ -110,10 +110,18 @@ class SystemParameters:
     pilot_check: PilotCheckParameters = field(default_factory=PilotCheckParameters)
     holding: str = "counterbalance"
     """The kind of both load-holding valves: ``"counterbalance"`` (the paper's) or ``"pilot_check"``."""
+    opening: str = "as_built"
+    """The counterbalance valve's opening law: ``"as_built"`` (pilot chamber and poppet, the default) or
+    ``"lagged"`` (the whole opening lagged by ``tau_lag``: a regularisation for smooth curves, not a valve;
+    :mod:`dathc.model.components.counterbalance`)."""
 
     def __post_init__(self) -> None:
         if self.holding not in KINDS:
             raise DesignError(f"holding: {self.holding!r} is not a load-holding valve (choose {' or '.join(KINDS)})")
+        if self.opening not in OPENINGS:
+            raise DesignError(f"opening: {self.opening!r} is not an opening law (choose {' or '.join(OPENINGS)})")
+        if self.opening != OPENINGS[0] and self.holding != "counterbalance":
+            raise DesignError(f"opening: {self.opening!r} applies to the counterbalance valve only")
 
     @property
     def load_holding_valve(self) -> LoadHoldingParameters:
@@ -137,10 +145,12 @@ class SystemParameters:
 # code reads them as constants. Circuit states are offsets after the stage block of 2N states.
 P_PUMP, P_S, P_A, P_B = (circuit_slot(n) for n in ("p_pump", "p_supply", "p_A", "p_B"))
 P1, P2, XS, CHI1, CHI2 = (circuit_slot(n) for n in ("p1", "p2", "x_spool", "chi1", "chi2"))
+PX1, PX2 = (circuit_slot(n) for n in ("px1", "px2"))
 O_F, O_QP, O_Q1, O_Q2 = (output_slot(n) for n in ("F", "q_pump", "q1", "q2"))
 O_PHI, O_U, O_SPSI, O_MEFF = (output_slot(n) for n in ("phi", "u", "sin_psi", "m_eff"))
 _S = packing.SLOT
 K_N, K_QG, K_CP, K_KV, K_KIND = (_S[n] for n in ("n_stages", "q_g", "c_p", "K_v", "holding_kind"))
+K_OPENING = _S["holding_opening"]
 K_V10, K_V20, K_L1, K_L2, K_ALPHA, K_LG = (_S[n] for n in ("V10", "V20", "l1", "l2", "alpha", "l_g"))
 K_THETA, K_J, K_L0, K_B2 = (_S[n] for n in ("theta", "J", "L0", "beta2"))
 K_BETA, K_PT, K_PLOW, K_DPLOW, K_EPS = (_S[f"fluid.{n}"] for n in ("beta", "p_tank", "p_low", "dp_low", "eps"))
@@ -304,7 +314,7 @@ def evaluate(
     c = 2 * n
     ns = c + N_CIRCUIT
     pp, ps, pA, pB, p1, p2 = y[c + P_PUMP], y[c + P_S], y[c + P_A], y[c + P_B], y[c + P1], y[c + P2]
-    xs, chi1, chi2 = y[c + XS], y[c + CHI1], y[c + CHI2]
+    xs, chi1, chi2, px1, px2 = y[c + XS], y[c + CHI1], y[c + CHI2], y[c + PX1], y[c + PX2]
     pt = p[K_PT]
     u = command(t, tc, uc)
 
@@ -315,7 +325,7 @@ def evaluate(
     # PDCV (Eqs. 13-14): flows out of ports A and B, flow drawn from P
     q_A, q_B, q_P = pdcv.port_flows(xs, ps, pA, pB, pt, p[K_KV], p[K_PTR])
     # load-holding valves (Eqs. 15-19): cap side between A and port 1 piloted by p_B, rod side mirrored
-    kind = int(p[K_KIND])
+    kind, opening = int(p[K_KIND]), int(p[K_OPENING])
     blk = p[K_HOLD : K_HOLD + LH_BLOCK]
     q1 = lhv.valve_flow(chi1, pA, p1, blk)
     q2 = lhv.valve_flow(chi2, pB, p2, blk)
@@ -334,8 +344,11 @@ def evaluate(
     out[c + P1] = effective_bulk_modulus(p1, beta, plow, dplow, eps) / V1c * (q1 - dV1)
     out[c + P2] = effective_bulk_modulus(p2, beta, plow, dplow, eps) / V2c * (q2 - dV2)
     out[c + XS] = pdcv.spool_rate(u, xs, p[K_TAU])
-    out[c + CHI1] = lhv.opening_rate(kind, chi1, p1, pA, pB, blk)
-    out[c + CHI2] = lhv.opening_rate(kind, chi2, p2, pB, pA, blk)
+    # each valve's pilot chamber behind its restrictor, and its poppet (Eq. 18 on the chamber's pressure)
+    out[c + PX1] = lhv.pilot_rate(kind, px1, pB, blk)
+    out[c + PX2] = lhv.pilot_rate(kind, px2, pA, blk)
+    out[c + CHI1] = lhv.opening_rate(kind, opening, chi1, p1, pA, pB, px1, blk)
+    out[c + CHI2] = lhv.opening_rate(kind, opening, chi2, p2, pB, pA, px2, blk)
     out[ns + O_QP] = q_pump
     out[ns + O_Q1] = q1
     out[ns + O_Q2] = q2
@@ -419,7 +432,7 @@ def initial_state(sp: SystemParameters) -> NDArray[np.float64]:
     n = lay.n_stages
     c = 2 * n
     y0 = np.zeros(lay.n_states)
-    y0[[c + P_PUMP, c + P_S, c + P_A, c + P_B, c + P1, c + P2]] = sp.fluid.p_tank
+    y0[[c + P_PUMP, c + P_S, c + P_A, c + P_B, c + P1, c + P2, c + PX1, c + PX2]] = sp.fluid.p_tank
     p = pack(sp)
     tc, uc = np.array([0.0, 1.0]), np.array([0.0, 0.0])
     out = np.empty(lay.n_states + lay.n_outputs)

@@ -114,7 +114,7 @@ def _series(t: np.ndarray, Y: np.ndarray, D: np.ndarray, sp: SystemParameters) -
     n = lay.n_stages
     data: dict[str, np.ndarray] = {"t": t}
     for name in lay.state_names:
-        if name not in ("chi1", "chi2"):
+        if name not in ("chi1", "chi2", "px1", "px2"):
             data[name] = Y[:, lay.state(name)]
     for name in lay.output_names:
         if name not in ("sin_psi", "m_eff"):

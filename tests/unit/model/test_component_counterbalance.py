@@ -42,7 +42,8 @@ def test_table1_defaults() -> None:
     assert c.q_main / LPM == pytest.approx(60.0, rel=1e-12, abs=0)
     assert c.k_c == pytest.approx(7.5e-9, rel=1e-12, abs=0)
     assert c.K_m == pytest.approx(1e-6, rel=1e-12, abs=0)
-    assert (c.tau_m, c.V_line, c.p_tr) == (1.0, 1e-3, 0.05e6)
+    assert (c.tau_m, c.tau_lag, c.V_line, c.p_tr) == (0.02, 1.0, 1e-3, 0.05e6)
+    assert (c.d_x, c.V_x) == (0.5e-3, 0.5e-6)
 
 
 def _eq18(p_1: float, p_B: float) -> float:

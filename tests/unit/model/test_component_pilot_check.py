@@ -66,11 +66,16 @@ def test_the_interface_dispatches_to_the_valve_kind(valve: lh.LoadHoldingParamet
     kind, block = lh.pack(valve)
     blk = np.array(block)
     assert len(block) == lh.BLOCK and list(lh.KINDS)[kind] == lh.kind_of(valve)
-    if isinstance(valve, PilotCheckParameters):
+    p_x = 2.4e6  # the pilot chamber, behind the pilot line at 2.55 MPa
+    if isinstance(valve, PilotCheckParameters):  # its law reads the pilot line; its chamber follows with tau_m
         expected = opening_rate(0.3, 10e6, 1e6, 2.55e6, R, P_SPRING, DP_OPEN, TAU)
-    else:
-        expected = cbv_rate(0.3, 10e6, 2.55e6, valve.p_mk, valve.dp_open, valve.kappa, valve.tau_m)
-    assert lh.opening_rate(kind, 0.3, 10e6, 1e6, 2.55e6, blk) == expected
+        assert lh.pilot_rate(kind, p_x, 2.55e6, blk) == pytest.approx(0.15e6 / TAU, rel=1e-12)
+    else:  # as built: Eq. 18 on the chamber's pressure with the poppet's tau_m; lagged: on the line with tau_lag
+        expected = cbv_rate(0.3, 10e6, p_x, valve.p_mk, valve.dp_open, valve.kappa, valve.tau_m)
+        lagged = cbv_rate(0.3, 10e6, 2.55e6, valve.p_mk, valve.dp_open, valve.kappa, valve.tau_lag)
+        assert lh.opening_rate(kind, 1, 0.3, 10e6, 1e6, 2.55e6, p_x, blk) == lagged
+        assert lh.pilot_rate(kind, p_x, 2.55e6, blk) == pytest.approx(0.15e6 / valve.tau_p, rel=1e-12)
+    assert lh.opening_rate(kind, 0, 0.3, 10e6, 1e6, 2.55e6, p_x, blk) == expected
     # one flow law: the counterbalance valve's Eq. 15 with the kind's coefficients
     assert lh.valve_flow(0.4, 1e6, 10e6, blk) == cbv_flow(0.4, 1e6, 10e6, valve.K_m, valve.p_tr, valve.p_ck, valve.k_c)
 

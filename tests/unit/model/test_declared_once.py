@@ -96,7 +96,8 @@ def test_every_packed_number_comes_from_a_declared_field(holding: str) -> None:
             continue
         for name, d in declared(cls).items():
             assert not d.packed or f"{section}.{name}" in packed, f"{section}.{name}"
-    # the valve's block: named, every name a declared field but the derived K_m, values equal
+    # the valve's block: named, every name a declared field but the derived K_m and the kind's
+    # BLOCK_DERIVED (the counterbalance valve's tau_p), values equal
     valve = sp.load_holding_valve
     block = p[packing.HOLDING : packing.HOLDING + load_holding.BLOCK]
     own = declared(type(valve))
@@ -104,7 +105,7 @@ def test_every_packed_number_comes_from_a_declared_field(holding: str) -> None:
         if name == "-":
             assert value == 0.0
             continue
-        assert name == "K_m" or own[name].packed, name
+        assert name == "K_m" or name in getattr(type(valve), "BLOCK_DERIVED", ()) or own[name].packed, name
         assert value == getattr(valve, name), name
     assert {n for n, d in own.items() if d.packed} <= set(load_holding.names(holding))
 

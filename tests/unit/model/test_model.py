@@ -116,12 +116,15 @@ def test_determinism(case8: SimulationResult) -> None:
 
 @pytest.mark.parametrize("case_number", [1, 8])
 def test_convergence_when_tolerance_tightens(case_number: int) -> None:
-    """rtol ten times tighter than the default changes x2(t) by less than 0.1 mm."""
+    """rtol ten times tighter than the default changes no verdict, onset, peak lowering speed or raising
+    amplitude (tests/runtools.py)."""
+    from runtools import converged
+
     from dathc.solvers.driver import DEFAULT_RTOL
 
     a = run(case_number, "F1")
     b = run(case_number, "F1", rtol=DEFAULT_RTOL / 10)
-    assert np.max(np.abs(a.data["x2"] - b.data["x2"])) < 1e-4
+    assert not converged(a, b), converged(a, b)
 
 
 def test_healthy_case_sequence(case8: SimulationResult) -> None:
@@ -168,14 +171,21 @@ def test_summary_keys(case1: SimulationResult) -> None:
 
 
 def test_cvode_is_the_default_and_agrees_with_lsoda() -> None:
-    """The SUNDIALS path is what runs by default, and the LSODA fallback gives the same motion."""
+    """The SUNDIALS path is what runs by default, and the LSODA fallback gives the same motion: the same
+    mean motion (the raising's limit cycle, whose phase no solver pins, averaged out over 1 s) and the same
+    cycle amplitude."""
+    from runtools import MEAN_TOLERANCE, mean_motion
+
     from dathc.solvers import cvode
 
     assert cvode.available()
     sp = system(8, "F1")
     _, Yc, _ = integrate(sp, t_end=60.0)
     _, Yl, _ = integrate(sp, t_end=60.0, method="lsoda")
-    assert np.max(np.abs(Yc[:, X2] - Yl[:, X2])) < 1e-4
+    assert np.max(np.abs(mean_motion(Yc[:, X2]) - mean_motion(Yl[:, X2]))) < MEAN_TOLERANCE
+    v2 = sp.layout.state("v2")
+    amp_c, amp_l = np.ptp(Yc[500:4500, v2]), np.ptp(Yl[500:4500, v2])
+    assert abs(amp_c - amp_l) < 0.1 * amp_c
 
 
 def test_breakpoints_between_samples_are_honoured() -> None:

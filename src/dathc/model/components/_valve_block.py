@@ -3,7 +3,9 @@
 Every kind shares the flow law (Eq. 15, :func:`~dathc.model.components.counterbalance.valve_flow`) and
 the line volume, so a block starts with :data:`FLOW` (one slot each, alike for every kind); the
 kind's opening law follows: its other fields declared ``packed`` (:func:`~dathc.model.components._param.param`),
-in declaration order. No slot is numbered by hand: :func:`slots` gives each name its index.
+in declaration order, then the numbers it derives from its fields (its class's ``BLOCK_DERIVED``, properties:
+the counterbalance valve's pilot time constant ``tau_p``).
+No slot is numbered by hand: :func:`slots` gives each name its index.
 """
 
 from __future__ import annotations
@@ -17,8 +19,10 @@ line volume between PDCV port and valve."""
 
 
 def layout(cls: type) -> tuple[str, ...]:
-    """The names of a kind's block, in slot order: :data:`FLOW`, then its opening law's fields."""
-    return FLOW + tuple(n for n, d in declared(cls).items() if d.packed and n not in FLOW)
+    """The names of a kind's block, in slot order: :data:`FLOW`, then its opening law's fields, then its
+    derived numbers (``BLOCK_DERIVED``)."""
+    own = tuple(n for n, d in declared(cls).items() if d.packed and n not in FLOW)
+    return FLOW + own + tuple(getattr(cls, "BLOCK_DERIVED", ()))
 
 
 def slots(cls: type) -> dict[str, int]:

@@ -3,15 +3,16 @@
 Both valves of the rig are of one kind, chosen in the system file: the paper's counterbalance
 valve (:mod:`~dathc.model.components.counterbalance`, Eqs. 15-19) or a pilot-operated check valve
 (:mod:`~dathc.model.components.pilot_check`). Same ports: the cap-side valve between PDCV port A
-and cylinder port 1, piloted by ``p_B``; the rod-side valve mirrored. Same states: one opening
-``chi`` per valve. Same flow law: :func:`valve_flow`. What differs is the opening law, selected in
-the compiled model by the kind's number.
+and cylinder port 1, piloted by ``p_B``; the rod-side valve mirrored. Same states: per valve the
+pressure ``p_x`` of its pilot chamber (behind the pilot line's restrictor) and its opening ``chi``. Same flow law:
+:func:`valve_flow`. What differs is the opening law, selected in the compiled model by the kind's number.
 
 A valve is packed into a named block (:mod:`~dathc.model.components._valve_block`): the flow law's
 numbers and the line volume (``K_m, p_tr, p_ck, k_c, V_line``, alike for every kind), then the
 kind's opening-law fields, all generated from the kind's declarations; no slot is numbered by hand.
-Adding a kind is one module (its parameter class and ``block_opening_rate``/``block_static_opening``)
-plus its entry in :data:`KINDS` and its branch in :func:`opening_rate` and :func:`static_opening`.
+Adding a kind is one module (its parameter class and ``block_opening_rate``/``block_pilot_rate``/
+``block_static_opening``) plus its entry in :data:`KINDS` and its branch in :func:`opening_rate`,
+:func:`pilot_rate` and :func:`static_opening`.
 """
 
 from __future__ import annotations
@@ -63,13 +64,28 @@ def pack(valve: LoadHoldingParameters) -> tuple[int, tuple[float, ...]]:
     return NUMBER[kind_of(valve)], own + (0.0,) * (BLOCK - len(own))
 
 
+OPENINGS = cbv.OPENINGS
+"""The counterbalance valve's opening laws by system-file name (``[load_holding] opening``), default first."""
+
+
 @njit(cache=True, error_model="numpy")
-def opening_rate(kind: int, chi: float, p_c: float, p_v: float, p_pilot: float, blk: NDArray[np.float64]) -> float:
-    """``d chi/dt`` [1/s] of a valve of ``kind`` with load pressure ``p_c``, port pressure ``p_v`` and
-    pilot ``p_pilot`` [Pa]: Eq. 18 with its lag for the counterbalance valve, the pilot-check law otherwise."""
+def opening_rate(
+    kind: int, opening: int, chi: float, p_c: float, p_v: float, p_pilot: float, p_x: float, blk: NDArray[np.float64]
+) -> float:
+    """``d chi/dt`` [1/s] of a valve of ``kind`` with load pressure ``p_c``, port pressure ``p_v``, pilot
+    line ``p_pilot`` and pilot chamber ``p_x`` [Pa]: the counterbalance valve's poppet on Eq. 18 (or its
+    lagged opening, ``opening``), the pilot-check law otherwise."""
     if kind == COUNTERBALANCE:
-        return cbv.block_opening_rate(chi, p_c, p_v, p_pilot, blk)
-    return poc.block_opening_rate(chi, p_c, p_v, p_pilot, blk)
+        return cbv.block_opening_rate(chi, p_c, p_v, p_pilot, p_x, opening, blk)
+    return poc.block_opening_rate(chi, p_c, p_v, p_pilot, p_x, opening, blk)
+
+
+@njit(cache=True, error_model="numpy")
+def pilot_rate(kind: int, p_x: float, p_pilot: float, blk: NDArray[np.float64]) -> float:
+    """``d p_x/dt`` [Pa/s] of the pilot chamber of a valve of ``kind`` fed from the pilot line ``p_pilot``."""
+    if kind == COUNTERBALANCE:
+        return cbv.block_pilot_rate(p_x, p_pilot, blk)
+    return poc.block_pilot_rate(p_x, p_pilot, blk)
 
 
 @njit(cache=True, error_model="numpy")

@@ -12,7 +12,11 @@ where ``R`` is the pilot ratio, ``p_c`` the cylinder-side (load) pressure, ``p_v
 pressure and ``p_spring`` the spring's pressure on the seat. Unlike the counterbalance valve's
 Eq. 18, the load pressure *closes* this valve: it holds the load but does not meter an
 overrunning one, and it has no relief function. The poppet follows with a short lag,
-``d chi/dt = (chi_static - chi) / tau_m``. The flow law is the counterbalance valve's Eq. 15
+``d chi/dt = (chi_static - chi) / tau_m``, on the pilot line's pressure as it is: this kind keeps its
+law. Its pilot-chamber state ``p_x`` (every load-holding valve has one, :mod:`~dathc.model.layout`)
+follows the pilot with the poppet's ``tau_m`` and is not read by the law: a POCV's pilot piston opens
+it fully once the pilot is well past its ratio, so a damped pilot changes when it opens, not how it
+meters. The flow law is the counterbalance valve's Eq. 15
 (:func:`dathc.model.components.counterbalance.valve_flow`): piloted opening plus free-flow check.
 
 References: manufacturers' catalogues of cartridge POCVs (pilot ratios 3:1 to 10:1, cracking
@@ -134,6 +138,16 @@ def block_static_opening(p_c: float, p_v: float, p_pilot: float, blk: NDArray[np
 
 
 @njit(cache=True, error_model="numpy")
-def block_opening_rate(chi: float, p_c: float, p_v: float, p_pilot: float, blk: NDArray[np.float64]) -> float:
-    """:func:`opening_rate` of a valve packed into its block ``blk`` [1/s]."""
+def block_opening_rate(
+    chi: float, p_c: float, p_v: float, p_pilot: float, p_x: float, opening: int, blk: NDArray[np.float64]
+) -> float:
+    """:func:`opening_rate` of a valve packed into its block ``blk`` [1/s] (``p_x`` and ``opening`` unused:
+    this kind's law reads the pilot line as it is)."""
     return opening_rate(chi, p_c, p_v, p_pilot, blk[B_RATIO], blk[B_PSPRING], blk[B_DPOPEN], blk[B_TAUM])
+
+
+@njit(cache=True, error_model="numpy")
+def block_pilot_rate(p_x: float, p_pilot: float, blk: NDArray[np.float64]) -> float:
+    """``d p_x/dt = (p_pilot - p_x) / tau_m`` [Pa/s]: the pilot chamber's pressure, followed with the poppet's
+    time constant (not read by this kind's law, module docstring)."""
+    return (p_pilot - p_x) / blk[B_TAUM]
