@@ -183,7 +183,7 @@ def build_system(values: SystemValues) -> LoadedSystem:
     _check_walls(parts["cylinder"], "diameters" in values.lists)
     order = [f"{s}.{k}" for s, specs in SECTIONS.items() for k in specs]
     return LoadedSystem(
-        system=SystemParameters(command=values.command, holding=values.holding, **parts),
+        system=SystemParameters(command=values.command, holding=values.holding, opening=values.opening, **parts),
         settings=values.settings,
         origin=dict(values.origin),
         derived=tuple(sorted(derived, key=order.index)),

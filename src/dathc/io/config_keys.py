@@ -26,6 +26,7 @@ from dathc.model.components._param import Derivation, declared
 from dathc.model.components.beam import BeamParameters, moment_of_inertia
 from dathc.model.components.cylinder import TWO_STAGE_KEYS, CylinderParameters
 from dathc.model.components.load_holding import KINDS
+from dathc.model.components.load_holding import OPENINGS as _OPENINGS
 from dathc.model.components.registry import COMPONENTS
 from dathc.model.nstage import STAGES_MAX
 from dathc.units import Spec, format_value
@@ -141,14 +142,18 @@ VALVES: tuple[str, ...] = tuple(KINDS)
 name of its table (``[pilot_check]``)."""
 LOAD_HOLDING_DEFAULT = "counterbalance"
 """The kind of a file without ``[load_holding] valve``: the paper's counterbalance valve."""
-LOAD_HOLDING_KEYS = ("valve",)
-"""Keys of ``[load_holding]``: ``valve``, the kind of both load-holding valves (one of :data:`VALVES`)."""
+LOAD_HOLDING_KEYS = ("valve", "opening")
+"""Keys of ``[load_holding]``: ``valve``, the kind of both load-holding valves (one of :data:`VALVES`), and
+``opening``, the counterbalance valve's opening law (one of :data:`OPENINGS`)."""
+OPENINGS: tuple[str, ...] = _OPENINGS
+"""The counterbalance valve's opening laws (:data:`dathc.model.components.load_holding.OPENINGS`): ``"as_built"``,
+the default (pilot chamber and poppet), and ``"lagged"``, a regularisation that filters the valve away."""
 _FIRST_VALVE = next(s for s in SECTIONS if s in VALVES)
 TOP_KEYS = tuple(
     k for s in ("dathc", *SECTIONS, "command", "solver") for k in (("load_holding", s) if s == _FIRST_VALVE else (s,))
 )
 """Every table of a system file, in file order; ``[load_holding]`` stands before the valves' tables."""
-_SYSTEM_KEYS = {"command": "command.points", "holding": "load_holding.valve"}
+_SYSTEM_KEYS = {"command": "command.points", "holding": "load_holding.valve", "opening": "load_holding.opening"}
 """The fields of :class:`~dathc.model.system.SystemParameters` that are not component tables, and the
 key that reaches each."""
 

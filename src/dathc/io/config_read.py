@@ -17,6 +17,7 @@ from dathc.io.config_keys import (
     COMMAND_TIME,
     COMMAND_VALUE,
     LOAD_HOLDING_DEFAULT,
+    OPENINGS,
     SECTIONS,
     SOLVER,
     STAGE_LISTS,
@@ -69,6 +70,8 @@ class SystemValues:
         The ``[dathc]`` origin (``{"case": 3, "load": "F1"}``).
     holding : str
         The load-holding valve's kind.
+    opening : str
+        The counterbalance valve's opening law.
     command : CommandProfile
         The PDCV command.
     settings : SolverSettings
@@ -80,6 +83,7 @@ class SystemValues:
     n: int
     origin: dict[str, Any]
     holding: str
+    opening: str
     command: CommandProfile
     settings: SolverSettings
 
@@ -169,6 +173,28 @@ def _holding(table: Any) -> str:
     near = difflib.get_close_matches(table.valve.strip().lower()[:64], VALVES, n=1, cutoff=0.5)
     hint = f'; did you mean "{near[0]}"?' if near else ""
     raise ConfigError(f"load_holding.valve: {show(table.valve)} is not a load-holding valve (choose {choose}){hint}")
+
+
+def _opening(table: Any, holding: str) -> str:
+    """The counterbalance valve's opening law from ``[load_holding] opening`` (``"as_built"`` when not given).
+
+    Raises
+    ------
+    ConfigError
+        ``load_holding.opening: "lag" is not an opening law (choose "as_built" or "lagged"); did you mean
+        "lagged"?``, or when a law other than the valve as built is asked of a pilot-operated check valve.
+    """
+    if table is None or table.opening is None:
+        return OPENINGS[0]
+    if table.opening not in OPENINGS:
+        choose = " or ".join(f'"{v}"' for v in OPENINGS)
+        near = difflib.get_close_matches(table.opening.strip().lower()[:64], OPENINGS, n=1, cutoff=0.5)
+        hint = f'; did you mean "{near[0]}"?' if near else ""
+        raise ConfigError(f"load_holding.opening: {show(table.opening)} is not an opening law (choose {choose}){hint}")
+    if table.opening != OPENINGS[0] and holding != "counterbalance":
+        only = 'applies to load_holding.valve = "counterbalance" only'
+        raise ConfigError(f'load_holding.opening: "{table.opening}" {only}')
+    return str(table.opening)
 
 
 def _solver(table: Any) -> SolverSettings:
@@ -281,5 +307,6 @@ def read_values(data: dict[str, Any]) -> SystemValues:
     n = _stage_count(raw, given, origin)
     lists = _stage_lists(raw, n)
     holding = _holding(doc.load_holding)
+    opening = _opening(doc.load_holding, holding)
     command = _command(None if doc.command is None else doc.command.points)
-    return SystemValues(given, lists, n, origin, holding, command, _solver(doc.solver))
+    return SystemValues(given, lists, n, origin, holding, opening, command, _solver(doc.solver))

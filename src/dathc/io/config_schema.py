@@ -19,6 +19,7 @@ from dathc.errors import ConfigError
 from dathc.io.config_keys import (
     LOAD_HOLDING_KEYS,
     MAX_POINTS,
+    OPENINGS,
     ORIGIN_KEYS,
     SECTIONS,
     SOLVER_KEYS,
@@ -51,7 +52,9 @@ _Command = create_model(
     "CommandTable", __config__=_CFG, points=(list[tuple[_Scalar, _Scalar]] | None, None)
 )  # (time, command) pairs
 _Solver = _section_model("solver", SOLVER_KEYS)
-_LoadHolding = create_model("LoadHoldingTable", __config__=_CFG, valve=(StrictStr | None, None))
+_LoadHolding = create_model(
+    "LoadHoldingTable", __config__=_CFG, valve=(StrictStr | None, None), opening=(StrictStr | None, None)
+)
 _Dathc = create_model(
     "DathcTable",
     __config__=_CFG,
@@ -101,6 +104,9 @@ def _structure_error(exc: ValidationError) -> ConfigError:
         )
     if path == ["dathc", "case"]:
         return ConfigError(f"dathc.case: expected a Table 3 case number 1-12, got {show(err.get('input'))}")
+    if path == ["load_holding", "opening"]:
+        choose = " or ".join(f'"{v}"' for v in OPENINGS)
+        return ConfigError(f"load_holding.opening: expected a string, {choose}, got {show(err.get('input'))}")
     if path == ["load_holding", "valve"]:
         choose = " or ".join(f'"{v}"' for v in VALVES)
         return ConfigError(f"load_holding.valve: expected a string, {choose}, got {show(err.get('input'))}")

@@ -33,6 +33,7 @@ from dathc.io.config_keys import (
     DERIVED,
     J_RULE,
     LOAD_HOLDING_DEFAULT,
+    OPENINGS,
     SECTIONS,
     SOLVER,
     STAGE_LISTS,
@@ -173,8 +174,10 @@ def _component_lines(sp: SystemParameters) -> list[str]:
     lines: list[str] = []
     derived = _derivations(sp)
     for section, specs in SECTIONS.items():
-        if section == _FIRST_VALVE and sp.holding != LOAD_HOLDING_DEFAULT:
+        if section == _FIRST_VALVE and (sp.holding != LOAD_HOLDING_DEFAULT or sp.opening != OPENINGS[0]):
             lines += ["", "[load_holding]", f'valve = "{sp.holding}"']
+            if sp.opening != OPENINGS[0]:
+                lines.append(f'opening = "{sp.opening}"  # a regularisation, not the valve as built')
         unused = section in VALVES and section != sp.holding
         if unused and section != LOAD_HOLDING_DEFAULT and getattr(sp, section) == KINDS[section]():
             continue  # at its defaults: a file without it reads back to them

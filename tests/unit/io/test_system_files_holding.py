@@ -254,10 +254,10 @@ def test_every_system_field_is_reached_and_a_missing_key_is_caught(monkeypatch: 
         assert all_fields_covered() == ["pilot_check (no [pilot_check] table)"]
     with monkeypatch.context() as m:
         m.setattr(config_keys, "LOAD_HOLDING_KEYS", ())
-        assert all_fields_covered() == ["holding (load_holding.valve)"]
+        assert all_fields_covered() == ["holding (load_holding.valve)", "opening (load_holding.opening)"]
     with monkeypatch.context() as m:
         m.setattr(config_keys, "TOP_KEYS", tuple(k for k in TOP_KEYS if k != "load_holding"))
-        assert all_fields_covered() == ["holding (load_holding.valve)"]
+        assert all_fields_covered() == ["holding (load_holding.valve)", "opening (load_holding.opening)"]
     assert all_fields_covered() == []
 
 
@@ -286,3 +286,36 @@ def test_a_pilot_check_file_runs_and_its_run_keeps_the_choice(
     assert '[load_holding]\nvalve = "pilot_check"' in resolved
     run = load_system_file(tmp_path / "run" / "system.toml").system
     assert run == load_system_file(rig).system and run.load_holding_valve == PilotCheckParameters()
+
+
+# 3. the counterbalance valve's opening law (issue 20) ----------------------------------------------
+
+
+def test_the_lagged_opening_is_a_named_option_never_the_default() -> None:
+    assert system_from_dict({})[0].opening == "as_built"
+    sp = system_from_dict({"load_holding": {"opening": "lagged"}})[0]
+    assert sp.opening == "lagged" and sp.holding == "counterbalance"
+    assert pack(sp)[packing.SLOT["holding_opening"]] == 1.0
+    text = _resolved({"load_holding": {"opening": "lagged"}})
+    assert '\n[load_holding]\nvalve = "counterbalance"\nopening = "lagged"' in text
+    assert system_file_from_dict(tomllib.loads(text)).system == sp
+    # saying the default changes nothing in the resolved file
+    assert _resolved({"load_holding": {"opening": "as_built"}}) == _resolved({})
+
+
+@pytest.mark.parametrize(
+    ("doc", "message"),
+    [
+        (
+            {"load_holding": {"opening": "lag"}},
+            'load_holding.opening: "lag" is not an opening law (choose "as_built" or "lagged"); did you mean "lagged"?',
+        ),
+        ({"load_holding": {"opening": 1}}, 'load_holding.opening: expected a string, "as_built" or "lagged", got 1'),
+        (
+            {"load_holding": {"valve": "pilot_check", "opening": "lagged"}},
+            'load_holding.opening: "lagged" applies to load_holding.valve = "counterbalance" only',
+        ),
+    ],
+)
+def test_a_bad_opening_names_the_key(doc: dict[str, Any], message: str) -> None:
+    assert _error(doc) == message
