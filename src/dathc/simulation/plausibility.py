@@ -5,7 +5,9 @@ warning does not change the verdict; it says that part of the result lies outsid
 assumptions describe, so the numbers there are not to be trusted as a prediction of the rig:
 
 * a pressure far above every valve setting (the relief valve ``p_k3``, the counterbalance valves
-  ``p_mk``): more than :attr:`PlausibilityLimits.pressure_factor` times the highest setting;
+  ``p_mk``): more than :attr:`PlausibilityLimits.pressure_factor` times the highest setting; above
+  the lines' rated pressure (``fluid.rated_pressure``, 34.5 MPa) the line says the number is beyond
+  the model's validity (a hose or seal would fail first), not a pressure to believe;
 * an absolute pressure below zero (gauge pressure below -101.325 kPa by more than
   :attr:`PlausibilityLimits.vacuum_tolerance`): oil cannot be pulled below vacuum;
 * a stage beyond its stroke or below full retraction by more than its end stop can be pressed in
@@ -74,6 +76,8 @@ class PlausibilityLimits:
     angle_tolerance: float = math.radians(1.0)
     pressure_factor: float = 1.5
     vacuum_tolerance: float = 1e3
+    rated_pressure: float = math.inf
+    """The lines' rated pressure [Pa, gauge] (``fluid.rated_pressure``): a peak above it is beyond the model."""
     oil: OilCircuit | None = None
     """The circuit's volumes and valves for the oil-volume balance; ``None``: no balance checked."""
 
@@ -184,6 +188,7 @@ def limits(sp: SystemParameters, pressure_factor: float = 1.5) -> PlausibilityLi
     )
     return PlausibilityLimits(
         oil=oil,
+        rated_pressure=fl.rated_pressure,
         valve_setting=setting,
         strokes=cy.strokes,
         phi_max=b.phi_max,
@@ -271,6 +276,12 @@ def _pressure_warnings(
             f"{name} peaked at {_mpa(value)} at {t[k]:.2f} s, {value / lim.valve_setting:.1f}x the highest valve "
             f"setting {_mpa(lim.valve_setting)} (plausible up to {lim.pressure_factor:g}x)"
             + (f"; also above: {also}" if also else "")
+            + (
+                f"; above the lines' rated {_mpa(lim.rated_pressure)}: beyond the model's validity: a hose or "
+                "seal would fail first"
+                if value > lim.rated_pressure
+                else ""
+            )
         )
     if dips:
         value, name, k = min(dips)

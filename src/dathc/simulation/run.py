@@ -11,6 +11,7 @@ from dathc.model.nstage import check_stages
 from dathc.model.system import SystemParameters
 from dathc.simulation import plausibility
 from dathc.simulation.detect import DetectorSettings, detect
+from dathc.simulation.impact import Impact, impacts
 from dathc.simulation.result import Event, SimulationResult
 from dathc.simulation.summary import RunSummary
 from dathc.solvers.driver import DEFAULT_DT_OUT, DEFAULT_RTOL, ProgressCallback, integrate
@@ -75,6 +76,7 @@ def simulate(
     sin_psi = np.ascontiguousarray(D[:, sp.layout.output("sin_psi")])
     if cy.n_stages == 2:  # inequality (4), with friction, gravity and inertia, is the paper's: two stages only
         data["margin4"] = _margin4(data, sp, sin_psi)
+    stage_impacts = _impacts(data, sp, D[:, sp.layout.output("m_eff")])
     del Y, D
     summary = detect(data, cy.stage_areas.annulus, sp.beam.phi_max, detector)
     cond = check_stages(cy.diameters)  # the constraint's terms, for every N
@@ -87,6 +89,10 @@ def simulate(
     summary["relief_pressure"] = sp.supply.p_k3
     summary["peak_pressures"] = plausibility.peak_pressures(data)
     summary["rebound"] = plausibility.rebound(data, cy.n_stages)
+    summary["impact_speeds"] = [i.speed for i in stage_impacts]
+    summary["impact_energies"] = [i.energy for i in stage_impacts]
+    summary["rated_pressure"] = sp.fluid.rated_pressure
+    summary["beyond_rating"] = max(summary["peak_pressures"].values()) > sp.fluid.rated_pressure
     found = plausibility.check(data, plausibility.limits(sp))
     summary["warnings"] = found
     summary["plausible"] = not found
@@ -122,6 +128,14 @@ def _series(t: np.ndarray, Y: np.ndarray, D: np.ndarray, sp: SystemParameters) -
     for k in range(1, n + 1):
         data[f"a{k}"] = D[:, lay.state(f"v{k}")]
     return {k: np.ascontiguousarray(v) for k, v in data.items()}
+
+
+def _impacts(data: dict[str, np.ndarray], sp: SystemParameters, m_eff: np.ndarray) -> list[Impact]:
+    """Every stage's hardest arrival at an end stop (:func:`dathc.simulation.impact.impacts`)."""
+    n = sp.cylinder.n_stages
+    x = [data[f"x{k}"] for k in range(1, n + 1)]
+    v = [data[f"v{k}"] for k in range(1, n + 1)]
+    return impacts(data["t"], x, v, sp.cylinder.strokes, sp.cylinder.masses, np.asarray(m_eff))
 
 
 def _margin4(data: dict[str, np.ndarray], sp: SystemParameters, sin_psi: np.ndarray) -> np.ndarray:

@@ -120,6 +120,20 @@ class RunSummary(Mapping[str, Any]):
         "Pa", "largest p1, p2, p_supply, p_A, p_B", store=("p1", "p2", "p_supply"), factory=dict
     )
     rebound: float | None = _f("m", "the run's end-stop rebound", omit=True, default=None)
+    # the impact (issue 20): what every stage carries into its end stops, and the lines' rating
+    impact_speeds: tuple[float, ...] = _f(
+        "m/s", "largest speed at which each stage met an end stop of its stroke", stages="1..N", factory=tuple
+    )
+    impact_energies: tuple[float, ...] = _f(
+        "J", "kinetic energy carried into that impact (the stages inside and the beam)", stages="1..N", factory=tuple
+    )
+    rated_pressure: float | None = _f("Pa", "the lines' rated pressure (fluid.rated_pressure)", omit=True, default=None)
+    beyond_rating: bool = _f(
+        "-",
+        "a peak pressure above the lines' rated pressure: beyond the model's validity",
+        store=True,
+        default=False,
+    )
     warnings: tuple[str, ...] = _f("-", "one line per implausible finding", factory=tuple)
     plausible: bool = _f("-", "the run's self-check found nothing implausible", store=True, default=True)
 

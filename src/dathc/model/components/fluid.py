@@ -63,6 +63,16 @@ class FluidParameters:
         doc="beta_eff / beta in the cavitated state [-]. Assumed: 1e-3.",
     )  # fmt: skip
 
+    rated_pressure: float = param(
+        34.5e6, unit="Pa", display="MPa", low=0.1 * MPa, high=1000 * MPa, note="(gauge)",
+        meaning="rated pressure of the lines (hoses)",
+        source="the paper's model assumption (b): 34.5 MPa high-pressure hoses",
+        doc="Rated pressure of the lines (the high-pressure hoses) [Pa]. The paper's assumption (b) of its "
+        "model: at 21 MPa the 34.5 MPa hoses' deformation is neglected in beta. Above it the model no longer "
+        "describes the rig (a hose or seal would fail first): a run's peak above it is reported as beyond the "
+        "model's validity, not as a pressure to believe.",
+    )  # fmt: skip
+
     def __post_init__(self) -> None:
         require_finite(self, "fluid")
         require_positive(self, "fluid", ("beta", "dp_low", "eps"))
