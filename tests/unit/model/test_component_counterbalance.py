@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import numpy as np
 import pytest
 
 from dathc.errors import DesignError
@@ -214,3 +215,100 @@ def test_relief_function_holds_a_slowly_pushed_blocked_cylinder_at_the_setting()
     assert sol.y[0, -1] == pytest.approx(hand, rel=1e-4)
     rise = beta / V * q_in  # [Pa/s] while the valve is shut
     assert sol.y[0].max() < P_MK + 1.2 * tau * rise
+
+
+# the valve as built (issue 20): pilot chamber behind its restrictor, poppet on Eq. 18 --------------------
+
+
+def test_the_pilot_time_constant_by_hand() -> None:
+    """tau_p = V_x / q_x(dp_span): 0.5 mL through a 0.5 mm orifice (C_d 0.61, 870 kg/m^3) at 0.7 MPa.
+    q_x = 0.61 * pi/4 * (0.5e-3)^2 * sqrt(2 * 0.7e6 / 870) = 1.1977e-7 * 40.114 = 4.805e-6 m^3/s,
+    tau_p = 0.5e-6 / 4.805e-6 = 0.1041 s."""
+    c = CounterbalanceParameters()
+    assert c.tau_p == pytest.approx(0.1041, rel=1e-3)
+    # a larger restrictor is faster with the square of its diameter, a larger pilot volume slower
+    assert dataclasses.replace(c, d_x=1e-3).tau_p == pytest.approx(c.tau_p / 4, rel=1e-12)
+    assert dataclasses.replace(c, V_x=1e-6).tau_p == pytest.approx(2 * c.tau_p, rel=1e-12)
+
+
+def _block(valve: CounterbalanceParameters | None = None) -> tuple[int, np.ndarray]:
+    from dathc.model.components import load_holding as lh
+
+    kind, block = lh.pack(valve or CounterbalanceParameters())
+    return kind, np.array(block)
+
+
+def _valve(t_end: float, p_c: float, p_pilot: float, t_eval: list[float]) -> np.ndarray:
+    """The packed valve's pilot chamber and poppet (dathc.model.components.load_holding) from rest at tank
+    pressure under a step of the load pressure ``p_c`` and the pilot line ``p_pilot`` at t = 0."""
+    from scipy.integrate import solve_ivp
+
+    from dathc.model.components import load_holding as lh
+
+    kind, blk = _block()
+
+    def rhs(t: float, y: list[float]) -> list[float]:
+        p_x, c = y
+        return [lh.pilot_rate(kind, p_x, p_pilot, blk), lh.opening_rate(kind, 0, c, p_c, 0.0, p_pilot, p_x, blk)]
+
+    sol = solve_ivp(rhs, (0.0, t_end), [0.0, 0.0], t_eval=t_eval, rtol=1e-10, atol=[1e-3, 1e-12], method="LSODA")
+    return sol.y
+
+
+def test_step_response_of_the_pilot_path_is_the_hand_calculated_cascade() -> None:
+    """Load pressure at the setting (21 MPa), the pilot line stepped to 0.35 MPa: the chamber follows,
+    p_x = 0.35 MPa (1 - exp(-t/tau_p)); Eq. 18 on it asks chi* = 3 p_x / 2.1 MPa = 0.5 (1 - exp(-t/tau_p));
+    the poppet follows that with tau_m: chi = 0.5 [1 - (tau_p e^(-t/tau_p) - tau_m e^(-t/tau_m)) / (tau_p - tau_m)]."""
+    c = CounterbalanceParameters()
+    tp, tm = c.tau_p, c.tau_m
+    times = [0.02, 0.1, 0.3]
+    p_x, chi_m = _valve(0.3, 21e6, 0.35e6, times)
+    for t, px, ch in zip(times, p_x, chi_m, strict=True):
+        assert px == pytest.approx(0.35e6 * (1 - math.exp(-t / tp)), rel=1e-6)
+        hand = 0.5 * (1 - (tp * math.exp(-t / tp) - tm * math.exp(-t / tm)) / (tp - tm))
+        assert ch == pytest.approx(hand, rel=1e-5)
+    assert chi_m[0] < 0.05 < 0.35 < chi_m[2]  # the pilot path is damped: 20 ms opens it by under a tenth
+
+
+def test_step_response_of_the_load_path_is_the_poppets_lag() -> None:
+    """No pilot, the load pressure stepped to 21.7 MPa (0.7 MPa above the setting): chi* = 0.7 / 2.1 = 1/3 at
+    once (the load pressure is not filtered), chi = (1 - exp(-t / tau_m)) / 3: 0.2107 at 20 ms, 0.3167 at 60 ms."""
+    tm = CounterbalanceParameters().tau_m
+    _, chi_m = _valve(0.06, 21.7e6, 0.0, [tm, 3 * tm])
+    assert chi_m == pytest.approx([(1 - math.exp(-1)) / 3, (1 - math.exp(-3)) / 3], rel=1e-6)
+
+
+def test_relief_function_holds_a_fast_pushed_blocked_port_within_50_ms() -> None:
+    """A blocked load port (1 L of oil, beta 1.2 GPa, no pilot, valve port at tank) pushed by the load at
+    30 L/min: the pressure rises at 600 MPa/s through the setting. The poppet opens on the load pressure
+    within tens of milliseconds and holds p where it passes the flow, p = p_mk + dp_open q / q_max with
+    q_max = K_m sqrt(p) the flow at full opening (by hand 21.228 MPa). The relief acts within the poppet's lag:
+    the pressure overshoots the hand value by under 3 % (the rise during about half a tau_m), swings once below
+    it as the poppet overshoots open, and from 50 ms after crossing the setting stays within 5 % of it
+    (2.7 % at 50 ms), within 0.5 % from 200 ms."""
+    from scipy.integrate import solve_ivp
+    from scipy.optimize import brentq
+
+    from dathc.model.components import load_holding as lh
+
+    kind, blk = _block()
+    beta, V, q_in = 1.2e9, 1e-3, 30 * LPM
+
+    def rhs(t: float, y: list[float]) -> list[float]:
+        p, p_x, c = y
+        out = -lh.valve_flow(c, 0.0, p, blk)  # out of the port to the valve's tank side
+        return [
+            beta / V * (q_in - out),
+            lh.pilot_rate(kind, p_x, 0.0, blk),
+            lh.opening_rate(kind, 0, c, p, 0.0, 0.0, p_x, blk),
+        ]
+
+    sol = solve_ivp(rhs, (0.0, 0.3), [20e6, 0.0, 0.0], method="LSODA", rtol=1e-9, atol=[1.0, 1.0, 1e-12], max_step=1e-3)
+    hand = brentq(lambda p: p - P_MK - DP_OPEN * q_in / (K_M * math.sqrt(p)), P_MK, P_MMAX)
+    assert hand == pytest.approx(21.228e6, rel=1e-4)
+    t, p = sol.t, sol.y[0]
+    crossed = t[np.argmax(p > P_MK)]
+    assert crossed < 0.005  # a fast rise: 1 MPa at 600 MPa/s
+    assert p.max() < 1.03 * hand
+    assert np.all(np.abs(p[t > crossed + 0.05] - hand) < 0.05 * hand)
+    assert np.all(np.abs(p[t > 0.2] - hand) < 0.005 * hand)
