@@ -4,8 +4,11 @@
 sample, in micrometres (int32, delta-encoded). It was recorded with the two-stage core before the
 N-stage rebuild, which kept every run within 0.0005 mm of it (commit 01d8547), and re-recorded once
 the cavity law stopped chambers falling below vacuum (issue 10; that moved the runaways' ends by up
-to 0.04 mm); the commit it was recorded on is the file's ``commit`` entry. Regenerating it is a
-deliberate act: it is the record of what the paper's reproduction shows.
+to 0.04 mm), and re-recorded with the counterbalance valve as built (issue 20: pilot chamber and
+poppet; the raising holds a limit cycle, docs/valve-rerecord.md lists every verdict, onset and peak
+lowering speed before and after); the commit it was recorded on is the file's ``commit`` entry.
+Regenerating it (``tests/data/record_paper_runs.py``) is a deliberate act: it is the record of what
+the paper's reproduction shows.
 """
 
 from __future__ import annotations

@@ -1,0 +1,39 @@
+"""Record ``tests/data/paper_runs_x.npz``: both stage positions of the paper's 48 runs (the reference).
+
+Run from the repository root, on a clean commit of the model to be recorded::
+
+    PYTHONPATH=src python tests/data/record_paper_runs.py
+
+Every run's ``<case>_t`` holds ``(t0, t1, n)`` [s, s, -]; ``<case>_x1`` and ``<case>_x2`` the positions
+at every 10 ms output sample in micrometres, rounded, delta-encoded as int32; ``commit`` the commit
+recorded on. Re-recording is a deliberate act (tests/integration/test_paper_reference.py).
+"""
+
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+import numpy as np
+
+from dathc import paper
+
+OUT = Path(__file__).resolve().parent / "paper_runs_x.npz"
+
+
+def main() -> None:
+    commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, check=True).stdout.strip()
+    arrays: dict[str, np.ndarray] = {"commit": np.array(commit)}
+    for res in paper.study():
+        key = f"c{res.meta['case']}_{res.meta['load']}"
+        t = res.data["t"]
+        arrays[f"{key}_t"] = np.array([t[0], t[-1], len(t)], dtype=float)
+        for name in ("x1", "x2"):
+            um = np.round(res.data[name] * 1e6).astype(np.int64)
+            arrays[f"{key}_{name}"] = np.diff(um, prepend=0).astype(np.int32)
+    np.savez_compressed(OUT, **arrays)
+    print(f"{OUT}: {len(arrays) // 3} runs recorded on {commit}")
+
+
+if __name__ == "__main__":
+    main()
