@@ -66,9 +66,9 @@ class FluidParameters:
     rated_pressure: float = param(
         34.5e6, unit="Pa", display="MPa", low=0.1 * MPa, high=1000 * MPa, note="(gauge)",
         meaning="rated pressure of the lines (hoses)",
-        source="the paper's model assumption (b): 34.5 MPa high-pressure hoses",
-        doc="Rated pressure of the lines (the high-pressure hoses) [Pa]. The paper's assumption (b) of its "
-        "model: at 21 MPa the 34.5 MPa hoses' deformation is neglected in beta. Above it the model no longer "
+        source="assumed: 34.5 MPa, the high-pressure hoses of the paper's model assumption (b)",
+        doc="Rated pressure of the lines (the high-pressure hoses) [Pa]. Assumed: 34.5 MPa, the hoses of the "
+        "paper's assumption (b) of its model (at 21 MPa their deformation is neglected in beta). Above it the model no longer "
         "describes the rig (a hose or seal would fail first): a run's peak above it is reported as beyond the "
         "model's validity, not as a pressure to believe.",
     )  # fmt: skip
