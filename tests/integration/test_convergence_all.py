@@ -4,10 +4,10 @@ or raising amplitude (tests/runtools.py: a limit cycle in the raising does not c
 from __future__ import annotations
 
 import pytest
-from runtools import converged
 
 from dathc.paper import run
 from dathc.solvers.driver import DEFAULT_RTOL
+from runtools import converged
 
 
 @pytest.mark.parametrize("case_number", range(1, 13))

@@ -6,9 +6,9 @@ away. Its impact speed is its relative speed at the sample before the arrival (w
 the kinetic energy it carries in is that of everything moving with it in the barrel's frame,
 ``E = m v_k^2 / 2`` with ``v_k`` its own speed and ``m`` the stages inside it and the beam's inertia
 reflected onto the innermost stage (``m_k + ... + m_(N-1) + m_eff``, ``m_eff = m_N + J / (dL/dphi)^2``):
-once it has met the part outside it, the oil under the pistons has to stop all of it. The energy goes into the oil: a closed volume ``V`` at ``p0`` that
-takes it rises to about ``sqrt(p0^2 + 2 E beta / V)``, so a fast impact gives a pressure peak far above
-every valve setting (docs/model.md, "The impact").
+once it has met the part outside it, the oil under the pistons has to stop all of it. The energy goes
+into the oil: a closed volume ``V`` at ``p0`` that takes it rises to about ``sqrt(p0^2 + 2 E beta / V)``,
+so a fast impact gives a pressure peak far above every valve setting (docs/model.md, "The impact").
 """
 
 from __future__ import annotations

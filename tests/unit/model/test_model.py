@@ -118,9 +118,8 @@ def test_determinism(case8: SimulationResult) -> None:
 def test_convergence_when_tolerance_tightens(case_number: int) -> None:
     """rtol ten times tighter than the default changes no verdict, onset, peak lowering speed or raising
     amplitude (tests/runtools.py)."""
-    from runtools import converged
-
     from dathc.solvers.driver import DEFAULT_RTOL
+    from runtools import converged
 
     a = run(case_number, "F1")
     b = run(case_number, "F1", rtol=DEFAULT_RTOL / 10)
@@ -174,9 +173,8 @@ def test_cvode_is_the_default_and_agrees_with_lsoda() -> None:
     """The SUNDIALS path is what runs by default, and the LSODA fallback gives the same motion: the same
     mean motion (the raising's limit cycle, whose phase no solver pins, averaged out over 1 s) and the same
     cycle amplitude."""
-    from runtools import MEAN_TOLERANCE, mean_motion
-
     from dathc.solvers import cvode
+    from runtools import MEAN_TOLERANCE, mean_motion
 
     assert cvode.available()
     sp = system(8, "F1")

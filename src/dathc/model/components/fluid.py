@@ -68,9 +68,9 @@ class FluidParameters:
         meaning="rated pressure of the lines (hoses)",
         source="assumed: 34.5 MPa, the high-pressure hoses of the paper's model assumption (b)",
         doc="Rated pressure of the lines (the high-pressure hoses) [Pa]. Assumed: 34.5 MPa, the hoses of the "
-        "paper's assumption (b) of its model (at 21 MPa their deformation is neglected in beta). Above it the model no longer "
-        "describes the rig (a hose or seal would fail first): a run's peak above it is reported as beyond the "
-        "model's validity, not as a pressure to believe.",
+        "paper's assumption (b) of its model (at 21 MPa their deformation is neglected in beta). Above it the "
+        "model no longer describes the rig (a hose or seal would fail first): a run's peak above it is "
+        "reported as beyond the model's validity, not as a pressure to believe.",
     )  # fmt: skip
 
     def __post_init__(self) -> None:
