@@ -1,7 +1,7 @@
 """The energy balance of the mechanism through a runaway's impact (dathc.model.audit).
 
 E_kin + E_beam + E_springs - (same at 0) = W_hyd - D_friction - D_stops + W_weights, each term
-integrated by the solver alongside the model. Case 3/F1 runs away at 60.95 s and stage 2 bottoms
+integrated by the solver alongside the model. Case 3/F1 runs away at 60.87 s and stage 2 bottoms
 at about 62 s: the balance must hold through that impact, and the dissipations never decrease.
 """
 

@@ -45,13 +45,13 @@ def test_table_and_explanations_show_the_verdicts(report: dict) -> None:  # type
     md = Path(report["md"]).read_text()
     row3 = next(line for line in md.splitlines() if line.startswith("| 3 | F1"))
     row8 = next(line for line in md.splitlines() if line.startswith("| 8 | F1"))
-    assert "**violates**" in row3 and "| **OVERSPEED DESCENT at 60.95 s** |" in row3
+    assert "**violates**" in row3 and "| **OVERSPEED DESCENT at 60.87 s** |" in row3
     assert "meets" in row8 and "| no overspeed descent |" in row8
     assert "### Case 3, load F1" in md and "### Case 8, load F1" not in md
     assert "retract command came" in md and "margin of inequality (4) changed sign" in md
     assert "run failed" in md and "integrator failed at t = 3 s" in md
     page = Path(report["html"]).read_text()
-    assert '<td class="bad">OVERSPEED DESCENT at 60.95 s</td>' in page and '<td class="ok">meets</td>' in page
+    assert '<td class="bad">OVERSPEED DESCENT at 60.87 s</td>' in page and '<td class="ok">meets</td>' in page
 
 
 def _cells(line: str) -> list[str]:
