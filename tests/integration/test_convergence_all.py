@@ -1,4 +1,5 @@
-"""Convergence over the whole study: rtol ten times tighter moves no x2(t) by 0.1 mm.
+"""Convergence over the whole study: rtol ten times tighter changes no verdict, onset, peak lowering speed
+or raising amplitude (tests/runtools.py: a limit cycle in the raising does not converge point by point).
 
 By default four runs, one of each kind the study holds: a runaway (3/F1), a stall that never erects (3/F2),
 the design the envelope calls safe for this rig only (6/F3) and one safe by design (12/F4); the other 44 of the
@@ -7,12 +8,12 @@ the design the envelope calls safe for this rig only (6/F3) and one safe by desi
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from dathc.model.tables import LOAD_NAMES
 from dathc.paper import run
 from dathc.solvers.driver import DEFAULT_RTOL
+from runtools import converged
 
 FAST = {(3, "F1"), (3, "F2"), (6, "F3"), (12, "F4")}
 RUNS = [
@@ -26,8 +27,7 @@ RUNS = [
 def test_every_run_converges(case_number: int, load: str) -> None:
     a = run(case_number, load)
     b = run(case_number, load, rtol=DEFAULT_RTOL / 10)
-    assert np.max(np.abs(a.data["x2"] - b.data["x2"])) < 1e-4, (case_number, load)
-    assert a.summary["overspeed_descent"] == b.summary["overspeed_descent"]
+    assert not converged(a, b), (case_number, load, converged(a, b))
 
 
 def test_the_fast_runs_are_of_every_kind() -> None:
