@@ -186,6 +186,16 @@ def test_a_simulation_shows_curves_events_and_the_moving_rig(page: Page, server:
     assert page.text_content("#explain") == job["result"]["explain"]
     shapes = page.evaluate("() => document.getElementById('plot').layout.shapes.filter(s => s.type === 'rect').length")
     assert shapes == 1  # the retract command, shaded
+    # the stability figure: the run's linearisation, raising and lowering, and its lines in the CLI's words
+    drawn = page.evaluate("() => document.getElementById('stability-plot').data.map(d => [d.name, d.x.length])")
+    points = job["result"]["summary"]["stability"]
+    assert drawn == [[ph, sum(p["phase"] == ph for p in points)] for ph in ("raising", "lowering")]
+    assert drawn[0][1] > 0 and drawn[1][1] > 0
+    said = page.locator("#stability-words li").all_inner_texts()
+    assert said == [
+        line[len("Stability: ") :] for line in job["result"]["explain"].splitlines() if line.startswith("Stability: ")
+    ]
+    assert any("raising" in s for s in said) and any("lowering" in s for s in said)
     before = page.inner_text("#time-label")
     page.fill("#time", "100")
     page.dispatch_event("#time", "input")

@@ -146,6 +146,39 @@
     playing = requestAnimationFrame(step);
   }
 
+  // The least-damped mode's damping ratio against the beam angle, raising and lowering (the run's
+  // linearisation, dathc.simulation.stability), and the run's stability lines in the CLI's words.
+  function stability(r) {
+    const points = r.summary.stability || [];
+    const traces = ["raising", "lowering"].map((phase) => {
+      const mine = points.filter((p) => p.phase === phase);
+      return {
+        x: mine.map((p) => deg(p.phi)),
+        y: mine.map((p) => p.damping),
+        text: mine.map((p) => `${p.frequency.toFixed(1)} Hz`),
+        mode: "lines+markers",
+        name: phase,
+      };
+    });
+    const layout = {
+      margin: { l: 70, r: 20, t: 30, b: 45 },
+      title: { text: "least-damped mode (0.3-50 Hz): below 0 it grows", font: { size: 13 } },
+      xaxis: { title: { text: "beam angle phi [deg]" } },
+      yaxis: { title: { text: "damping ratio [-]" }, zeroline: true },
+      shapes: [{ type: "line", xref: "paper", x0: 0, x1: 1, y0: 0, y1: 0, line: { dash: "dot", width: 1 } }],
+    };
+    Plotly.react($("stability-plot"), traces, layout, { displaylogo: false, responsive: true });
+    const lines = r.explain.split("\n").filter((l) => l.startsWith("Stability: "));
+    $("stability-words").replaceChildren(
+      ...lines.map((l) => {
+        const li = document.createElement("li");
+        li.textContent = l.slice("Stability: ".length);
+        if (/self-excited/.test(l)) li.className = "overspeed";
+        return li;
+      }),
+    );
+  }
+
   function showResult(job) {
     const r = job.result;
     $("sim-result").hidden = false;
@@ -177,6 +210,7 @@
       }),
     );
     $("explain").textContent = r.explain;
+    stability(r);
     const { traces, layout } = curves(r);
     const plot = $("plot");
     Plotly.react(plot, traces, layout, { displaylogo: false, responsive: true });
