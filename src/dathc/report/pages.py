@@ -81,6 +81,7 @@ _HEAD = (
     "onset [s]",
     "peak p1 [MPa]",
     "rebound [mm]",
+    "raising osc.",
     "warnings",
 )
 
@@ -93,6 +94,15 @@ def _warnings(summary: Mapping[str, Any]) -> list[str]:
 def _number(v: Any, scale: float, fmt: str) -> str:
     """``fmt`` of ``v * scale``, or an empty cell when ``v`` is not a number (older summaries)."""
     return fmt.format(v * scale) if isinstance(v, int | float) and not isinstance(v, bool) else ""
+
+
+def _raising(oscillations: Any) -> str:
+    """The raising's strongest sustained oscillation, "4.9 Hz +-71 mm/s", or "none" (docs/stability.md)."""
+    found = [o for o in oscillations or () if o.get("phase") == "raising"]
+    if not found:
+        return "none"
+    o = max(found, key=lambda x: float(x.get("amplitude", 0.0)))
+    return f"{float(o['frequency']):.1f} Hz +-{float(o['amplitude']) * 1e3:.0f} mm/s"
 
 
 def _cells(row: dict[str, Any]) -> tuple[list[str], str, str]:
@@ -108,7 +118,7 @@ def _cells(row: dict[str, Any]) -> tuple[list[str], str, str]:
     meets = meets_constraint(lam)
     base = [str(row["case"]), row["load"], *(f"{v * 1e3:g}" for v in d), f"{lam:.2f}", "meets" if meets else "violates"]
     if "error" in row:
-        return [*base, "run failed", "", "", "", "", "", "", "", "", ""], "ok" if meets else "bad", "fail"
+        return [*base, "run failed", "", "", "", "", "", "", "", "", "", ""], "ok" if meets else "bad", "fail"
     s = RunSummary.from_dict(row["summary"])
     onset = s.onset_time
     erected = s.erected
@@ -130,13 +140,14 @@ def _cells(row: dict[str, Any]) -> tuple[list[str], str, str]:
         "" if onset is None or not erected else f"{onset:.2f}",
         _number(s.peak_pressures.get("p1"), 1e-6, "{:.1f}"),
         _number(s.rebound, 1e3, "{:.0f}") if erected else "",
+        _raising(s.oscillations),
         str(n_warn) if n_warn else "",
     ]
     sim = "bad" if overspeed else ("ok" if erected else "fail")
     return cells, "ok" if meets else "bad", sim
 
 
-# the page fits a 1280 px window: the 18 columns of the verdicts take about 1200 px; a table wider
+# the page fits a 1280 px window: the 19 columns of the verdicts take about 1200 px; a table wider
 # than the page (long warnings) scrolls in its own box, never the page
 _CSS = """
 body{font-family:system-ui,sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}

@@ -20,7 +20,8 @@ def report(tmp_path_factory: pytest.TempPathFactory) -> dict:  # type: ignore[ty
     runs = {k: record(run(*k, t_end=65.0)) for k in ((3, "F1"), (8, "F1"), (3, "F2"))}
     runs[(3, "F1")].summary["warnings"] = ["p1 peaked at 69.5 MPa, 3.3x the highest valve setting"]
     out = tmp_path_factory.mktemp("report")
-    return build_report(out, runs, failures={(1, "F1"): "integrator failed at t = 3 s"}, settings={"t_end": "65 s"})
+    built = build_report(out, runs, failures={(1, "F1"): "integrator failed at t = 3 s"}, settings={"t_end": "65 s"})
+    return {**built, "runs": runs}
 
 
 def test_every_figure_is_a_valid_png(report: dict) -> None:  # type: ignore[type-arg]
@@ -152,3 +153,14 @@ def test_the_load_angle_legend_is_in_words() -> None:
     assert [t.split(":")[0] for t in texts] == [f"load {ld}" for ld in LOAD_NAMES]
     assert all(re.fullmatch(r"load F\d: \d+\.\d kN, barrel-end hinge at x = \d+ mm", t) for t in texts), texts
     assert len(set(texts)) == 4
+
+
+def test_the_raising_oscillation_is_in_the_table(report: dict) -> None:  # type: ignore[type-arg]
+    # the valve as built makes the paper's rig self-excited in the raising (issue 20): 8/F1 says so
+    md = Path(report["md"]).read_text()
+    head = _cells(next(line for line in md.splitlines() if line.startswith("| case |")))
+    row = dict(zip(head, _cells(next(line for line in md.splitlines() if line.startswith("| 8 | F1"))), strict=True))
+    osc = [o for o in report["runs"][(8, "F1")].summary["oscillations"] if o["phase"] == "raising"]
+    assert osc, "the paper's rig raises self-excited with the valve as built"
+    top = max(osc, key=lambda o: o["amplitude"])
+    assert row["raising osc."] == f"{top['frequency']:.1f} Hz +-{top['amplitude'] * 1e3:.0f} mm/s"
