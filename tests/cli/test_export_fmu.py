@@ -102,6 +102,15 @@ def test_a_changed_parameter_and_the_pump_speed_input_act(fmu8: tuple[Path, Path
     assert light["x1"][-1] == pytest.approx(slow["x1"][-1], rel=0.05)  # same flow, by the other route
 
 
+AVERAGED = {"x1": 2e-3, "x2": 2e-3, "phi": 5e-3, "p1": 1e6, "p2": 1e6}
+"""Largest difference of the 1 s moving averages [SI] over 100 s with the raising's limit cycle, whose
+phase drifts with the communication steps (measured: 1.5 mm, 0.16 deg, 0.63 MPa on 3/F1 and 8/F1)."""
+
+
+def _mean_1s(a: np.ndarray) -> np.ndarray:
+    return np.convolve(np.asarray(a, dtype=float), np.ones(100) / 100, mode="valid")
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("case", [3, 8])
 def test_fmpy_runs_the_papers_case_as_dathc_simulate(tmp_path: Path, case: int) -> None:
@@ -115,15 +124,16 @@ def test_fmpy_runs_the_papers_case_as_dathc_simulate(tmp_path: Path, case: int) 
     res = simulate(load_system(system)[0])
     frame = res.to_frame()
     assert r.size == len(frame)
-    diff = {k: float(np.max(np.abs(r[k] - frame[k].to_numpy()))) for k in TOLERANCE}
-    assert all(diff[k] <= TOLERANCE[k] for k in TOLERANCE), diff
+    # the raising holds a limit cycle (the valve as built): compared averaged over 1 s (test_stepper.py)
+    diff = {k: float(np.max(np.abs(_mean_1s(r[k]) - _mean_1s(frame[k].to_numpy())))) for k in AVERAGED}
+    assert all(diff[k] <= AVERAGED[k] for k in AVERAGED), diff
     assert bool(r["overspeed"][-1]) == res.summary.overspeed_descent
     if res.summary.onset_time is not None:
         assert r["overspeed_onset"][-1] == pytest.approx(res.summary.onset_time, abs=0.011)
     follow = _fmpy(
         out, tmp_path, stop_time=100.0, step_size=0.01, output_interval=0.01, start_values={"follow_profile": True}
     )
-    assert float(np.max(np.abs(follow["x2"] - r["x2"]))) <= TOLERANCE["x2"]
+    assert float(np.max(np.abs(_mean_1s(follow["x2"]) - _mean_1s(r["x2"])))) <= AVERAGED["x2"]
 
 
 def test_bad_input_is_one_line_and_exit_2(tmp_path: Path) -> None:

@@ -1,14 +1,13 @@
 """The linearisation (simulation/stability.py) against the nonlinear model it linearises.
 
-The paper's rig under F1 (case 8) with a short main-stage lag (``counterbalance.tau_m = 0.05 s``):
-with the default 1 s lag the raising's beam mode is damped (the lag cancels the valve's effect, issue
-20), with 0.05 s it grows, as a valve without the lag's regularisation does. At a quasi-static point
-of the raising, the least-damped mode's eigenvalue ``sigma + i omega`` must match a perturbation of
-that point integrated by the nonlinear model: the difference between a run from the point and a run
-from the point nudged along the mode's eigenvector, whose successive maxima give the frequency and
-the growth rate. Tolerances: frequency 3 %, growth rate 10 % (the beam angle changes by 1 deg over
-the 0.6 s compared, so the mode itself drifts by about that much); measured at 6 deg: 9.16 Hz
-against 9.02 Hz, 9.50/s against 9.71/s.
+The paper's rig under F1 (case 8) with the counterbalance valve as built (issue 20): its raising's
+beam mode grows from about 6 deg to 48 deg (the rod-side valve meters a resistive load); with the
+lagged opening (``opening = "lagged"``, the regularisation) it does not oscillate. At a quasi-static
+point of the raising, the least-damped mode's eigenvalue ``sigma + i omega`` must match a perturbation
+of that point integrated by the nonlinear model: the difference between a run from the point and a run
+from the point nudged along the mode's eigenvector, whose successive maxima give the frequency and the
+growth rate. Tolerances: frequency 3 %, growth rate 10 % (the beam angle changes by about 1.4 deg over
+the 1 s compared, so the mode itself drifts a little).
 """
 
 from __future__ import annotations
@@ -24,14 +23,13 @@ from dathc.paper import system
 from dathc.simulation import stability
 from dathc.solvers.driver import backend, default_method, integrate, model_problem
 
-TAU = 0.05
-"""The short main-stage lag [s] under which the raising oscillates."""
+T_POINT = 12.2
+"""Where the raising's mode is linearised [s]: about 16 deg, inside the self-excited raising."""
 
 
 @pytest.fixture(scope="module")
 def rig():  # type: ignore[no-untyped-def]
-    sp = system(8, "F1")
-    return replace(sp, counterbalance=replace(sp.counterbalance, tau_m=TAU))
+    return system(8, "F1")  # the valve as built, the default
 
 
 def _run_from(model, y0, t_stop, n):  # type: ignore[no-untyped-def]
@@ -43,19 +41,23 @@ def _run_from(model, y0, t_stop, n):  # type: ignore[no-untyped-def]
 
 def test_growth_and_frequency_of_the_raising_mode_match_the_nonlinear_run(rig) -> None:  # type: ignore[no-untyped-def]
     model = rig.compiled()
-    t, Y, D = integrate(rig, t_end=5.0)
-    i = int(np.searchsorted(t, 4.5))
-    start = Y[i - 50 : i + 51].mean(axis=0)
-    y = stability.quasi_static(model, float(t[i]), start)
-    assert y is not None
+    t, Y, D = integrate(rig, t_end=T_POINT + 1.0)
+    xs, _ = stability.stage_slots(model.state_names)
+    y = None
+    for at in np.arange(4.5, T_POINT + 1e-9, 0.5):  # continued along the raising, as the curve is
+        i = int(np.searchsorted(t, at))
+        start = Y[i - 50 : i + 51].mean(axis=0)
+        seeds = [start] if y is None else [start, np.where(np.isin(np.arange(start.size), xs), start, y)]
+        y = next((q for q in (stability.quasi_static(model, float(t[i]), s0) for s0 in seeds) if q is not None), None)
+        assert y is not None, at
     J = stability.linearise(model, float(t[i]), y)
     mode = stability.least_damped(J)
-    assert mode is not None and mode.damping < 0.0  # the raising's mode grows under the short lag
+    assert mode is not None and mode.damping < 0.0  # the raising's mode grows with the valve as built
     ev, V = np.linalg.eig(J)
     k = int(np.argmin(np.abs(ev - mode.eigenvalue)))
     _, vs = stability.stage_slots(model.state_names)
     vec = np.real(V[:, k] / V[vs[-1], k])  # unit speed of the innermost stage
-    span, n = 0.6, 6001
+    span, n = 1.0, 10001
     tb, Yb = _run_from(model, y, span, n)
     _, Yp = _run_from(model, y + 1e-6 * vec, span, n)  # 1 um/s: linear over the span
     d = Yp[:, vs[-1]] - Yb[:, vs[-1]]
@@ -76,12 +78,12 @@ def test_the_curve_spans_both_phases_and_finds_the_raising_unstable(rig) -> None
     raising = [p for p in s["stability"] if p["phase"] == "raising"]
     lowering = [p for p in s["stability"] if p["phase"] == "lowering"]
     assert len(raising) >= 15 and len(lowering) >= 15
-    assert s["least_damping_raising"] < -0.1 < 0.0 < s["least_damping_lowering"]
+    assert s["least_damping_raising"] < -0.05 < 0.0 < s["least_damping_lowering"]
     assert all(stability.BAND[0] <= p["frequency"] <= stability.BAND[1] for p in s["stability"])
     (osc,) = [o for o in s["oscillations"] if o["phase"] == "raising"]
     assert 4.0 < osc["frequency"] < 8.0 and osc["amplitude"] > 0.02
     assert osc["cause"] == "the rod-side counterbalance valve meters a resistive load"
-    assert math.degrees(osc["phi_start"]) < 10.0 < 40.0 < math.degrees(osc["phi_end"])
+    assert math.degrees(osc["phi_start"]) < 15.0 < 40.0 < math.degrees(osc["phi_end"])
 
 
 def test_modes_reads_frequency_and_damping_off_a_known_oscillator() -> None:
@@ -118,7 +120,7 @@ def test_nothing_to_fix_on_a_raising_without_sustained_oscillation() -> None:
     from dathc.simulation.run import simulate
     from dathc.simulation.stability_fix import verify_fixes
 
-    sp = system(8, "F1")  # the default 1 s lag: the raising does not oscillate
+    sp = replace(system(8, "F1"), opening="lagged")  # the 1 s lag's regularisation: no oscillation
     res = simulate(sp)
     assert not [o for o in res.summary["oscillations"] if o["phase"] == "raising"]
     assert verify_fixes(sp, res, simulate) == []

@@ -39,13 +39,27 @@ def test_ten_seconds_in_steps_equal_one_simulate() -> None:
     assert got["x2"][-1] > 0.1  # it moved: the comparison is not of two rests
 
 
+AVERAGED = {"x1": 1e-3, "x2": 1e-3, "phi": 2e-3, "p1": 5e5, "p2": 5e5}
+"""Largest difference of the 1 s moving averages [SI] over a run that holds a limit cycle."""
+
+
+def _mean_1s(a: np.ndarray) -> np.ndarray:
+    return np.convolve(a, np.ones(100) / 100, mode="valid")
+
+
 @pytest.mark.parametrize("case", [pytest.param(3, marks=pytest.mark.slow), 8])
 def test_a_hundred_seconds_in_steps_equal_one_simulate_and_its_verdict(case: int) -> None:
+    # the raising holds a limit cycle (the valve as built, issue 20): its phase drifts with any change of
+    # the integrator's steps, so the motion is compared averaged over 1 s, with the cycle's amplitude
     sp = paper_system(case, "F1")
     res = simulate(sp)
     got = _stepped(sp, 100.0)
-    diff = _max_differences(got, res.to_frame())
-    assert all(diff[k] <= TOLERANCE[k] for k in TOLERANCE), diff
+    frame = res.to_frame()
+    diff = {k: float(np.max(np.abs(_mean_1s(got[k]) - _mean_1s(frame[k].to_numpy())))) for k in AVERAGED}
+    assert all(diff[k] <= AVERAGED[k] for k in AVERAGED), diff
+    window = (frame.index >= 5.0) & (frame.index <= 45.0)
+    ptp = float(np.ptp(frame["v2"].to_numpy()[window]))
+    assert float(np.ptp(got["v2"][window])) == pytest.approx(ptp, rel=0.10)
     st = got["_stepper"]
     assert st.overspeed == res.summary.overspeed_descent
     if res.summary.onset_time is not None:
