@@ -1,4 +1,12 @@
-"""The paper's 48 runs do not move: x1(t) and x2(t) within 0.01 mm of the reference data.
+"""The paper's 48 runs do not move: their verdicts, onsets, peak lowering speeds and raising amplitudes
+as recorded, and x1(t), x2(t) within 0.01 mm of the reference data until the raising's limit cycle grows.
+
+With the counterbalance valve as built the raising holds a limit cycle, and from there on a run's
+trajectory follows the last bits of the arithmetic: two builds whose results differ in the 16th digit
+(a refactor, another CPU's fused multiply-add) put a runaway's positions up to 25 mm apart after its
+onset, while its verdict, onset and peak speed stay within the convergence tests' tolerances
+(tests/runtools.py). So the positions are compared point by point over the first :data:`EXACT_UNTIL`
+seconds, and the rest by what converges.
 
 ``tests/data/paper_runs_x.npz`` holds both stage positions of every run at every 10 ms output
 sample, in micrometres (int32, delta-encoded). It was recorded with the two-stage core before the
@@ -20,6 +28,8 @@ import pytest
 
 REFERENCE = Path(__file__).resolve().parents[1] / "data" / "paper_runs_x.npz"
 TOLERANCE = 1e-5  # [m], the issue's 0.01 mm
+EXACT_UNTIL = 5.0
+"""Positions are compared point by point up to here [s]: before the raising's cycle has grown."""
 
 
 @pytest.fixture(scope="module")
@@ -43,7 +53,24 @@ def test_stage_positions_match_the_reference(runs: dict[str, object]) -> None:
         for name in ("x1", "x2"):
             expected = np.cumsum(ref[f"{key}_{name}"].astype(np.int64)) * 1e-6
             got = res.data[name]  # type: ignore[attr-defined]
-            dev = float(np.max(np.abs(got - expected)))
+            early = t <= EXACT_UNTIL
+            dev = float(np.max(np.abs(got[early] - expected[early])))
             assert dev < TOLERANCE, f"{key} {name}: {dev * 1e3:.4f} mm off the reference"
             worst = max(worst, dev)
     assert worst < TOLERANCE
+
+
+def test_verdicts_onsets_and_speeds_match_the_reference(runs: dict[str, object]) -> None:
+    from runtools import AMPLITUDE_TOLERANCE, ONSET_TOLERANCE, PEAK_TOLERANCE, VERDICTS, raising_amplitude
+
+    ref = np.load(REFERENCE)
+    for key, res in runs.items():
+        s = res.summary  # type: ignore[attr-defined]
+        assert [float(s[k] or 0) for k in VERDICTS] == list(ref[f"{key}_verdicts"]), key
+        onset, peak, amplitude = ref[f"{key}_speeds"]
+        assert (s["onset_time"] is None) == bool(np.isnan(onset)), key
+        if s["onset_time"] is not None:
+            assert abs(s["onset_time"] - onset) <= ONSET_TOLERANCE, key
+        assert abs(s["peak_retraction_speed"] - peak) <= PEAK_TOLERANCE * peak, key
+        got = raising_amplitude(res)
+        assert abs(got - amplitude) <= AMPLITUDE_TOLERANCE * max(got, amplitude, 1e-3), key
