@@ -461,8 +461,16 @@ def _newton(
     result equals fsolve's to within 1e-6 um on the paper's rigs (tests/unit/model/test_system_init.py).
     Converged when the Newton step is below 1e-9 um (1e-15 m) or the residual is exactly zero.
     """
-    x = np.asarray(x0, dtype=float).copy()
+    with np.errstate(all="ignore"):  # a rig whose numbers overflow gets None, not a warning
+        return _newton_steps(f, np.asarray(x0, dtype=float).copy(), max_iter)
+
+
+def _newton_steps(
+    f: Callable[[NDArray[np.float64]], NDArray[np.float64]], x: NDArray[np.float64], max_iter: int
+) -> NDArray[np.float64] | None:
     fx = f(x)
+    if not np.all(np.isfinite(fx)):
+        return None
     for _ in range(max_iter):
         norm = float(np.linalg.norm(fx))
         if norm == 0.0:
