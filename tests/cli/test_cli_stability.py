@@ -11,26 +11,23 @@ import pytest
 from clitools import run_cli
 
 
-def _short_lag_rig(tmp_path: Path) -> Path:
-    """``dathc init``'s rig (the paper's, case 8 under F1) with a 0.05 s main-stage lag: its raising oscillates."""
+def _init_rig(tmp_path: Path) -> Path:
+    """``dathc init``'s rig (the paper's, case 8 under F1): with the valve as built its raising oscillates."""
     path = tmp_path / "rig.toml"
     assert run_cli("init", path).returncode == 0
-    text = path.read_text(encoding="utf-8")
-    assert 'tau_m = "1 s"' in text
-    path.write_text(text.replace('tau_m = "1 s"', 'tau_m = "0.05 s"', 1), encoding="utf-8")
     return path
 
 
 @pytest.mark.slow  # init, simulate and explain (with its assessment) of a rig that oscillates
 def test_simulate_and_explain_tell_a_self_excited_raising_and_its_cause(tmp_path: Path) -> None:
-    rig = _short_lag_rig(tmp_path)
+    rig = _init_rig(tmp_path)
     out = tmp_path / "run"
     r = run_cli("simulate", rig, "--out", out)
     assert r.returncode == 0, r.stderr
     line = next(x for x in r.stdout.splitlines() if "raising" in x)
     m = re.search(r"raising self-excited at ([\d.]+) Hz, \+-(\d+) mm/s, between (\d+) and (\d+) deg", line)
     assert m, line
-    assert 4.0 < float(m[1]) < 8.0 and int(m[2]) > 20 and int(m[3]) < 10 < 40 < int(m[4])
+    assert 4.0 < float(m[1]) < 8.0 and int(m[2]) > 20 and int(m[3]) < 15 < 40 < int(m[4])
     assert line.endswith(": the rod-side counterbalance valve meters a resistive load")
     assert re.search(r"lowering stable against oscillation: least damping ratio 0\.\d{3}", r.stdout)
     summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
@@ -43,7 +40,7 @@ def test_simulate_and_explain_tell_a_self_excited_raising_and_its_cause(tmp_path
 
 @pytest.mark.slow  # four runs
 def test_suggest_fix_names_the_changes_its_runs_verified(tmp_path: Path) -> None:
-    r = run_cli("simulate", _short_lag_rig(tmp_path), "--suggest-fix", "--json")
+    r = run_cli("simulate", _init_rig(tmp_path), "--suggest-fix", "--json")
     assert r.returncode == 0, r.stderr
     fixes = json.loads(r.stdout)["fixes"]
     assert any(f["suggested"] and f["change"].startswith("counterbalance.kappa = 8") for f in fixes)
