@@ -19,7 +19,8 @@ The rules of a resume are the same for both (:func:`check`):
   saying to run the same command again (:func:`changed_error`); a missing one is a unit not there.
 - **failed**: the last record is ``failed``: run again.
 - **replaced**: the last record is ``replaced``: a changed unit whose runs were run again under other
-  keys (a sweep part), its file removed; no longer part of the directory.
+  keys (a sweep part), its file moved, as it is, to the store's ``changed/``; no longer part of the
+  directory's results.
 - **partial**: a file at a unit's name that no record names is what a kill between the file and its
   record leaves (or a directory of a dathc that kept no journal). Nothing of it is lost and nothing
   doubled: a file that holds its own results (a sweep part, its rows) is read as it is; one that does

@@ -5,9 +5,11 @@ per finished batch, each written whole through a temporary name and renamed into
 recorded in the store's journal (the one journal of :mod:`dathc.io.journal`, a study's too: the
 part's size, SHA-256 and samples), so a store killed at any moment (SIGKILL included) holds only
 whole parts, and every finished run exactly once. The journal's rules decide a resume: a recorded
-part whose file is missing or changed since dathc wrote it has its runs run again and is replaced
-(every reader refuses it until then); a part no record names (a store of a dathc that kept no
-journal, or a kill between the part and its record) is read as it is, its rows being whole.
+part whose file is missing or changed since dathc wrote it has its runs run again (every reader
+refuses it until then), and a changed one is then moved, as it is, to ``STORE/changed/`` (out of the
+dataset; dathc never deletes a file it did not write, and an edited part is no longer what it wrote);
+a part no record names (a store of a dathc that kept no journal, or a kill between the part and its
+record) is read as it is, its rows being whole.
 Every reader keys a row by its ``sample`` and checks its ``run_id`` (:func:`index_parts`): a part
 copied under another name is read once, with a warning; parts that disagree on a run are refused;
 a resume and ``dathc sweep summarize`` check the runs against the sweep's plan with one function
@@ -47,6 +49,9 @@ from dathc.sweep.parts import check_plan as check_plan
 
 KIND = "sweep"
 TIMESERIES = "timeseries"
+CHANGED = "changed"
+"""Where a part changed since dathc wrote it is kept once its runs are back in the store."""
+_CHANGED = re.compile(r"^part-\d{8}-[0-9a-f]{8}(?:-[0-9a-f]{4})?\.parquet$")
 SWEEP_FILE = "sweep.toml"
 _TEMP = re.compile(r"^\..+\.tmp-[0-9a-f]{8}$")
 _DEFAULTS = {"keep": "none"}
@@ -80,6 +85,8 @@ def foreign_entries(path: Path) -> list[str]:
             out.append(p.name)
         elif p.name == RESULTS and p.is_dir():
             out += [f"{RESULTS}/{q.name}" for q in sorted(p.iterdir()) if q.is_symlink() or not _own_part(q)]
+        elif p.name == CHANGED and p.is_dir():
+            out += [f"{CHANGED}/{q.name}" for q in sorted(p.iterdir()) if q.is_symlink() or not _own_changed(q)]
         elif p.name == TIMESERIES and p.is_dir():
             out += [f"{TIMESERIES}/{q.name}" for q in sorted(p.iterdir()) if q.is_symlink() or not _own_series(q)]
         elif not (p.is_file() and _own(p.name)):
@@ -89,6 +96,10 @@ def foreign_entries(path: Path) -> list[str]:
 
 def _own_part(q: Path) -> bool:
     return q.is_file() and bool(PART.match(q.name) or _TEMP.match(q.name))
+
+
+def _own_changed(q: Path) -> bool:
+    return q.is_file() and bool(_CHANGED.match(q.name))
 
 
 def _own_series(q: Path) -> bool:
@@ -139,12 +150,19 @@ class Store:
         return held
 
     def _replace(self) -> None:
-        """Remove each changed part all of whose recorded runs the store holds again (only then: a run
-        stopped before leaves it, still refused by readers, for the next attempt)."""
+        """Move each changed part all of whose recorded runs the store holds again to :data:`CHANGED`,
+        as it is (only then: a run stopped before leaves it, still refused by readers, for the next
+        attempt). A part that is missing has nothing to move."""
         for part, samples in list(self.replacing.items()):
             if samples <= self.held:
                 if part.is_file() and not part.is_symlink():
-                    part.unlink()  # first: a kill before the record below leaves it "missing", redone next time
+                    keep = self.path / CHANGED
+                    keep.mkdir(exist_ok=True)
+                    target = keep / part.name
+                    while target.exists():  # a part changed twice: never over the first
+                        target = keep / f"{part.stem}-{secrets.token_hex(2)}.parquet"
+                    # first: a kill before the record below leaves it "missing", redone next time
+                    os.rename(part, target)
                 journal.append(self.path, [{"key": part.stem, "status": journal.REPLACED}])
                 del self.replacing[part]
 

@@ -100,6 +100,8 @@ def test_a_changed_part_is_refused_then_run_again_and_replaced(made: tuple[Path,
     assert f"results/{victim.name}: " in warning[0] and "run again and rewritten" in warning[0]
     assert "2 of 4 runs had finished, 2 to run" in said
     assert not victim.exists() and len(_parts(store)) == 2  # replaced by the part of its runs run again
+    kept = store / "changed" / victim.name  # the edited file itself is kept, out of the dataset, as it was
+    assert pq.read_table(kept).column("peak_p1").to_pylist() == [1.0] * table.num_rows
     assert _records(store)[-1] == {"key": victim.stem, "status": REPLACED}  # after the new part's record
     pd.testing.assert_frame_equal(_rows(store), _rows(made[1]))
     said, _ = _resume(made, store)  # whole again: nothing to say, nothing to run
