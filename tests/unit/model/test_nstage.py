@@ -240,7 +240,11 @@ def test_each_term_is_eq9_on_four_consecutive_diameters(d: Design) -> None:
     r = ns.check_stages(d)
     for t in r.terms:
         window = d[2 * t.outer - 2 : 2 * t.outer + 2]
-        assert t.lam == pytest.approx(_eq9(*window), rel=1e-9, abs=1e-9)
+        # lambda is a ratio of annuli, differences of squares: walls of nanometres (which hypothesis finds)
+        # cost digits in proportion to d^2 over the thinnest annulus
+        sq = [x * x for x in window]
+        cond = max(sq) / min(abs(sq[i] - sq[i + 1]) for i in range(3))
+        assert t.lam == pytest.approx(_eq9(*window), rel=1e-9 + 1e-15 * cond, abs=1e-9)
         rounding = 1e-14 * r.areas.bore[t.outer - 1]  # constraint.areas squares before it subtracts
         assert t.margin == pytest.approx(two.annulus_margin(_paper_areas(*window)), rel=1e-12, abs=rounding)
 
